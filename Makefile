@@ -1,0 +1,74 @@
+# wsp-plant top-level build.
+#   make          build host-sim and the unit tests
+#   make run      run the seed's scenarios and print their summaries
+#   make test     every test (native unit tests, integration tests, QEMU tests)
+# Platform specifics live in hal/<platform>/family.mk (one fragment per HAL).
+
+BUILD   := build
+CC      ?= cc
+PYTHON  ?= python3
+
+# Every target: float32 semantics identical on host and MCU (no contraction, no fast-math).
+FP_FLAGS := -ffp-contract=off -fno-fast-math -fno-math-errno
+WARN     := -Wall -Wextra -Werror -Wdouble-promotion -Wconversion -Wshadow -fno-common
+CSTD     := -std=c11
+INC      := -I.
+
+HOST_CFLAGS := $(CSTD) -O2 -g $(FP_FLAGS) $(WARN) $(INC) -ffunction-sections -fdata-sections
+SAN_FLAGS   := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+# Tests compute references in double: the float-only warnings guard production code.
+TEST_CFLAGS := $(SAN_FLAGS) -Wno-double-promotion -Wno-conversion
+HOST_LDLIBS := -lm
+
+.SECONDEXPANSION:
+.PHONY: all run test unit-test integration-test deps clean
+
+# ---- production sources ---------------------------------------------------------------
+MODEL_SRCS    := $(sort $(wildcard model/*.c))
+FIRMWARE_SRCS := $(sort $(wildcard firmware/*.c))
+HOSTSIM_SRCS  := $(sort $(wildcard host-sim/*.c))
+
+all: $(BUILD)/host-sim unit-build
+
+$(BUILD)/host-sim: $(HOSTSIM_SRCS) $(MODEL_SRCS) $(FIRMWARE_SRCS) $(wildcard */*.h)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_CFLAGS) -o $@ $(HOSTSIM_SRCS) $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HOST_LDLIBS)
+
+# ---- unit tests: one binary per module, each listing exactly the production files it links
+include tests/tests.mk
+
+UNIT_BINS := $(addprefix $(BUILD)/tests/,$(UNIT_TESTS))
+
+$(BUILD)/tests/%: tests/%.c $$(%_SRCS) tests/check.h $(wildcard */*.h)
+	@mkdir -p $(@D)
+	$(CC) $(HOST_CFLAGS) $(TEST_CFLAGS) -o $@ $< $($*_SRCS) $(HOST_LDLIBS)
+
+.PHONY: unit-build
+unit-build: $(UNIT_BINS)
+
+unit-test: $(UNIT_BINS)
+	@fail=0; for t in $(UNIT_BINS); do $$t || fail=1; done; exit $$fail
+
+# ---- set-up: the Debian packages the native build and tests need ---------------------
+HOST_DEPS := gcc make python3
+deps:
+	@sh tools/setup-deps.sh $(HOST_DEPS)
+
+# ---- the seed's scenarios --------------------------------------------------------------
+SCENARIOS := host-sim/scenarios
+RUN_SCENARIOS := $(SCENARIOS)/b_emergency_low_adhesion.wsp
+
+run: deps $(BUILD)/host-sim
+	@for s in $(RUN_SCENARIOS); do echo "== $$s"; $(BUILD)/host-sim $$s || exit 1; echo; done
+
+integration-test: $(BUILD)/host-sim
+	$(PYTHON) tests/test_scenarios.py
+
+test: deps
+	@$(MAKE) --no-print-directory unit-test integration-test
+
+-include hal/stm32f4/family.mk
+-include hal/qemu/family.mk
+
+clean:
+	rm -rf $(BUILD)

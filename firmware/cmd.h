@@ -1,0 +1,28 @@
+/* The command language: one line in, one reply out (`OK ...` or `ERR <code> <reason>`), the
+ * same on the serial link, in scenario files and from host-sim's flags.
+ *   help | version | params | get NAME | set NAME VALUE | run | stop | reset | status
+ * A rejected line changes nothing. */
+#ifndef WSP_FIRMWARE_CMD_H
+#define WSP_FIRMWARE_CMD_H
+
+#include <stddef.h>
+
+#include "firmware/sim.h"
+
+#define CMD_LINE_MAX 120 /* longest accepted line, without its terminator */
+#define WSP_VERSION "wsp-plant 0.1.0"
+
+/* Where replies go. */
+struct cmd_out {
+    void (*write)(void *ctx, const char *text, size_t len);
+    void *ctx;
+};
+
+/* Execute one line (without CR/LF). Returns 0 for OK or the enum wsp_err code replied. */
+int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out);
+
+/* Write text / an error reply through out. */
+void cmd_puts(const struct cmd_out *out, const char *text);
+int cmd_error(const struct cmd_out *out, int code, const char *reason);
+
+#endif

@@ -1,0 +1,458 @@
+#include "firmware/config.h"
+
+#include <string.h>
+
+static const char *const brake_modes[] = {"off", "constant", "service", "emergency", NULL};
+static const char *const contact_models[] = {"kalker", "polach", NULL};
+static const char *const polach_sets[] = {"dry", "wet", NULL};
+static const char *const wsp_modes[] = {"off", "ref", NULL};
+
+#define CF(field) offsetof(struct wsp_config, field)
+#define PF(field) (offsetof(struct wsp_config, plant) + offsetof(struct plant_params, field))
+
+/* The registry: one line per parameter. Ranges are physical plausibility limits for a
+ * trailer car and what the integrator is proven stable for (tests/test_plant.c). */
+static const struct param_desc params[] = {
+    /* Run and scenario */
+    {"train.v0", PARAM_FLOAT, CF(v0_kmh), "km/h", 0.0f, 400.0f, NULL, 0, "initial train speed"},
+    {"brake.mode", PARAM_ENUM, CF(brake_mode), "-", 0, 0, brake_modes, PARAM_LIVE,
+     "brake demand: off | constant (brake.force per disk) | service (brake.step) | emergency"},
+    {"brake.force", PARAM_FLOAT, CF(brake_force_kn), "kN", 0.0f, 40.0f, NULL, PARAM_LIVE,
+     "friction force per disk in constant mode"},
+    {"brake.step", PARAM_INT, CF(brake_step), "-", 0, 7, NULL, PARAM_LIVE,
+     "service brake step, 0 = released, 7 = full service"},
+    {"brake.p_service", PARAM_FLOAT, CF(p_service_kpa), "kPa", 0.0f, 1000.0f, NULL, 0,
+     "cylinder pressure at full service (step 7); steps are linear"},
+    {"brake.p_emergency", PARAM_FLOAT, CF(p_emergency_kpa), "kPa", 0.0f, 1000.0f, NULL, 0,
+     "cylinder pressure in emergency"},
+    {"axle1.mu", PARAM_FLOAT, CF(mu[0]), "-", 0.0f, 1.0f, NULL, PARAM_LIVE,
+     "friction coefficient available at wheelset 1 (Polach: mu0)"},
+    {"axle2.mu", PARAM_FLOAT, CF(mu[1]), "-", 0.0f, 1.0f, NULL, PARAM_LIVE,
+     "friction coefficient available at wheelset 2"},
+    {"axle3.mu", PARAM_FLOAT, CF(mu[2]), "-", 0.0f, 1.0f, NULL, PARAM_LIVE,
+     "friction coefficient available at wheelset 3"},
+    {"axle4.mu", PARAM_FLOAT, CF(mu[3]), "-", 0.0f, 1.0f, NULL, PARAM_LIVE,
+     "friction coefficient available at wheelset 4"},
+    {"contact.model", PARAM_ENUM, CF(plant.contact.model), "-", 0, 0, contact_models, 0,
+     "creep force law: kalker (linear, saturated at mu N) | polach (falling friction)"},
+    {"contact.polach", PARAM_ENUM, CF(polach), "-", 0, 0, polach_sets, 0,
+     "Polach parameter set (Polach 2005): dry kA=1 kS=0.4 A=0.4 B=0.6 | wet kA=0.3 kS=0.1 A=0.4 B=0.2"},
+    {"contact.e", PARAM_FLOAT, PF(contact.e_young), "Pa", 1e9f, 1e12f, NULL, 0,
+     "Young's modulus of wheel and rail"},
+    {"contact.poisson", PARAM_FLOAT, PF(contact.poisson), "-", 0.0f, 0.49f, NULL, 0,
+     "Poisson's ratio"},
+    {"contact.c11", PARAM_FLOAT, PF(contact.c11), "-", 0.1f, 20.0f, NULL, 0,
+     "Kalker's longitudinal creep coefficient C11"},
+    {"contact.v_reg", PARAM_FLOAT, PF(contact.v_reg), "m/s", 0.001f, 5.0f, NULL, 0,
+     "creepage regularisation speed (viscous below it)"},
+    {"sim.dt", PARAM_FLOAT, PF(dt), "s", 1e-6f, 2e-3f, NULL, 0, "integration step"},
+    {"sim.t_end", PARAM_FLOAT, CF(t_end), "s", 0.001f, 36000.0f, NULL, 0,
+     "end of the run if the car has not stopped"},
+    {"sim.v_stop", PARAM_FLOAT, CF(v_stop_kmh), "km/h", 0.0001f, 5.0f, NULL, 0,
+     "train speed below which the car counts as stopped"},
+    {"sim.stop_at_rest", PARAM_INT, CF(stop_at_rest), "-", 0, 1, NULL, 0,
+     "1: end the run when the car stops; 0: run on to sim.t_end"},
+    {"log.rate", PARAM_FLOAT, CF(log_rate), "Hz", 0.01f, 100000.0f, NULL, 0,
+     "CSV time series rate"},
+    {"wsp", PARAM_ENUM, CF(wsp), "-", 0, 0, wsp_modes, 0,
+     "WSP controller acting on the dump valves: off (valves stay in fill) | ref"},
+    /* Car body and running gear */
+    {"car.m_body", PARAM_FLOAT, PF(m_body), "kg", 1000.0f, 100000.0f, NULL, 0, "carbody mass"},
+    {"car.i_body", PARAM_FLOAT, PF(i_body), "kg m^2", 1e4f, 1e8f, NULL, 0,
+     "carbody pitch inertia"},
+    {"car.m_bogie", PARAM_FLOAT, PF(m_bogie), "kg", 100.0f, 20000.0f, NULL, 0,
+     "bogie frame mass"},
+    {"car.i_bogie", PARAM_FLOAT, PF(i_bogie), "kg m^2", 10.0f, 1e5f, NULL, 0,
+     "bogie pitch inertia"},
+    {"car.m_wheelset", PARAM_FLOAT, PF(m_ws), "kg", 100.0f, 5000.0f, NULL, 0,
+     "wheelset mass with disks"},
+    {"wheelset.inertia", PARAM_FLOAT, PF(i_ws), "kg m^2", 1.0f, 1000.0f, NULL, 0,
+     "wheelset spin inertia with disks"},
+    {"wheel.radius", PARAM_FLOAT, CF(wheel_radius), "m", 0.2f, 0.7f, NULL, 0,
+     "nominal rolling radius"},
+    {"car.l1", PARAM_FLOAT, PF(l1), "m", 1.0f, 20.0f, NULL, 0,
+     "half distance between bogie centres"},
+    {"car.l2", PARAM_FLOAT, PF(l2), "m", 0.5f, 3.0f, NULL, 0, "half bogie wheelbase"},
+    {"car.h_body", PARAM_FLOAT, PF(h_body), "m", 0.5f, 3.0f, NULL, 0,
+     "carbody CG height above rail"},
+    {"car.h_bogie", PARAM_FLOAT, PF(h_bogie), "m", 0.2f, 1.5f, NULL, 0,
+     "bogie CG height above rail"},
+    {"susp.h_as", PARAM_FLOAT, PF(h_as), "m", 0.2f, 2.0f, NULL, 0, "air spring height"},
+    {"susp.h_yd", PARAM_FLOAT, PF(h_yd), "m", 0.2f, 2.0f, NULL, 0, "yaw damper height"},
+    {"susp.h_tl", PARAM_FLOAT, PF(h_tl), "m", 0.2f, 2.0f, NULL, 0, "traction link height"},
+    {"susp.kx_as", PARAM_FLOAT, PF(kx_as), "N/m", 0.0f, 1e8f, NULL, 0,
+     "air spring longitudinal stiffness, per spring"},
+    {"susp.cx_as", PARAM_FLOAT, PF(cx_as), "N s/m", 0.0f, 1e7f, NULL, 0,
+     "air spring longitudinal damping, per spring"},
+    {"susp.kz_as", PARAM_FLOAT, PF(kz_as), "N/m", 1e3f, 1e8f, NULL, 0,
+     "air spring vertical stiffness, per spring"},
+    {"susp.cz_as", PARAM_FLOAT, PF(cz_as), "N s/m", 0.0f, 1e7f, NULL, 0,
+     "air spring vertical damping, per spring"},
+    {"susp.cx_yd", PARAM_FLOAT, PF(cx_yd), "N s/m", 0.0f, 1e7f, NULL, 0,
+     "yaw damper longitudinal damping, per damper"},
+    {"susp.kx_tl", PARAM_FLOAT, PF(kx_tl), "N/m", 0.0f, 1e9f, NULL, 0,
+     "traction link stiffness, per bogie"},
+    {"susp.kx_ps", PARAM_FLOAT, PF(kx_ps), "N/m", 1e4f, 1e9f, NULL, 0,
+     "primary longitudinal stiffness, per axle box"},
+    {"susp.cx_ps", PARAM_FLOAT, PF(cx_ps), "N s/m", 0.0f, 1e7f, NULL, 0,
+     "primary longitudinal damping, per axle box"},
+    {"susp.kz_ps", PARAM_FLOAT, PF(kz_ps), "N/m", 1e4f, 1e9f, NULL, 0,
+     "primary vertical stiffness, per axle box"},
+    {"susp.cz_ps", PARAM_FLOAT, PF(cz_ps), "N s/m", 0.0f, 1e7f, NULL, 0,
+     "primary vertical damping, per axle box"},
+    /* Brake */
+    {"disk.radius", PARAM_FLOAT, PF(brake.r_disk), "m", 0.05f, 0.5f, NULL, 0,
+     "disk friction radius"},
+    {"disk.count", PARAM_INT, PF(brake.n_disk), "-", 0, 4, NULL, 0, "disks per wheelset"},
+    {"brake.mu_pad", PARAM_FLOAT, PF(brake.mu_pad), "-", 0.05f, 1.0f, NULL, 0,
+     "pad/disk friction coefficient"},
+    {"brake.a_piston", PARAM_FLOAT, PF(brake.a_piston), "m^2", 1e-4f, 0.2f, NULL, 0,
+     "brake cylinder effective piston area"},
+    {"brake.f_spring", PARAM_FLOAT, PF(brake.f_spring), "N", 0.0f, 20000.0f, NULL, 0,
+     "cylinder return spring force at p_max"},
+    {"brake.p_max", PARAM_FLOAT, CF(p_max_kpa), "kPa", 50.0f, 1500.0f, NULL, 0,
+     "maximum cylinder pressure"},
+    {"brake.lever", PARAM_FLOAT, PF(brake.lever), "-", 0.1f, 20.0f, NULL, 0,
+     "caliper lever ratio"},
+    {"brake.eta", PARAM_FLOAT, PF(brake.eta), "-", 0.1f, 1.0f, NULL, 0,
+     "brake rigging efficiency"},
+    {"brake.tau_fill", PARAM_FLOAT, PF(brake.tau_fill), "s", 0.01f, 10.0f, NULL, 0,
+     "cylinder fill time constant"},
+    {"brake.t_dead", PARAM_FLOAT, PF(brake.t_dead), "s", 0.0f, 2.0f, NULL, 0,
+     "dead time of the brake demand"},
+    {"brake.tau_vent", PARAM_FLOAT, PF(brake.tau_vent), "s", 0.01f, 10.0f, NULL, 0,
+     "cylinder vent time constant through the dump valve"},
+    {"brake.per_axle", PARAM_INT, PF(brake.per_axle), "-", 0, 1, NULL, 0,
+     "0: one cylinder and dump valve per bogie; 1: per axle"},
+};
+
+void config_defaults(struct wsp_config *cfg)
+{
+    *cfg = (struct wsp_config){0};
+    plant_params_default(&cfg->plant);
+    cfg->v0_kmh = 100.0f;
+    cfg->brake_mode = BRAKE_EMERGENCY;
+    cfg->brake_force_kn = 6.0f;
+    cfg->brake_step = 7;
+    cfg->brake_steps = 7;
+    cfg->p_service_kpa = 350.0f;
+    cfg->p_emergency_kpa = 400.0f;
+    cfg->p_max_kpa = cfg->plant.brake.p_max / 1000.0f;
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        cfg->mu[i] = 0.30f; /* dry rail braking adhesion */
+    }
+    cfg->wheel_radius = cfg->plant.r_wheel[0];
+    cfg->polach = POLACH_DRY;
+    cfg->t_end = 300.0f;
+    cfg->v_stop_kmh = 0.01f;
+    cfg->stop_at_rest = 1;
+    cfg->log_rate = 100.0f;
+    cfg->wsp = WSP_OFF;
+}
+
+size_t param_count(void) { return sizeof params / sizeof params[0]; }
+
+const struct param_desc *param_at(size_t i) { return i < param_count() ? &params[i] : NULL; }
+
+const struct param_desc *param_find(const char *name)
+{
+    for (size_t i = 0; i < param_count(); i++) {
+        if (strcmp(params[i].name, name) == 0) {
+            return &params[i];
+        }
+    }
+    return NULL;
+}
+
+int parse_int(const char *s, long *out)
+{
+    const char *p = s;
+    int neg = 0;
+    if (*p == '+' || *p == '-') {
+        neg = *p == '-';
+        p++;
+    }
+    if (*p < '0' || *p > '9') {
+        return -1;
+    }
+    long v = 0;
+    for (; *p >= '0' && *p <= '9'; p++) {
+        if (v > 100000000L) {
+            return -1; /* far outside every range: refuse rather than overflow */
+        }
+        v = v * 10 + (*p - '0');
+    }
+    if (*p != '\0') {
+        return -1;
+    }
+    *out = neg ? -v : v;
+    return 0;
+}
+
+int parse_float(const char *s, float *out)
+{
+    const char *p = s;
+    int neg = 0;
+    if (*p == '+' || *p == '-') {
+        neg = *p == '-';
+        p++;
+    }
+    /* Up to 18 significant digits in an integer mantissa, then a decimal exponent. */
+    unsigned long long mant = 0;
+    int digits = 0, exp10 = 0, any = 0;
+    for (; *p >= '0' && *p <= '9'; p++) {
+        any = 1;
+        if (digits < 18) {
+            mant = mant * 10u + (unsigned)(*p - '0');
+            if (mant) digits++;
+        } else {
+            exp10++;
+        }
+    }
+    if (*p == '.') {
+        p++;
+        for (; *p >= '0' && *p <= '9'; p++) {
+            any = 1;
+            if (digits < 18) {
+                mant = mant * 10u + (unsigned)(*p - '0');
+                if (mant) digits++;
+                exp10--;
+            }
+        }
+    }
+    if (!any) {
+        return -1;
+    }
+    if (*p == 'e' || *p == 'E') {
+        p++;
+        long e;
+        if (parse_int(p, &e) != 0 || e > 1000 || e < -1000) {
+            return -1;
+        }
+        exp10 += (int)e;
+        p += strlen(p);
+    }
+    if (*p != '\0') {
+        return -1;
+    }
+    double v = (double)mant;
+    if (mant != 0) {
+        if (exp10 > 60 || exp10 < -80) {
+            return -1; /* outside float range (or underflows): no parameter lives there */
+        }
+        /* Exact powers of ten up to 1e22 in double; apply in at most a few exact steps. */
+        while (exp10 > 0) {
+            int k = exp10 > 22 ? 22 : exp10;
+            double pw = 1.0;
+            for (int i = 0; i < k; i++) pw *= 10.0;
+            v *= pw;
+            exp10 -= k;
+        }
+        while (exp10 < 0) {
+            int k = -exp10 > 22 ? 22 : -exp10;
+            double pw = 1.0;
+            for (int i = 0; i < k; i++) pw *= 10.0;
+            v /= pw;
+            exp10 += k;
+        }
+    }
+    if (v > 3.0e38) {
+        return -1;
+    }
+    *out = (float)(neg ? -v : v);
+    return 0;
+}
+
+static size_t put_str(char *buf, size_t cap, size_t at, const char *s)
+{
+    while (*s) {
+        if (at + 1 < cap) {
+            buf[at] = *s;
+        }
+        at++;
+        s++;
+    }
+    if (cap) {
+        buf[at < cap ? at : cap - 1] = '\0';
+    }
+    return at;
+}
+
+static size_t put_uint(char *buf, size_t cap, size_t at, unsigned long long v, int min_digits)
+{
+    char tmp[24];
+    int n = 0;
+    do {
+        tmp[n++] = (char)('0' + v % 10u);
+        v /= 10u;
+    } while (v || n < min_digits);
+    char out[24];
+    for (int i = 0; i < n; i++) out[i] = tmp[n - 1 - i];
+    out[n] = '\0';
+    return put_str(buf, cap, at, out);
+}
+
+size_t format_float(float v, char *buf, size_t cap)
+{
+    /* Seven significant digits, trailing zeros dropped: fixed point for 1e-4 <= |v| < 1e7,
+     * exponent form otherwise. Integer arithmetic on a double copy: same text everywhere. */
+    size_t at = 0;
+    if (cap) buf[0] = '\0';
+    if (v != v) return put_str(buf, cap, 0, "nan");
+    double d = (double)v;
+    if (d < 0.0) {
+        at = put_str(buf, cap, at, "-");
+        d = -d;
+    }
+    if (d == 0.0) return put_str(buf, cap, at, "0");
+    if (d > 3.5e38) return put_str(buf, cap, at, "inf");
+    int e10 = 0;
+    while (d >= 10.0) { d /= 10.0; e10++; }
+    while (d < 1.0) { d *= 10.0; e10--; }
+    unsigned long long m = (unsigned long long)(d * 1e6 + 0.5); /* 7 digits: 1000000..9999999 */
+    if (m >= 10000000ull) { m /= 10u; e10++; }
+    if (e10 >= -4 && e10 < 7) {
+        /* digits d0..d6 with the decimal point after position e10 */
+        char dig[8];
+        for (int i = 6; i >= 0; i--) { dig[i] = (char)('0' + m % 10u); m /= 10u; }
+        dig[7] = '\0';
+        int last = 6;
+        while (last > 0 && dig[last] == '0' && last > e10) last--;
+        char out[24];
+        int n = 0;
+        if (e10 < 0) {
+            out[n++] = '0';
+            out[n++] = '.';
+            for (int i = 0; i < -e10 - 1; i++) out[n++] = '0';
+            for (int i = 0; i <= last; i++) out[n++] = dig[i];
+        } else {
+            for (int i = 0; i <= last || i <= e10; i++) {
+                if (i == e10 + 1) out[n++] = '.';
+                out[n++] = i <= 6 ? dig[i] : '0';
+            }
+        }
+        out[n] = '\0';
+        return put_str(buf, cap, at, out);
+    }
+    unsigned long long ip = m / 1000000ull, fp = m % 1000000ull;
+    at = put_uint(buf, cap, at, ip, 1);
+    if (fp) {
+        int width = 6;
+        while (fp % 10u == 0) { fp /= 10u; width--; }
+        at = put_str(buf, cap, at, ".");
+        at = put_uint(buf, cap, at, fp, width);
+    }
+    at = put_str(buf, cap, at, "e");
+    if (e10 < 0) {
+        at = put_str(buf, cap, at, "-");
+        e10 = -e10;
+    }
+    return put_uint(buf, cap, at, (unsigned long long)e10, 1);
+}
+
+int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
+              const char **why)
+{
+    const struct param_desc *d = param_find(name);
+    if (!d) {
+        *why = "unknown parameter";
+        return ERR_UNKNOWN_PARAM;
+    }
+    if (running && !(d->flags & PARAM_LIVE)) {
+        *why = "cannot change while running: stop first";
+        return ERR_BUSY;
+    }
+    char *field = (char *)cfg + d->offset;
+    switch (d->type) {
+    case PARAM_FLOAT: {
+        float v;
+        if (parse_float(value, &v) != 0) {
+            *why = "not a decimal number";
+            return ERR_BAD_VALUE;
+        }
+        if (v < d->min || v > d->max) {
+            *why = "out of range";
+            return ERR_RANGE;
+        }
+        memcpy(field, &v, sizeof v);
+        return 0;
+    }
+    case PARAM_INT: {
+        long v;
+        if (parse_int(value, &v) != 0) {
+            *why = "not an integer";
+            return ERR_BAD_VALUE;
+        }
+        if ((float)v < d->min || (float)v > d->max) {
+            *why = "out of range";
+            return ERR_RANGE;
+        }
+        int iv = (int)v;
+        memcpy(field, &iv, sizeof iv);
+        return 0;
+    }
+    case PARAM_ENUM:
+        for (int i = 0; d->choices[i]; i++) {
+            if (strcmp(d->choices[i], value) == 0) {
+                memcpy(field, &i, sizeof i);
+                return 0;
+            }
+        }
+        *why = "not one of the choices";
+        return ERR_BAD_VALUE;
+    }
+    *why = "internal: bad parameter type";
+    return ERR_INVALID;
+}
+
+size_t param_format(const struct wsp_config *cfg, const struct param_desc *d, char *buf,
+                    size_t cap)
+{
+    const char *field = (const char *)cfg + d->offset;
+    int iv;
+    float fv;
+    switch (d->type) {
+    case PARAM_FLOAT:
+        memcpy(&fv, field, sizeof fv);
+        return format_float(fv, buf, cap);
+    case PARAM_INT:
+        memcpy(&iv, field, sizeof iv);
+        if (iv < 0) {
+            size_t at = put_str(buf, cap, 0, "-");
+            return put_uint(buf, cap, at, (unsigned long long)(-(long long)iv), 1);
+        }
+        return put_uint(buf, cap, 0, (unsigned long long)iv, 1);
+    case PARAM_ENUM:
+        memcpy(&iv, field, sizeof iv);
+        return put_str(buf, cap, 0, d->choices[iv]);
+    }
+    return put_str(buf, cap, 0, "?");
+}
+
+void config_to_plant(const struct wsp_config *cfg, struct plant_params *p)
+{
+    *p = cfg->plant;
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        p->r_wheel[i] = cfg->wheel_radius;
+    }
+    p->brake.p_max = cfg->p_max_kpa * 1000.0f;
+    if (cfg->polach == POLACH_WET) {
+        contact_polach_wet(&p->contact);
+    } else {
+        contact_polach_dry(&p->contact);
+    }
+}
+
+float config_brake_demand(const struct wsp_config *cfg, const struct plant_consts *c)
+{
+    switch (cfg->brake_mode) {
+    case BRAKE_CONSTANT:
+        return brake_pressure_for_force(&c->p.brake, &c->brake, cfg->brake_force_kn * 1000.0f);
+    case BRAKE_SERVICE:
+        return cfg->p_service_kpa * 1000.0f * (float)cfg->brake_step / (float)cfg->brake_steps;
+    case BRAKE_EMERGENCY:
+        return cfg->p_emergency_kpa * 1000.0f;
+    default:
+        return 0.0f;
+    }
+}

@@ -1,0 +1,94 @@
+/* The emulator's configuration and its parameter registry.
+ *
+ * Every user-settable value lives in struct wsp_config and is described once in the registry
+ * (name, type, unit, min, max, description, whether it may change during a run). Host-sim
+ * flags, scenario files and the serial link all set parameters through param_set(), so they
+ * share one set of names, ranges and error replies. Defaults come from config_defaults()
+ * (the model's documented default car, model/hanvit200.c), so they are written once. */
+#ifndef WSP_FIRMWARE_CONFIG_H
+#define WSP_FIRMWARE_CONFIG_H
+
+#include <stddef.h>
+
+#include "model/plant.h"
+
+enum brake_mode { BRAKE_OFF = 0, BRAKE_CONSTANT, BRAKE_SERVICE, BRAKE_EMERGENCY };
+enum polach_set { POLACH_DRY = 0, POLACH_WET };
+enum wsp_mode { WSP_OFF = 0, WSP_REF };
+
+struct wsp_config {
+    struct plant_params plant; /* SI fields the registry points into directly */
+    float v0_kmh;
+    int brake_mode;
+    float brake_force_kn; /* per disk, constant mode */
+    int brake_step;       /* service step 1..brake_steps */
+    int brake_steps;
+    float p_service_kpa;   /* cylinder pressure at the highest service step */
+    float p_emergency_kpa; /* cylinder pressure in emergency */
+    float p_max_kpa;
+    float mu[PLANT_AXLES];
+    float wheel_radius;
+    int polach;
+    float t_end;
+    float v_stop_kmh;
+    int stop_at_rest;
+    float log_rate;
+    int wsp;
+};
+
+enum param_type { PARAM_FLOAT, PARAM_INT, PARAM_ENUM };
+enum { PARAM_LIVE = 1 }; /* may change while a run is going */
+
+struct param_desc {
+    const char *name;
+    enum param_type type;
+    size_t offset;      /* of the float or int field in struct wsp_config */
+    const char *unit;
+    float min, max;     /* for FLOAT and INT */
+    const char *const *choices; /* NULL-terminated names for ENUM, stored as the index */
+    unsigned flags;
+    const char *desc;
+};
+
+/* Error codes of the command language, shared by every reply. */
+enum wsp_err {
+    ERR_UNKNOWN_COMMAND = 1,
+    ERR_UNKNOWN_PARAM = 2,
+    ERR_BAD_VALUE = 3,
+    ERR_RANGE = 4,
+    ERR_BUSY = 5,    /* refused while a run is going */
+    ERR_SYNTAX = 6,  /* missing or extra arguments, bad line */
+    ERR_STATE = 7,   /* not possible in the current state */
+    ERR_INVALID = 8, /* parameter set rejected as a whole (non-physical combination) */
+};
+
+void config_defaults(struct wsp_config *cfg);
+
+size_t param_count(void);
+const struct param_desc *param_at(size_t i);
+const struct param_desc *param_find(const char *name);
+
+/* Parse and store a value. Returns 0, or an enum wsp_err with a reason in *why; on error the
+ * configuration is unchanged. `running` refuses parameters without PARAM_LIVE. */
+int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
+              const char **why);
+/* Format the current value (as param_set accepts it) into buf; returns its length. */
+size_t param_format(const struct wsp_config *cfg, const struct param_desc *d, char *buf,
+                    size_t cap);
+
+/* Build the model's parameters from the configuration. */
+void config_to_plant(const struct wsp_config *cfg, struct plant_params *p);
+/* Cylinder pressure (Pa) demanded by the configured brake mode. */
+float config_brake_demand(const struct wsp_config *cfg, const struct plant_consts *c);
+
+/* Strict decimal number parser shared by every input path: optional sign, digits, optional
+ * fraction and exponent, nothing else (no NaN, inf, hex, spaces). Deterministic on every
+ * target (does not depend on the C library's strtod). Returns 0 on success. */
+int parse_float(const char *s, float *out);
+int parse_int(const char *s, long *out);
+
+/* Format a float with `decimals` fraction digits, or in exponent form when it is too large
+ * or small for that, identically on every target; returns the length. */
+size_t format_float(float v, char *buf, size_t cap);
+
+#endif

@@ -1,0 +1,71 @@
+#include "firmware/scenario.h"
+
+#include <string.h>
+
+void scenario_init(struct scenario *sc)
+{
+    sc->count = 0;
+    sc->next = 0;
+    sc->errors = 0;
+}
+
+int scenario_line(struct scenario *sc, struct sim *s, const char *line, const struct cmd_out *out)
+{
+    const char *p = line;
+    while (*p == ' ' || *p == '\t') p++;
+    if (*p == '\0' || *p == '#') {
+        return 0;
+    }
+    if (strncmp(p, "at", 2) == 0 && (p[2] == ' ' || p[2] == '\t')) {
+        p += 3;
+        while (*p == ' ' || *p == '\t') p++;
+        char num[32];
+        size_t n = 0;
+        while (*p && *p != ' ' && *p != '\t' && n < sizeof num - 1) num[n++] = *p++;
+        num[n] = '\0';
+        while (*p == ' ' || *p == '\t') p++;
+        float t;
+        if (parse_float(num, &t) != 0 || t < 0.0f || t > 1e6f) {
+            sc->errors++;
+            return cmd_error(out, ERR_BAD_VALUE, "at: time must be a number of seconds >= 0");
+        }
+        if (*p == '\0') {
+            sc->errors++;
+            return cmd_error(out, ERR_SYNTAX, "at: missing command");
+        }
+        if (strlen(p) > CMD_LINE_MAX) {
+            sc->errors++;
+            return cmd_error(out, ERR_SYNTAX, "line too long");
+        }
+        if (sc->count == SCENARIO_MAX_EVENTS) {
+            sc->errors++;
+            return cmd_error(out, ERR_STATE, "too many timed events");
+        }
+        /* Insert after every event with time <= t: time order, file order for ties. */
+        int k = sc->count;
+        while (k > 0 && sc->ev[k - 1].t > t) {
+            sc->ev[k] = sc->ev[k - 1];
+            k--;
+        }
+        sc->ev[k].t = t;
+        strcpy(sc->ev[k].cmd, p);
+        sc->count++;
+        return 0;
+    }
+    int rc = cmd_exec(s, p, out);
+    if (rc) {
+        sc->errors++;
+    }
+    return rc;
+}
+
+void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out *out)
+{
+    float now = sim_time_s(s);
+    while (sc->next < sc->count && sc->ev[sc->next].t <= now) {
+        if (cmd_exec(s, sc->ev[sc->next].cmd, out) != 0) {
+            sc->errors++;
+        }
+        sc->next++;
+    }
+}

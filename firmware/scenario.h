@@ -1,0 +1,29 @@
+/* Scenario files: command-language lines run before the run starts, plus timed events
+ * `at T COMMAND` (T in seconds of run time) run during it. `#` starts a comment line.
+ * Events are kept in time order (file order for equal times) in a fixed table. */
+#ifndef WSP_FIRMWARE_SCENARIO_H
+#define WSP_FIRMWARE_SCENARIO_H
+
+#include "firmware/cmd.h"
+
+#define SCENARIO_MAX_EVENTS 64
+
+struct scenario_event {
+    float t;
+    char cmd[CMD_LINE_MAX + 1];
+};
+
+struct scenario {
+    struct scenario_event ev[SCENARIO_MAX_EVENTS];
+    int count, next;
+    int errors; /* lines rejected while loading or running */
+};
+
+void scenario_init(struct scenario *sc);
+/* One line of a scenario file: an immediate command is executed at once, an `at` line is
+ * queued. Returns 0 or the error code replied (the line is then ignored). */
+int scenario_line(struct scenario *sc, struct sim *s, const char *line, const struct cmd_out *out);
+/* Run the events due at the sim's current time (call before each step). */
+void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out *out);
+
+#endif

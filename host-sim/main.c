@@ -1,0 +1,242 @@
+/* host-sim: the plant and emulator core on a PC.
+ *
+ *   host-sim [--set NAME=VALUE ...] [--csv FILE] [--params] [SCENARIO_FILE]
+ *
+ * Runs the scenario as fast as it can (not in real time) until the car stops or sim.t_end,
+ * then prints the summary, one key=value per line. --params prints every parameter as
+ * NAME VALUE UNIT (after the scenario and flags are applied) and exits. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "firmware/cmd.h"
+#include "firmware/scenario.h"
+#include "firmware/sim.h"
+
+
+/* Replies to scenario and flag commands: errors to stderr, OK replies dropped. */
+struct reply_filter {
+    const char *where;
+    int line;
+};
+
+static void write_errors(void *ctx, const char *text, size_t len)
+{
+    const struct reply_filter *f = ctx;
+    if (len >= 3 && memcmp(text, "ERR", 3) == 0) {
+        fprintf(stderr, "host-sim: %s:%d: %.*s", f->where, f->line, (int)len, text);
+    }
+}
+
+static void usage(void)
+{
+    fprintf(stderr, "usage: host-sim [--set NAME=VALUE ...] [--csv FILE] [--params] [SCENARIO_FILE]\n"
+                    "       parameters: host-sim --params\n");
+}
+
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void csv_header(FILE *f, const struct sim *s)
+{
+    fprintf(f, "t_s,x_m,v_train_kmh");
+    for (int i = 1; i <= PLANT_AXLES; i++) {
+        fprintf(f, ",axle%d_v_kmh,axle%d_creep,axle%d_fcreep_kN,axle%d_load_kN", i, i, i, i);
+    }
+    for (int k = 1; k <= s->consts.n_cyl; k++) {
+        fprintf(f, ",cyl%d_kPa", k);
+    }
+    for (int k = 1; k <= s->consts.n_cyl; k++) {
+        fprintf(f, ",valve%d", k);
+    }
+    fprintf(f, "\n");
+}
+
+static void csv_row(FILE *f, const struct sim *s)
+{
+    const struct plant_state *st = &s->state;
+    fprintf(f, "%.6f,%.4f,%.5f", (double)sim_time_s(s), plant_position_m(st),
+            (double)(st->v_body * 3.6f));
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        const struct plant_axle_out *o = &st->out[i];
+        fprintf(f, ",%.5f,%.6f,%.5f,%.5f", (double)(o->v_wheel * 3.6f), (double)o->creep,
+                (double)(o->f_creep / 1000.0f), (double)(o->n_wheel / 1000.0f));
+    }
+    for (int k = 0; k < s->consts.n_cyl; k++) {
+        fprintf(f, ",%.3f", (double)(st->brake.p_cyl[k] / 1000.0f));
+    }
+    for (int k = 0; k < s->consts.n_cyl; k++) {
+        fprintf(f, ",%d", (int)s->in.valve[k]);
+    }
+    fprintf(f, "\n");
+}
+
+static void print_summary(const struct sim *s, const char *name, double wall)
+{
+    const struct run_stats *r = &s->stats;
+    const double dt = (double)s->consts.p.dt;
+    double t_end = r->stopped ? (double)r->stop_time_s : (double)sim_time_s(s);
+    double dist = r->stopped ? r->stop_distance_m : plant_position_m(&s->state);
+    printf("scenario=%s\n", name);
+    printf("stopped=%d\n", r->stopped);
+    printf("v0_kmh=%.3f\n", (double)(r->v0 * 3.6f));
+    printf("stop_distance_m=%.3f\n", dist);
+    printf("stop_time_s=%.3f\n", t_end);
+    printf("mean_decel_mps2=%.4f\n", t_end > 0.0 ? ((double)r->v0 - (double)s->state.v_body) / t_end : 0.0);
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        printf("axle%d_max_creep=%.4f\n", i + 1, (double)r->max_creep[i]);
+        printf("axle%d_slide_time_s=%.3f\n", i + 1, (double)r->slide_steps[i] * dt);
+        printf("axle%d_locked_time_s=%.3f\n", i + 1, (double)r->locked_steps[i] * dt);
+        printf("axle%d_revs=%.3f\n", i + 1, r->revs[i]);
+    }
+    for (int k = 0; k < s->consts.n_cyl; k++) {
+        printf("valve%d_vent_time_s=%.3f\n", k + 1, (double)r->vent_steps[k] * dt);
+    }
+    printf("sim_dt_s=%g\n", dt);
+    printf("sim_steps=%lu\n", r->steps);
+    printf("wall_time_s=%.3f\n", wall);
+    printf("realtime_factor=%.1f\n", wall > 0.0 ? (double)sim_time_s(s) / wall : 0.0);
+}
+
+static int load_scenario(struct scenario *sc, struct sim *s, const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        fprintf(stderr, "host-sim: cannot open %s\n", path);
+        return -1;
+    }
+    char line[512];
+    struct reply_filter rf = {path, 0};
+    struct cmd_out out = {write_errors, &rf};
+    int bad = 0;
+    while (fgets(line, sizeof line, f)) {
+        rf.line++;
+        size_t n = strlen(line);
+        if (n == sizeof line - 1 && line[n - 1] != '\n') {
+            fprintf(stderr, "host-sim: %s:%d: ERR 06 line too long\n", path, rf.line);
+            bad = 1;
+            int ch;
+            while ((ch = fgetc(f)) != EOF && ch != '\n') {}
+            continue;
+        }
+        while (n && (line[n - 1] == '\n' || line[n - 1] == '\r')) line[--n] = '\0';
+        if (scenario_line(sc, s, line, &out) != 0) {
+            bad = 1;
+        }
+    }
+    fclose(f);
+    return bad ? -1 : 0;
+}
+
+static const char *base_name(const char *path)
+{
+    const char *b = strrchr(path, '/');
+    b = b ? b + 1 : path;
+    static char name[64];
+    size_t n = 0;
+    while (b[n] && b[n] != '.' && n < sizeof name - 1) {
+        name[n] = b[n];
+        n++;
+    }
+    name[n] = '\0';
+    return name;
+}
+
+int main(int argc, char **argv)
+{
+    static struct sim s;
+    static struct scenario sc;
+    sim_init(&s);
+    scenario_init(&sc);
+    const char *csv_path = NULL, *scenario_path = NULL;
+    int list_params = 0;
+    /* Flags are applied after the scenario's own settings, so they override them. */
+    const char *sets[64];
+    int n_sets = 0;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+            if (n_sets == 64) {
+                fprintf(stderr, "host-sim: too many --set\n");
+                return 2;
+            }
+            sets[n_sets++] = argv[++i];
+        } else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
+            csv_path = argv[++i];
+        } else if (strcmp(argv[i], "--params") == 0) {
+            list_params = 1;
+        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            usage();
+            return 0;
+        } else if (argv[i][0] == '-' || scenario_path) {
+            fprintf(stderr, "host-sim: unexpected argument '%s'\n", argv[i]);
+            usage();
+            return 2;
+        } else {
+            scenario_path = argv[i];
+        }
+    }
+    if (scenario_path && load_scenario(&sc, &s, scenario_path) != 0) {
+        fprintf(stderr, "host-sim: scenario rejected, nothing run\n");
+        return 2;
+    }
+    for (int i = 0; i < n_sets; i++) {
+        char line[CMD_LINE_MAX + 16];
+        const char *eq = strchr(sets[i], '=');
+        if (!eq || strlen(sets[i]) > CMD_LINE_MAX) {
+            fprintf(stderr, "host-sim: --set %s: expected NAME=VALUE\n", sets[i]);
+            return 2;
+        }
+        snprintf(line, sizeof line, "set %.*s %s", (int)(eq - sets[i]), sets[i], eq + 1);
+        struct reply_filter rf = {"--set", i + 1};
+        struct cmd_out out = {write_errors, &rf};
+        if (cmd_exec(&s, line, &out) != 0) {
+            return 2;
+        }
+    }
+    if (list_params) {
+        char val[32];
+        for (size_t i = 0; i < param_count(); i++) {
+            const struct param_desc *d = param_at(i);
+            param_format(&s.cfg, d, val, sizeof val);
+            printf("%s %s %s\n", d->name, val, d->unit);
+        }
+        return 0;
+    }
+    const char *why = "";
+    if (sim_start(&s, &why) != 0) {
+        fprintf(stderr, "host-sim: ERR %02d %s\n", ERR_INVALID, why);
+        return 2;
+    }
+    FILE *csv = NULL;
+    if (csv_path) {
+        csv = fopen(csv_path, "w");
+        if (!csv) {
+            fprintf(stderr, "host-sim: cannot write %s\n", csv_path);
+            return 2;
+        }
+        csv_header(csv, &s);
+    }
+    unsigned long log_every = (unsigned long)(1.0 / ((double)s.cfg.log_rate * (double)s.cfg.plant.dt) + 0.5);
+    if (log_every == 0) log_every = 1;
+    struct reply_filter rf = {"at", 0};
+    struct cmd_out events_out = {write_errors, &rf};
+    double t0 = wall_s();
+    if (csv) csv_row(csv, &s);
+    while (s.running) {
+        scenario_dispatch(&sc, &s, &events_out);
+        sim_step(&s);
+        if (csv && (s.state.step % log_every == 0 || !s.running)) {
+            csv_row(csv, &s);
+        }
+    }
+    double wall = wall_s() - t0;
+    if (csv) fclose(csv);
+    print_summary(&s, scenario_path ? base_name(scenario_path) : "default", wall);
+    return sc.errors ? 1 : 0;
+}

@@ -1,0 +1,63 @@
+/* Brake pneumatics and friction brake, per brake cylinder.
+ *
+ * Demand path (brake control -> relay valve -> pipe): a change of the demanded pressure reaches
+ * the cylinder after the dead time t_dead, then the cylinder follows it as a first-order lag
+ * with time constant tau_fill (seed: 0.6 s lag, 0.15 s dead time).
+ * Dump valve at the cylinder, acting within the step it is set:
+ *   FILL (no coil): pressure -> delayed demand with tau_fill;
+ *   HOLD (hold coil): pressure frozen;
+ *   VENT (hold + vent coils): pressure -> 0 with tau_vent.
+ * Both lags are integrated exactly for piecewise-constant targets (coefficients 1 - e^(-h/tau)
+ * computed once), so the pressure is exact at any step size.
+ * Brake force per disk (seed): F = mu_pad (P A_p - F_spring P / P_max) l_r eta, linear in P. */
+#ifndef WSP_MODEL_BRAKE_H
+#define WSP_MODEL_BRAKE_H
+
+#include <stdint.h>
+
+#define BRAKE_MAX_CYL 4
+#define BRAKE_QUEUE 8 /* pending demand changes inside the dead time, per cylinder set */
+
+enum valve_state { VALVE_FILL = 0, VALVE_HOLD = 1, VALVE_VENT = 2 };
+
+struct brake_params {
+    float mu_pad;    /* pad/disk friction coefficient */
+    float a_piston;  /* effective piston area, m^2 */
+    float f_spring;  /* return spring force at P_max, N */
+    float p_max;     /* maximum cylinder pressure, Pa */
+    float lever;     /* caliper lever ratio */
+    float eta;       /* brake rigging efficiency */
+    float r_disk;    /* friction radius of a disk, m */
+    int n_disk;      /* disks per wheelset */
+    float tau_fill;  /* cylinder fill time constant, s */
+    float t_dead;    /* dead time of the demand path, s */
+    float tau_vent;  /* cylinder vent time constant through the dump valve, s */
+    int per_axle;    /* 0: one cylinder and dump valve per bogie (seed); 1: per axle */
+};
+
+struct brake_consts {
+    float force_per_pa;  /* disk friction force per cylinder pascal, N/Pa */
+    float k_fill;        /* 1 - e^(-h / tau_fill) */
+    float k_vent;        /* 1 - e^(-h / tau_vent) */
+    uint32_t dead_steps; /* dead time in steps */
+};
+
+struct brake_state {
+    float p_cyl[BRAKE_MAX_CYL]; /* cylinder pressure, Pa */
+    float p_target;             /* demand that has passed the dead time, Pa */
+    float p_demand_last;        /* last demand seen, to detect changes */
+    uint64_t due[BRAKE_QUEUE];  /* step at which each pending demand arrives */
+    float value[BRAKE_QUEUE];
+    uint8_t head, count;
+};
+
+/* Returns -1 (consts untouched) for non-physical parameters. */
+int brake_prepare(const struct brake_params *p, float dt, struct brake_consts *c);
+void brake_reset(struct brake_state *s, float p_start);
+/* Advance the pressures of n_cyl cylinders by one step taken at step number `step`. */
+void brake_step(const struct brake_consts *c, struct brake_state *s, int n_cyl, uint64_t step,
+                float p_demand, const enum valve_state *valve);
+/* Pressure that makes a disk friction force f (N); clamped to [0, p_max]. */
+float brake_pressure_for_force(const struct brake_params *p, const struct brake_consts *c, float f);
+
+#endif

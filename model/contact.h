@@ -1,0 +1,47 @@
+/* Wheel/rail longitudinal creep force for one wheel.
+ *
+ * Creepage s = (V - r w) / D with V the wheelset's forward speed and D = max(|V|, v_reg):
+ * above v_reg this is the seed's creepage; below it the law turns into a viscous one, so the
+ * force stays finite and smooth through standstill (see model/plant.c for why that is stable).
+ *
+ * Kalker (linear, saturated; seed eq. for f):
+ *   F = clamp(f s, -mu N, mu N),  f = G ab C11,  ab = [1.5 (1 - nu^2) N r0 / E]^(2/3)
+ *   (ab = a b, the product of the Hertz contact semi-axes for a circular patch).
+ * Polach (Wear 258 (2005) 992-1000), longitudinal only, with falling friction:
+ *   F = 2 N mu / pi * (kA eps / (1 + (kA eps)^2) + atan(kS eps)),
+ *   eps = pi G ab C11 / (4 N mu) * s   (Polach's gradient with C = 3 G C11 / (8 a)),
+ *   mu = mu0 [(1 - A) e^(-B w) + A],   w = |V - r w| the slip velocity, mu0 the axle's friction.
+ *   For small s it reduces to (kA + kS)/2 times Kalker's linear law. */
+#ifndef WSP_MODEL_CONTACT_H
+#define WSP_MODEL_CONTACT_H
+
+enum contact_model { CONTACT_KALKER = 0, CONTACT_POLACH = 1 };
+
+struct contact_params {
+    enum contact_model model;
+    float e_young;  /* Young's modulus of wheel and rail steel, Pa */
+    float poisson;  /* Poisson's ratio */
+    float c11;      /* Kalker's longitudinal creep coefficient for the patch shape */
+    float v_reg;    /* creepage regularisation speed, m/s */
+    float ka, ks;   /* Polach reduction factors in the adhesion and slip areas */
+    float a_inf;    /* Polach: ratio of friction at infinite slip velocity to mu0 */
+    float b_decay;  /* Polach: friction decay with slip velocity, s/m */
+};
+
+/* Published Polach parameter sets (Polach 2005, table 2). */
+void contact_polach_dry(struct contact_params *p);
+void contact_polach_wet(struct contact_params *p);
+
+struct contact_result {
+    float force; /* creep force on the wheel, N, positive when it brakes the wheelset (V > r w) */
+    float dfds;  /* d force / d creepage at constant friction, >= 0, for the implicit solver */
+};
+
+/* Constant factor of the Kalker coefficient: f = kalker_k * N^(2/3). */
+float contact_kalker_factor(const struct contact_params *p, float r0);
+
+/* Creep force at creepage s, slip velocity w_slip (m/s), wheel load n (N), friction mu. */
+struct contact_result contact_force(const struct contact_params *p, float kalker_k, float s,
+                                    float w_slip, float n, float mu);
+
+#endif

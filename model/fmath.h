@@ -1,0 +1,23 @@
+/* Float32 approximations of the transcendental functions the plant needs.
+ * Written here (not taken from libm) so the native build and the Cortex-M4F build
+ * compute bit-identical results: they use only +, -, *, / and integer bit operations,
+ * which IEEE 754 defines exactly on both. Error bounds are asserted in tests/test_fmath.c. */
+#ifndef WSP_MODEL_FMATH_H
+#define WSP_MODEL_FMATH_H
+
+/* e^x; relative error below 2e-7 for x in [-87, 88]; 0 below, +HUGE (3.4e38) above. */
+float fm_expf(float x);
+
+/* atan(x) in radians; absolute error below 2e-7 for every finite x. */
+float fm_atanf(float x);
+
+/* x^(1/3) for x >= 0 (0 for x <= 0); relative error below 2e-7. */
+float fm_cbrtf(float x);
+
+/* |x| and the larger/smaller of two values, without libm. */
+static inline float fm_absf(float x) { return x < 0.0f ? -x : x; }
+static inline float fm_maxf(float a, float b) { return a > b ? a : b; }
+static inline float fm_minf(float a, float b) { return a < b ? a : b; }
+static inline float fm_clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+#endif

@@ -1,0 +1,119 @@
+/* The plant: one trailer car (carbody, two bogies, four wheelsets) on straight level track,
+ * its suspensions, wheel/rail creep forces and brake pneumatics. Pure C, no I/O, no globals.
+ *
+ * Use:   plant_prepare(&params, &consts);            once per parameter set
+ *        plant_reset(&consts, &state, v0, p_start);  start of a run
+ *        plant_step(&consts, &state, &inputs);       every step h = params.dt
+ * The equations, sign conventions and the integrator are documented in model/plant.c. */
+#ifndef WSP_MODEL_PLANT_H
+#define WSP_MODEL_PLANT_H
+
+#include <stdint.h>
+
+#include "model/brake.h"
+#include "model/contact.h"
+
+#define PLANT_AXLES 4
+#define PLANT_BOGIES 2
+#define PLANT_BODIES 7 /* carbody, 2 bogies, 4 wheelsets */
+
+/* Fixed-point scales for quantities that accumulate over long runs. */
+#define PLANT_ANGLE_ONE_REV ((int64_t)1 << 32) /* wheel angle unit: 2^-32 revolution */
+#define PLANT_POS_ONE_M ((int64_t)1 << 32)     /* position unit: 2^-32 m */
+
+struct plant_params {
+    float dt; /* integration step, s */
+    float g;  /* gravity, m/s^2 */
+
+    /* Masses and pitch / spin inertias. */
+    float m_body, i_body;   /* carbody: kg, kg m^2 (pitch) */
+    float m_bogie, i_bogie; /* one bogie frame with its brake equipment: kg, kg m^2 (pitch) */
+    float m_ws, i_ws;       /* one wheelset with its disks: kg, kg m^2 (spin) */
+
+    /* Geometry: longitudinal half distances and heights above rail of each body's centre of
+     * gravity and of each suspension element. */
+    float l1;       /* half distance between bogie centres, m */
+    float l2;       /* half wheelbase of a bogie, m */
+    float h_body;   /* carbody CG height, m */
+    float h_bogie;  /* bogie CG height, m */
+    float h_as;     /* air spring (secondary) height, m */
+    float h_yd;     /* yaw damper height, m */
+    float h_tl;     /* traction link height, m */
+    float r_wheel[PLANT_AXLES]; /* rolling radius of each wheelset, m */
+
+    /* Suspension, per element (one side of the car unless noted). */
+    float kx_as, cx_as, kz_as, cz_as; /* air spring: N/m, N s/m */
+    float cx_yd;                      /* yaw damper, longitudinal: N s/m */
+    float kx_tl;                      /* traction link, one per bogie: N/m */
+    float kx_ps, cx_ps, kz_ps, cz_ps; /* primary suspension per axle box: N/m, N s/m */
+
+    struct contact_params contact;
+    struct brake_params brake;
+};
+
+/* Constants derived once from the parameters: a plant_step never recomputes them. */
+struct plant_consts {
+    struct plant_params p;
+    int n_cyl;                    /* brake cylinders: 2 (per bogie) or 4 (per axle) */
+    float n_static[PLANT_AXLES];  /* static load per wheel, N */
+    float kalker_k[PLANT_AXLES];  /* Kalker coefficient per N^(2/3), per wheelset */
+    float mass_total;             /* all bodies, kg */
+    float angle_per_rad;          /* wheel angle units per radian turned */
+    float pos_per_m;              /* position units per metre */
+    struct brake_consts brake;
+};
+
+/* Outputs of one step, per wheelset, for telemetry and logging. */
+struct plant_axle_out {
+    float creep;       /* creepage (V - r w) / V, regularised near standstill */
+    float f_creep;     /* creep force per wheel, N, positive braking */
+    float n_wheel;     /* wheel load per wheel, N */
+    float brake_force; /* friction force per disk actually transmitted, N */
+    float v_wheel;     /* peripheral speed r w, m/s */
+};
+
+struct plant_state {
+    uint64_t step;       /* steps since reset: the run clock is step * dt */
+    int64_t x_pos;       /* carbody position since reset, PLANT_POS_ONE_M units */
+    /* Body coordinates, deviations from the static equilibrium; longitudinal deviations of
+     * bogies and wheelsets are relative to the carbody so they keep full float precision. */
+    float v_body, z_body, vz_body, th_body, om_body;
+    float dx_bogie[PLANT_BOGIES], v_bogie[PLANT_BOGIES], z_bogie[PLANT_BOGIES];
+    float vz_bogie[PLANT_BOGIES], th_bogie[PLANT_BOGIES], om_bogie[PLANT_BOGIES];
+    float dx_ws[PLANT_AXLES], v_ws[PLANT_AXLES];
+    float w_ws[PLANT_AXLES];       /* spin rate, rad/s, positive rolling forwards */
+    int64_t angle[PLANT_AXLES];    /* spin angle, PLANT_ANGLE_ONE_REV units */
+    /* Rounding residuals of the compensated sums of the large, slowly changing speeds. */
+    float err_v_body, err_v_bogie[PLANT_BOGIES], err_v_ws[PLANT_AXLES], err_w_ws[PLANT_AXLES];
+    float brake_torque[PLANT_AXLES]; /* friction torque transmitted in the last step, N m */
+    uint8_t stuck[PLANT_AXLES];    /* 1 while the brake holds the wheel at w = 0 */
+    struct brake_state brake;
+    struct plant_axle_out out[PLANT_AXLES];
+};
+
+struct plant_inputs {
+    float mu[PLANT_AXLES];                 /* friction coefficient available at each wheelset */
+    float p_demand;                        /* brake cylinder pressure demanded, Pa */
+    enum valve_state valve[BRAKE_MAX_CYL]; /* dump valve state per cylinder */
+};
+
+/* Fill consts from params; returns 0, or -1 if the parameters are not physical
+ * (non-positive masses, steps, radii ...), leaving consts untouched. */
+int plant_prepare(const struct plant_params *p, struct plant_consts *c);
+
+/* Start of a run at speed v0 (m/s), all bodies in static equilibrium, wheels rolling,
+ * brake cylinders at p_start (Pa) with no pending demand. */
+void plant_reset(const struct plant_consts *c, struct plant_state *s, float v0, float p_start);
+
+void plant_step(const struct plant_consts *c, struct plant_state *s, const struct plant_inputs *in);
+
+/* The documented default parameter set: a Hanvit-200-class tilting trailer car
+ * (model/hanvit200.c says where each value comes from). */
+void plant_params_default(struct plant_params *p);
+
+/* Derived readings. */
+float plant_time_s(const struct plant_consts *c, const struct plant_state *s);
+double plant_position_m(const struct plant_state *s);
+int plant_cylinder_of_axle(const struct plant_consts *c, int axle);
+
+#endif

@@ -1,0 +1,47 @@
+/* The project's float approximations against the double-precision C library. */
+#include "model/fmath.h"
+#include "tests/check.h"
+
+#include <math.h>
+
+int main(void)
+{
+    double max_exp = 0.0, max_atan = 0.0, max_cbrt = 0.0;
+    /* exp: sweep the whole range the plant uses (exp(-B w) and pneumatic coefficients, x <= 0)
+     * and the positive side; relative error bound 2e-7 is ~1.7 float ulps. */
+    for (int i = 0; i <= 200000; i++) {
+        float x = -87.0f + 175.0f * (float)i / 200000.0f;
+        double ref = exp((double)x);
+        double err = fabs((double)fm_expf(x) - ref) / ref;
+        if (err > max_exp) max_exp = err;
+    }
+    /* atan: absolute error bound 2e-7 rad over a logarithmic sweep of both signs. */
+    for (int i = 0; i <= 200000; i++) {
+        double x = pow(10.0, -8.0 + 16.0 * i / 200000.0);
+        for (int s = -1; s <= 1; s += 2) {
+            float xf = (float)(s * x);
+            double err = fabs((double)fm_atanf(xf) - atan((double)xf));
+            if (err > max_atan) max_atan = err;
+        }
+    }
+    /* cbrt: relative error bound 2e-7 over wheel loads and contact quantities (1e-12 .. 1e12). */
+    for (int i = 0; i <= 200000; i++) {
+        float x = (float)pow(10.0, -12.0 + 24.0 * i / 200000.0);
+        double ref = cbrt((double)x);
+        double err = fabs((double)fm_cbrtf(x) - ref) / ref;
+        if (err > max_cbrt) max_cbrt = err;
+    }
+    printf("fm_expf max rel err %.3g, fm_atanf max abs err %.3g, fm_cbrtf max rel err %.3g\n",
+           max_exp, max_atan, max_cbrt);
+    CHECK(max_exp < 2e-7);
+    CHECK(max_atan < 2e-7);
+    CHECK(max_cbrt < 2e-7);
+    /* Edge cases: exact zeros and the clamped ends. */
+    CHECK(fm_expf(0.0f) == 1.0f);
+    CHECK(fm_expf(-100.0f) == 0.0f);
+    CHECK(fm_atanf(0.0f) == 0.0f);
+    CHECK_NEAR(fm_atanf(1e30f), 1.5707963267948966, 2e-7);
+    CHECK(fm_cbrtf(0.0f) == 0.0f);
+    CHECK(fm_cbrtf(-1.0f) == 0.0f);
+    return check_report("test_fmath");
+}

@@ -1,0 +1,15 @@
+# Unit test table: each test binary tests/<name>.c links exactly the sources listed here.
+# The same table is cross-built for QEMU by hal/qemu/family.mk.
+UNIT_TESTS :=
+
+UNIT_TESTS += test_fmath
+test_fmath_SRCS := model/fmath.c
+
+UNIT_TESTS += test_contact
+test_contact_SRCS := model/contact.c model/fmath.c
+
+UNIT_TESTS += test_brake
+test_brake_SRCS := model/brake.c model/hanvit200.c model/contact.c model/fmath.c
+
+UNIT_TESTS += test_plant
+test_plant_SRCS := model/plant.c model/brake.c model/contact.c model/fmath.c model/hanvit200.c
