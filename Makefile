@@ -56,13 +56,17 @@ deps:
 
 # ---- the seed's scenarios --------------------------------------------------------------
 SCENARIOS := host-sim/scenarios
-RUN_SCENARIOS := $(SCENARIOS)/b_emergency_low_adhesion.wsp
+RUN_SCENARIOS := $(SCENARIOS)/b_emergency_low_adhesion.wsp $(SCENARIOS)/c_emergency_low_adhesion_wsp.wsp
 
 run: deps $(BUILD)/host-sim
-	@for s in $(RUN_SCENARIOS); do echo "== $$s"; $(BUILD)/host-sim $$s || exit 1; echo; done
+	@mkdir -p $(BUILD)/run
+	@for s in $(RUN_SCENARIOS); do n=$$(basename $$s .wsp); echo "== $$n"; \
+	  $(BUILD)/host-sim $$s > $(BUILD)/run/$$n.txt || exit 1; cat $(BUILD)/run/$$n.txt; echo; done
+	@$(PYTHON) tools/summary_table.py $(foreach s,$(RUN_SCENARIOS),$(BUILD)/run/$(basename $(notdir $(s))).txt)
 
 integration-test: $(BUILD)/host-sim
 	$(PYTHON) tests/test_scenarios.py
+	$(PYTHON) tests/test_bench.py
 
 test: deps
 	@$(MAKE) --no-print-directory unit-test integration-test

@@ -155,6 +155,13 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
         cmd_puts(out, "\n");
         return 0;
     }
+    static const char *const no_arg[] = {"params", "run", "stop", "reset", "status", "version",
+                                         "help", NULL};
+    int known = 0;
+    for (int i = 0; no_arg[i]; i++) known |= strcmp(c, no_arg[i]) == 0;
+    if (!known) {
+        return cmd_error(out, ERR_UNKNOWN_COMMAND, "unknown command (try help)");
+    }
     if (n != 1) {
         return cmd_error(out, ERR_SYNTAX, "this command takes no arguments");
     }

@@ -56,6 +56,18 @@ static const struct param_desc params[] = {
      "CSV time series rate"},
     {"wsp", PARAM_ENUM, CF(wsp), "-", 0, 0, wsp_modes, 0,
      "WSP controller acting on the dump valves: off (valves stay in fill) | ref"},
+    {"tooth.count", PARAM_INT, CF(teeth), "-", 1, 1000, NULL, 0,
+     "tooth-wheel teeth per revolution (every axle)"},
+    {"tooth.channel_b", PARAM_INT, CF(channel_b), "-", 0, 1, NULL, 0,
+     "1: emit a second channel per axle, 90 degrees behind (8 outputs)"},
+    {"axle1.diameter", PARAM_FLOAT, CF(diameter[0]), "m", 0.0f, 1.4f, NULL, 0,
+     "wheel diameter of wheelset 1; 0 = 2 * wheel.radius"},
+    {"axle2.diameter", PARAM_FLOAT, CF(diameter[1]), "m", 0.0f, 1.4f, NULL, 0,
+     "wheel diameter of wheelset 2; 0 = 2 * wheel.radius"},
+    {"axle3.diameter", PARAM_FLOAT, CF(diameter[2]), "m", 0.0f, 1.4f, NULL, 0,
+     "wheel diameter of wheelset 3; 0 = 2 * wheel.radius"},
+    {"axle4.diameter", PARAM_FLOAT, CF(diameter[3]), "m", 0.0f, 1.4f, NULL, 0,
+     "wheel diameter of wheelset 4; 0 = 2 * wheel.radius"},
     /* Car body and running gear */
     {"car.m_body", PARAM_FLOAT, PF(m_body), "kg", 1000.0f, 100000.0f, NULL, 0, "carbody mass"},
     {"car.i_body", PARAM_FLOAT, PF(i_body), "kg m^2", 1e4f, 1e8f, NULL, 0,
@@ -148,6 +160,13 @@ void config_defaults(struct wsp_config *cfg)
     cfg->stop_at_rest = 1;
     cfg->log_rate = 100.0f;
     cfg->wsp = WSP_OFF;
+    cfg->teeth = 100;
+    cfg->channel_b = 0;
+}
+
+float config_axle_diameter(const struct wsp_config *cfg, int i)
+{
+    return cfg->diameter[i] > 0.0f ? cfg->diameter[i] : 2.0f * cfg->wheel_radius;
 }
 
 size_t param_count(void) { return sizeof params / sizeof params[0]; }
@@ -433,7 +452,7 @@ void config_to_plant(const struct wsp_config *cfg, struct plant_params *p)
 {
     *p = cfg->plant;
     for (int i = 0; i < PLANT_AXLES; i++) {
-        p->r_wheel[i] = cfg->wheel_radius;
+        p->r_wheel[i] = 0.5f * config_axle_diameter(cfg, i);
     }
     p->brake.p_max = cfg->p_max_kpa * 1000.0f;
     if (cfg->polach == POLACH_WET) {

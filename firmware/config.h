@@ -34,6 +34,9 @@ struct wsp_config {
     int stop_at_rest;
     float log_rate;
     int wsp;
+    int teeth;                      /* tooth-wheel teeth per revolution */
+    int channel_b;                  /* 1: second sensor channel at 90 degrees */
+    float diameter[PLANT_AXLES];    /* per axle wheel diameter, m; 0 = 2 * wheel.radius */
 };
 
 enum param_type { PARAM_FLOAT, PARAM_INT, PARAM_ENUM };
@@ -75,6 +78,9 @@ int param_set(struct wsp_config *cfg, const char *name, const char *value, int r
 /* Format the current value (as param_set accepts it) into buf; returns its length. */
 size_t param_format(const struct wsp_config *cfg, const struct param_desc *d, char *buf,
                     size_t cap);
+
+/* Diameter of axle i as the model uses it, m. */
+float config_axle_diameter(const struct wsp_config *cfg, int i);
 
 /* Build the model's parameters from the configuration. */
 void config_to_plant(const struct wsp_config *cfg, struct plant_params *p);

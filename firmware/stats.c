@@ -33,6 +33,10 @@ void stats_update(struct run_stats *st, const struct plant_consts *c, const stru
     for (int k = 0; k < c->n_cyl; k++) {
         if (valve[k] == VALVE_VENT) {
             st->vent_steps[k]++;
+            if (st->last_valve[k] != VALVE_VENT) {
+                st->vent_cycles[k]++;
+            }
         }
+        st->last_valve[k] = valve[k];
     }
 }

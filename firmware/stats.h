@@ -19,6 +19,8 @@ struct run_stats {
     unsigned long slide_steps[PLANT_AXLES];
     unsigned long locked_steps[PLANT_AXLES];
     unsigned long vent_steps[BRAKE_MAX_CYL];
+    unsigned long vent_cycles[BRAKE_MAX_CYL]; /* changes into VENT */
+    enum valve_state last_valve[BRAKE_MAX_CYL];
     double revs[PLANT_AXLES]; /* wheel revolutions */
     unsigned long steps;
 };

@@ -1,6 +1,6 @@
 /* host-sim: the plant and emulator core on a PC.
  *
- *   host-sim [--set NAME=VALUE ...] [--csv FILE] [--params] [SCENARIO_FILE]
+ *   host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--params] [SCENARIO_FILE]
  *
  * Runs the scenario as fast as it can (not in real time) until the car stops or sim.t_end,
  * then prints the summary, one key=value per line. --params prints every parameter as
@@ -14,6 +14,7 @@
 #include "firmware/cmd.h"
 #include "firmware/scenario.h"
 #include "firmware/sim.h"
+#include "host-sim/bench.h"
 
 
 /* Replies to scenario and flag commands: errors to stderr, OK replies dropped. */
@@ -32,7 +33,7 @@ static void write_errors(void *ctx, const char *text, size_t len)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: host-sim [--set NAME=VALUE ...] [--csv FILE] [--params] [SCENARIO_FILE]\n"
+    fprintf(stderr, "usage: host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--params] [SCENARIO_FILE]\n"
                     "       parameters: host-sim --params\n");
 }
 
@@ -77,7 +78,7 @@ static void csv_row(FILE *f, const struct sim *s)
     fprintf(f, "\n");
 }
 
-static void print_summary(const struct sim *s, const char *name, double wall)
+static void print_summary(const struct sim *s, const struct bench *b, const char *name, double wall)
 {
     const struct run_stats *r = &s->stats;
     const double dt = (double)s->consts.p.dt;
@@ -97,7 +98,10 @@ static void print_summary(const struct sim *s, const char *name, double wall)
     }
     for (int k = 0; k < s->consts.n_cyl; k++) {
         printf("valve%d_vent_time_s=%.3f\n", k + 1, (double)r->vent_steps[k] * dt);
+        printf("valve%d_vent_cycles=%lu\n", k + 1, r->vent_cycles[k]);
     }
+    printf("wsp_watchdog_trips=%u\n", b->ascu.watchdog_trips);
+    printf("drive_line_fault_steps=%u\n", b->fault_steps);
     printf("sim_dt_s=%g\n", dt);
     printf("sim_steps=%lu\n", r->steps);
     printf("wall_time_s=%.3f\n", wall);
@@ -154,7 +158,7 @@ int main(int argc, char **argv)
     static struct scenario sc;
     sim_init(&s);
     scenario_init(&sc);
-    const char *csv_path = NULL, *scenario_path = NULL;
+    const char *csv_path = NULL, *scenario_path = NULL, *vcd_path = NULL;
     int list_params = 0;
     /* Flags are applied after the scenario's own settings, so they override them. */
     const char *sets[64];
@@ -168,6 +172,8 @@ int main(int argc, char **argv)
             sets[n_sets++] = argv[++i];
         } else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
             csv_path = argv[++i];
+        } else if (strcmp(argv[i], "--vcd") == 0 && i + 1 < argc) {
+            vcd_path = argv[++i];
         } else if (strcmp(argv[i], "--params") == 0) {
             list_params = 1;
         } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
@@ -213,6 +219,16 @@ int main(int argc, char **argv)
         fprintf(stderr, "host-sim: ERR %02d %s\n", ERR_INVALID, why);
         return 2;
     }
+    static struct bench bench;
+    static struct vcd vcd;
+    if (bench_init(&bench, &s, NULL, &why) != 0) {
+        fprintf(stderr, "host-sim: ERR %02d %s\n", ERR_INVALID, why);
+        return 2;
+    }
+    if (vcd_path && bench_vcd_open(&bench, &vcd, &s, vcd_path) != 0) {
+        fprintf(stderr, "host-sim: cannot write %s\n", vcd_path);
+        return 2;
+    }
     FILE *csv = NULL;
     if (csv_path) {
         csv = fopen(csv_path, "w");
@@ -231,12 +247,17 @@ int main(int argc, char **argv)
     while (s.running) {
         scenario_dispatch(&sc, &s, &events_out);
         sim_step(&s);
+        if (bench_step(&bench, &s) != 0) {
+            fprintf(stderr, "host-sim: tooth engine error at t=%g s\n", (double)sim_time_s(&s));
+            return 1;
+        }
         if (csv && (s.state.step % log_every == 0 || !s.running)) {
             csv_row(csv, &s);
         }
     }
     double wall = wall_s() - t0;
     if (csv) fclose(csv);
-    print_summary(&s, scenario_path ? base_name(scenario_path) : "default", wall);
+    vcd_close(&vcd);
+    print_summary(&s, &bench, scenario_path ? base_name(scenario_path) : "default", wall);
     return sc.errors ? 1 : 0;
 }

@@ -2,6 +2,12 @@
 # The same table is cross-built for QEMU by hal/qemu/family.mk.
 UNIT_TESTS :=
 
+UNIT_TESTS += test_tooth
+test_tooth_SRCS := firmware/tooth.c
+
+UNIT_TESTS += test_valve
+test_valve_SRCS := firmware/valve.c
+
 UNIT_TESTS += test_fmath
 test_fmath_SRCS := model/fmath.c
 
@@ -13,3 +19,8 @@ test_brake_SRCS := model/brake.c model/hanvit200.c model/contact.c model/fmath.c
 
 UNIT_TESTS += test_plant
 test_plant_SRCS := model/plant.c model/brake.c model/contact.c model/fmath.c model/hanvit200.c
+
+UNIT_TESTS += test_cmd
+test_cmd_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.c \
+                 firmware/scenario.c model/plant.c model/brake.c model/contact.c model/fmath.c \
+                 model/hanvit200.c

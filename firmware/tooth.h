@@ -1,0 +1,175 @@
+/* Tooth engine: wheel spin angles -> edge times of the simulated tooth-wheel speed sensors.
+ * Pure C11, no I/O, no globals, no allocation; the HAL turns the edges into output-compare
+ * toggles (32-bit timers, one tick resolution).
+ *
+ * Angles and time.
+ *   Each axle's spin angle is an int64_t in units of 2^-32 revolution (TOOTH_ONE_REV), as the
+ *   plant model accumulates it. Time is a uint64_t count of timer ticks (84 MHz on the board).
+ *   tooth_step() is given the angles at the end of a model step and that step's end tick;
+ *   within the step the angle is taken as linear between the previous and the new sample.
+ *
+ * Outputs (numbering fixed whether or not channel B is enabled):
+ *   output 2k   = axle k, channel A
+ *   output 2k+1 = axle k, channel B (lags A by a quarter tooth = 90 electrical degrees);
+ *                 inactive (no edges, level 0, calls on it rejected) unless cfg.channel_b.
+ *
+ * Level convention (a pure function of the angle, N teeth, 50 % duty):
+ *   channel A: k = floor(angle * 2N / 2^32),          level = (k even) ? 1 : 0
+ *   channel B: k = floor((angle * 2N - 2^31) / 2^32),  level = (k even) ? 1 : 0
+ *   So half-tooth 2t is the high half of tooth t and 2t+1 its low half; at angle 0, A has just
+ *   risen. B(angle) = A(angle - quarter tooth): when the wheel rolls forwards B rises a quarter
+ *   tooth after A, rolling backwards it rises a quarter tooth before.
+ *
+ * Boundary convention (half-open): half-tooth k is the angle interval [b_k, b_(k+1)), with
+ *   b_k the smallest integer angle whose k above equals k. A step from a0 to a1 > a0 crosses
+ *   exactly the boundaries with a0 < b <= a1; a step to a1 < a0 those with a1 < b <= a0. A
+ *   sample landing exactly on a boundary therefore emits its edge in the step that arrives
+ *   there, once; the next step leaving it forwards emits nothing for it. Edge ticks come from
+ *   the real-valued boundary position (k * 2^32 / 2N, exact in the 2N-scaled integers used
+ *   here), not from the integer b_k, so slow wheels are not quantised by the angle unit.
+ *
+ * Edges.
+ *   Per step every level change of every active output is emitted into the caller's array,
+ *   sorted by tick (ties: lower output first). Tick = exact interpolated crossing rounded to
+ *   the nearest tick; the error is at most 0.5 + 2N*|d_angle|*dt/2^63 ticks, dt = step length
+ *   in ticks (the second term is the per-step fixed-point reciprocal: at 41 rev/s with 1 ms
+ *   steps at 84 MHz it is 4e-4 tick for N = 120 and 3.2e-3 for N = 1000). Every crossing of a
+ *   step lies in [step start, step end].
+ *   Ticks of one output strictly increase over the whole run: an edge that would land on or
+ *   before its output's previous edge is moved to previous + 1 (only happens with jitter, or
+ *   if the wheel reverses exactly on a boundary, which gives a one-tick pulse, or at rates no
+ *   wheel reaches: consecutive boundaries less than a tick apart).
+ *   Edge counts (invariant, tested): with no fault, the edges an output emits in a step equal
+ *   the number of its half-tooth boundaries crossed, |k(a1) - k(a0)|; the cumulative `edges`
+ *   counts both directions, `net` is signed (+1 forwards, -1 backwards) and always equals
+ *   k(now) - k(at init) for an output that has never had a fault.
+ *
+ * Capacity policy: all or nothing. Before changing anything tooth_step() computes the number
+ *   of edges this step can emit (tooth_step_need(): crossings plus one possible fault
+ *   transition per output); if that exceeds the capacity it returns TOOTH_ERR_CAPACITY and
+ *   changes nothing (angles, tick, levels, counters, PRNGs), so the step can be retried with a
+ *   bigger array. Size the array once with tooth_edges_bound(): per output
+ *   floor(2N * max_step_angle / 2^32) + 2 (the +2: one partial half-tooth and one transition).
+ *   Example: 400 km/h, wheel radius 0.43 m -> 41.1 rev/s; 1 ms steps -> max_step_angle =
+ *   0.0411 * 2^32 = 1.77e8; N = 120 -> 11 edges per output, 88 for 8 outputs.
+ *
+ * Faults (per output, changeable at any time between steps; see struct tooth_fault).
+ *   A fault change takes effect at the start of the next tooth_step(), i.e. at the previous
+ *   step's end tick. If the output's level under the new setting (from the angle at that
+ *   instant) differs from its current level, exactly one transition edge is emitted at that
+ *   tick (or previous edge + 1). This covers setting and clearing alike: clearing any fault
+ *   therefore returns the output to the exact angle-derived level with at most one edge, and
+ *   exact edges from then on. Transition edges count in `edges` but not in `net`.
+ *
+ * Cost per step on a Cortex-M4F: per axle that crosses a boundary, one 64-bit division (the
+ * reciprocal of the angle advance; channel B reuses A's unless its tooth count differs); per
+ * edge one 64x64 multiply, a shift and a merge over at most 8 outputs. No floating point. */
+#ifndef WSP_FIRMWARE_TOOTH_H
+#define WSP_FIRMWARE_TOOTH_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define TOOTH_ONE_REV ((int64_t)1 << 32) /* angle units per revolution */
+#define TOOTH_MAX_AXLES 4u
+#define TOOTH_MAX_OUTPUTS (2u * TOOTH_MAX_AXLES)
+#define TOOTH_TEETH_MIN 1u
+#define TOOTH_TEETH_MAX 1000u
+/* Per-step limits: half a revolution (5000 rev/s at 100 us steps) and 2^32-1 ticks (51 s at
+ * 84 MHz) keep every intermediate product inside 64 bits. */
+#define TOOTH_MAX_STEP_ANGLE ((uint64_t)1 << 31)
+#define TOOTH_MAX_STEP_TICKS (((uint64_t)1 << 32) - 1u)
+#define TOOTH_JITTER_MAX ((uint32_t)1 << 24) /* ticks; 0.2 s at 84 MHz */
+
+/* Return codes (negative); a failing call changes nothing. */
+#define TOOTH_ERR_ARG (-1)      /* null pointer, bad output index, bad config or fault values */
+#define TOOTH_ERR_TIME (-2)     /* step end tick not after the previous one, or step too long */
+#define TOOTH_ERR_RANGE (-3)    /* an angle moved more than TOOTH_MAX_STEP_ANGLE in one step */
+#define TOOTH_ERR_CAPACITY (-4) /* edge array too small for this step (see tooth_step_need) */
+
+struct tooth_config {
+    uint32_t axles;                  /* 1..TOOTH_MAX_AXLES */
+    uint32_t teeth[TOOTH_MAX_AXLES]; /* N per axle, TOOTH_TEETH_MIN..TOOTH_TEETH_MAX */
+    bool channel_b;                  /* emit the quadrature channel on the odd outputs */
+};
+
+/* What drives an output pin. */
+enum tooth_drive {
+    TOOTH_DRIVE_NORMAL = 0, /* level from the angle (with the other fault fields applied) */
+    TOOTH_DRIVE_OPEN,       /* open circuit: level 0 (idle) and tooth_is_open(): HAL tri-states */
+    TOOTH_DRIVE_STUCK_HIGH, /* level 1, no edges */
+    TOOTH_DRIVE_STUCK_LOW   /* level 0, no edges */
+};
+
+/* Fault settings of one output; all zero = healthy. The fields combine: e.g. wrong tooth count
+ * plus missing teeth plus jitter. A non-NORMAL drive overrides the others while it is set. */
+struct tooth_fault {
+    enum tooth_drive drive;
+    uint32_t teeth;         /* 0: as configured; else wrong tooth count N' (1..1000): the output
+                               behaves exactly as if the wheel had N' teeth */
+    uint32_t missing_first; /* missing teeth: teeth missing_first .. missing_first+count-1 */
+    uint32_t missing_count; /*   (mod N_eff) of every revolution; the output stays at 0 through
+                               each missing tooth (its high half is suppressed); 0: none */
+    uint32_t jitter_ticks;  /* J: each edge moved by a uniform integer in [-J, +J], drawn from a
+                               xorshift32 PRNG; then clamped to >= the step start and > the
+                               output's previous edge, so edges never reorder; 0: none */
+    uint32_t jitter_seed;   /* PRNG seed, applied when the fault is set (0 -> a fixed nonzero
+                               seed): the same seed reproduces the same jitter sequence */
+};
+
+struct tooth_output {
+    struct tooth_fault fault;
+    uint64_t edges;      /* cumulative edges emitted, both directions and fault transitions */
+    int64_t net;         /* angle-driven edges, +1 forwards, -1 backwards */
+    uint64_t next_min;   /* earliest tick the next edge may take (previous edge + 1) */
+    uint32_t rng;        /* xorshift32 state for jitter */
+    uint8_t level;       /* current logical level, 0 or 1 */
+    bool open;           /* open circuit applied by the last step: the HAL tri-states the pin */
+};
+
+struct tooth_engine {
+    struct tooth_config cfg;
+    int64_t angle[TOOTH_MAX_AXLES]; /* angles at the end of the last accepted step */
+    uint64_t tick;                  /* end tick of the last accepted step */
+    struct tooth_output out[TOOTH_MAX_OUTPUTS];
+};
+
+struct tooth_edge {
+    uint64_t tick;
+    uint8_t output; /* 0..TOOTH_MAX_OUTPUTS-1, numbering above */
+    uint8_t level;  /* new level, 0 or 1 */
+};
+
+/* Validates cfg, starts every output at the level of angle[] (cfg.axles entries) with no
+ * edges, no faults, counters zero. The HAL sets its pins from tooth_level() after this. */
+int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int64_t *angle,
+               uint64_t tick);
+
+/* Replaces the fault settings of an active output (all-zero fault = clear) and reseeds its
+ * jitter PRNG. Validated against the output's effective tooth count; takes effect at the next
+ * tooth_step(). */
+int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_fault *f);
+
+/* One model step: angle[] (cfg.axles entries) at `tick`, the end of the step. Writes the step's
+ * edges to edges[0..], returns their number, or a negative TOOTH_ERR_* with nothing changed. */
+int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
+               struct tooth_edge *edges, size_t capacity);
+
+/* Edges a tooth_step(e, angle, ...) would need room for (upper bound: crossings plus
+ * transitions, before missing teeth remove some); a negative TOOTH_ERR_RANGE if an angle moved
+ * too far. */
+int tooth_step_need(const struct tooth_engine *e, const int64_t *angle);
+
+/* Worst-case edges per step for `outputs` outputs of at most `teeth` teeth (include any wrong
+ * tooth count you will inject) when no angle moves more than max_step_angle per step. */
+uint32_t tooth_edges_bound(uint32_t teeth, uint32_t outputs, uint64_t max_step_angle);
+
+/* Telemetry; an out-of-range or inactive output reads as level 0, not open, 0 edges. */
+uint8_t tooth_level(const struct tooth_engine *e, uint32_t output);
+bool tooth_is_open(const struct tooth_engine *e, uint32_t output);
+uint64_t tooth_edge_count(const struct tooth_engine *e, uint32_t output);
+int64_t tooth_net_count(const struct tooth_engine *e, uint32_t output);
+bool tooth_output_active(const struct tooth_engine *e, uint32_t output);
+
+#endif

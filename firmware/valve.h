@@ -1,0 +1,123 @@
+/* Valve drive-line decoder: timestamped edges of the ASCU's dump-valve coil drive lines ->
+ * filtered valve state per model step. Pure C11, no I/O, no globals, no allocation.
+ *
+ * Lines. Each dump valve has a hold coil line and a vent coil line; up to VDEC_MAX_VALVES
+ * valves (2 by default: one per bogie; 4 for per-axle valves). Line numbering:
+ *   line 2v = hold coil of valve v,  line 2v+1 = vent coil of valve v.
+ * Input capture delivers (line, tick, new level) for both edges, in time order per line
+ * (lines may interleave in any order). A line never seen is low (de-energised) since init.
+ * The HAL can feed a line's level at start-up as an edge at the init tick.
+ *
+ * Filter, per line (asymmetric, retriggerable; ticks of the input-capture timer):
+ *   - The line is "active" unless it has been continuously low for t_off.
+ *   - De-energised -> energised once the line has been HIGH FOR A TOTAL OF t_on since it
+ *     became active (high time accumulates across short low gaps, so contact bounce on closing
+ *     and a drive that chops from the start both count; a single glitch shorter than t_on
+ *     followed by t_off of quiet is forgotten).
+ *   - Energised -> de-energised once the line has been CONTINUOUSLY LOW for t_off.
+ *   t_off must exceed the longest low phase of a chopped holding drive (1 kHz at 20 % duty:
+ *   0.8 ms) and the longest gap inside a contact-bounce burst; t_on must exceed the longest
+ *   isolated glitch.
+ *   Defaults (vdec_default_config): t_on = 100 us, t_off = 2 ms (8400 and 168000 ticks at
+ *   84 MHz): 2.5x margin over the 0.8 ms chop gap, and far below the tens of ms a pneumatic
+ *   dump valve takes to move, so the filter never dominates the valve's own response.
+ *
+ * Latency (ASCU switching -> reported state):
+ *   energise:    exactly t_on after a clean rising edge; with a bounce burst, t_on of
+ *                accumulated high time (at most burst length + t_on); with a drive chopped
+ *                from the start at duty D and period T, at most t_on / D + T;
+ *   de-energise: exactly t_off after the last falling edge (after the last bounce);
+ *   reporting:   vdec_update(now) evaluates the filter at `now`, and the model consumes the
+ *                state in that step, so the worst case is the filter time plus one model step
+ *                (100 us). vdec_changed_at() gives the exact tick a change happened.
+ *   The filter is exact at tick resolution for any spacing of edges and updates: a line with
+ *   no edge for hours keeps its state; all times are 64-bit (no wrap handling needed).
+ *
+ * Valve state from the two filtered lines (values equal model/brake.h's enum valve_state for
+ * the three legal states, so the glue can cast them):
+ *   neither = FILL, hold = HOLD, hold + vent = VENT, vent without hold = FAULT.
+ *   FAULT is a distinct state and is never guessed away; note that an ASCU switching both
+ *   coils together can show a FAULT for the skew between its lines' filters (e.g. the hold
+ *   line's release bounce ending before the vent line's), which vdec_fault_count() shows. */
+#ifndef WSP_FIRMWARE_VALVE_H
+#define WSP_FIRMWARE_VALVE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define VDEC_MAX_VALVES 4u
+#define VDEC_MAX_LINES (2u * VDEC_MAX_VALVES)
+#define VDEC_LINE_HOLD(v) (2u * (v))
+#define VDEC_LINE_VENT(v) (2u * (v) + 1u)
+#define VDEC_DEFAULT_T_ON_US 100u
+#define VDEC_DEFAULT_T_OFF_US 2000u
+#define VDEC_MAX_FILTER_TICKS ((uint64_t)1 << 40) /* 3.6 h at 84 MHz; keeps sums in 64 bits */
+
+#define VDEC_ERR_ARG (-1) /* null pointer, bad line index or bad config; nothing changed */
+
+enum vdec_state { VDEC_FILL = 0, VDEC_HOLD = 1, VDEC_VENT = 2, VDEC_FAULT = 3 };
+
+struct vdec_config {
+    uint32_t valves;      /* 1..VDEC_MAX_VALVES */
+    uint64_t t_on_ticks;  /* accumulated high time to energise, 1..VDEC_MAX_FILTER_TICKS */
+    uint64_t t_off_ticks; /* continuous low time to de-energise, 1..VDEC_MAX_FILTER_TICKS */
+};
+
+struct vdec_line {
+    uint64_t since;      /* the filter has been evaluated up to this tick */
+    uint64_t low_since;  /* tick of the last falling edge (or init) */
+    uint64_t high_acc;   /* high time accumulated towards t_on while de-energised */
+    uint64_t changed_at; /* tick of the last filtered transition */
+    uint32_t edges;      /* edges received */
+    uint32_t late;       /* edges older than `since`, taken as arriving at `since` */
+    uint8_t raw;         /* last level received */
+    bool energised;      /* filtered level */
+};
+
+struct vdec_valve {
+    enum vdec_state state;
+    uint64_t changed_at; /* tick at which the current state began */
+    uint32_t changes;    /* reported state changes */
+    uint32_t faults;     /* reported changes into FAULT */
+};
+
+struct vdec {
+    struct vdec_config cfg;
+    struct vdec_line line[VDEC_MAX_LINES];
+    struct vdec_valve valve[VDEC_MAX_VALVES];
+};
+
+struct vdec_edge {
+    uint64_t tick;
+    uint8_t line;  /* numbering above */
+    uint8_t level; /* 0 or nonzero (= 1) */
+};
+
+/* Defaults for `valves` valves at a timer clock of timer_hz (t_on 100 us, t_off 2 ms). */
+void vdec_default_config(struct vdec_config *cfg, uint32_t valves, uint32_t timer_hz);
+
+/* All lines low and de-energised since `tick`, every valve FILL. */
+int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick);
+
+/* One captured edge. Returns 0 or VDEC_ERR_ARG (line out of range: ignored). An edge older
+ * than what the filter has already evaluated (a capture delivered after the vdec_update() it
+ * belonged before) is taken at that time and counted in `late`; a repeated level is a no-op
+ * apart from the count. */
+int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level);
+
+/* A batch of edges (each as vdec_edge_in); returns how many were rejected. */
+size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n);
+
+/* Evaluate every line's filter at `now` (once per model step, after feeding the step's edges;
+ * `now` earlier than a previous call or an edge changes nothing) and update the valve states. */
+void vdec_update(struct vdec *d, uint64_t now);
+
+/* Readings as of the last vdec_update(); out-of-range indices read FILL / false / 0. */
+enum vdec_state vdec_state_of(const struct vdec *d, uint32_t valve);
+uint64_t vdec_changed_at(const struct vdec *d, uint32_t valve);
+uint32_t vdec_change_count(const struct vdec *d, uint32_t valve);
+uint32_t vdec_fault_count(const struct vdec *d, uint32_t valve);
+bool vdec_line_energised(const struct vdec *d, uint32_t line);
+
+#endif

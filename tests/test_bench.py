@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Integration test of the closed loop in host-sim: tooth engine -> virtual pins -> virtual
+ASCU -> drive lines -> valve decoder -> pneumatics.
+
+  scenario (c): wheelset 1 locked under 0.5 s, at least two vent/refill cycles on the front
+  bogie valve, the car stops; scenario (b) still locks over a second;
+  the VCD: rising edges of each axle's channel A equal tooth count x wheel revolutions (the
+  model's angle, which includes slip) within one edge, and for an axle that rolls without
+  sliding, distance / circumference x teeth within its creepage; channel B the same;
+  the VCD names its signals axleN_a, axleN_b, valveN_hold, valveN_vent.
+"""
+import math
+import os
+import subprocess
+import sys
+
+HOST_SIM = "build/host-sim"
+SCEN = "host-sim/scenarios/"
+OUT = "build/test_bench"
+passed = failed = 0
+
+
+def check(cond, what):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL", what)
+
+
+def summary(*args):
+    p = subprocess.run([HOST_SIM, *args], capture_output=True, text=True, timeout=600)
+    check(p.returncode == 0, f"host-sim {' '.join(args)}: exit {p.returncode} {p.stderr}")
+    return dict(l.split("=", 1) for l in p.stdout.splitlines() if "=" in l)
+
+
+def read_vcd(path):
+    """Return ({name: rising edge count}, {name: total edges}) from a VCD file."""
+    codes, rising, edges, level = {}, {}, {}, {}
+    in_dump = False
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if line.startswith("$var"):
+                parts = line.split()
+                codes[parts[3]] = parts[4]
+                rising[parts[4]] = edges[parts[4]] = 0
+            elif line.startswith("$dumpvars"):
+                in_dump = True
+            elif line.startswith("$end") and in_dump:
+                in_dump = False
+            elif line and line[0] in "01" and line[1:] in codes:
+                name = codes[line[1:]]
+                v = int(line[0])
+                if not in_dump and name in level and level[name] != v:
+                    edges[name] += 1
+                    rising[name] += v
+                level[name] = v
+    return rising, edges
+
+
+os.makedirs(OUT, exist_ok=True)
+teeth = 100
+c = summary(SCEN + "c_emergency_low_adhesion_wsp.wsp", "--vcd", OUT + "/c.vcd",
+            "--set", "tooth.channel_b=1", "--set", f"tooth.count={teeth}")
+print(f"(c) stop {c['stop_distance_m']} m in {c['stop_time_s']} s; axle1 locked "
+      f"{c['axle1_locked_time_s']} s, slide {c['axle1_slide_time_s']} s; valve1 vent "
+      f"{c['valve1_vent_time_s']} s in {c['valve1_vent_cycles']} cycles")
+check(c["stopped"] == "1", "(c) the car stops")
+check(float(c["axle1_locked_time_s"]) < 0.5, "(c) axle 1 locked under 0.5 s")
+check(int(c["valve1_vent_cycles"]) >= 2, "(c) at least two vent/refill cycles on valve 1")
+check(c["drive_line_fault_steps"] == "0", "(c) no drive-line fault")
+b = summary(SCEN + "b_emergency_low_adhesion.wsp")
+check(float(b["axle1_locked_time_s"]) > 1.0, "(b) still locks over a second")
+check(b["valve1_vent_cycles"] == "0", "(b) valves stay in fill without WSP")
+
+rising, edges = read_vcd(OUT + "/c.vcd")
+for name in ("axle1_a", "axle1_b", "valve1_hold", "valve1_vent", "valve2_hold", "valve2_vent"):
+    check(name in rising, f"VCD declares {name}")
+dist = float(c["stop_distance_m"])
+diam = 0.86
+for i in range(1, 5):
+    revs = float(c[f"axle{i}_revs"])
+    expect = math.floor(revs * teeth)
+    for ch in ("a", "b"):
+        got = rising[f"axle{i}_{ch}"]
+        print(f"axle{i}_{ch}: {got} rising edges, teeth x revs = {revs * teeth:.2f}, "
+              f"distance/circumference x teeth = {dist / (math.pi * diam) * teeth:.1f}")
+        check(abs(got - expect) <= 1, f"axle{i}_{ch} rising edges within one of teeth x revs")
+    if i > 1:  # rolling axles: creepage below 1e-3 over the stop
+        check(abs(rising[f"axle{i}_a"] - dist / (math.pi * diam) * teeth) <= 1e-3 * rising[f"axle{i}_a"] + 1,
+              f"axle{i} edges match distance / circumference")
+check(rising["valve1_vent"] == int(c["valve1_vent_cycles"]), "VCD vent pulses = vent cycles")
+
+print(f"test_bench: {passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)

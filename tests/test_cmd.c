@@ -1,0 +1,138 @@
+/* Command language: a table of bad inputs, each answered with its ERR code and leaving the
+ * whole parameter set (the `params` listing) exactly as it was; plus the good paths. */
+#include <string.h>
+
+#include "firmware/cmd.h"
+#include "firmware/scenario.h"
+#include "tests/check.h"
+
+static char outbuf[65536];
+static size_t outlen;
+
+static void capture(void *ctx, const char *text, size_t len)
+{
+    (void)ctx;
+    if (outlen + len < sizeof outbuf) {
+        memcpy(outbuf + outlen, text, len);
+        outlen += len;
+        outbuf[outlen] = '\0';
+    }
+}
+
+static const struct cmd_out out = {capture, NULL};
+static struct sim s;
+
+static const char *exec(const char *line)
+{
+    outlen = 0;
+    outbuf[0] = '\0';
+    cmd_exec(&s, line, &out);
+    return outbuf;
+}
+
+static char snapshot[65536];
+
+static void take_params(char *dst)
+{
+    exec("params");
+    strcpy(dst, outbuf);
+}
+
+struct bad {
+    const char *line;
+    int code;
+};
+
+int main(void)
+{
+    sim_init(&s);
+    char before[65536];
+    static char long_line[300];
+    memset(long_line, 'a', sizeof long_line - 1);
+    memcpy(long_line, "set train.v0 ", 13);
+    static const struct bad table[] = {
+        {"", ERR_SYNTAX}, {"   ", ERR_SYNTAX}, {"frobnicate", ERR_UNKNOWN_COMMAND},
+        {"SET train.v0 10", ERR_UNKNOWN_COMMAND}, {"set", ERR_SYNTAX}, {"set train.v0", ERR_SYNTAX},
+        {"set train.v0 10 20", ERR_SYNTAX}, {"set a b c d", ERR_SYNTAX}, {"get", ERR_SYNTAX},
+        {"get a b", ERR_SYNTAX}, {"get nosuch", ERR_UNKNOWN_PARAM}, {"set nosuch 1", ERR_UNKNOWN_PARAM},
+        {"set train.v0x 1", ERR_UNKNOWN_PARAM}, {"set TRAIN.V0 1", ERR_UNKNOWN_PARAM},
+        {"set train.v0 nan", ERR_BAD_VALUE}, {"set train.v0 NaN", ERR_BAD_VALUE},
+        {"set train.v0 inf", ERR_BAD_VALUE}, {"set train.v0 -inf", ERR_BAD_VALUE},
+        {"set train.v0 infinity", ERR_BAD_VALUE}, {"set train.v0 0x10", ERR_BAD_VALUE},
+        {"set train.v0 1e", ERR_BAD_VALUE}, {"set train.v0 1e+", ERR_BAD_VALUE},
+        {"set train.v0 .", ERR_BAD_VALUE}, {"set train.v0 -", ERR_BAD_VALUE},
+        {"set train.v0 +", ERR_BAD_VALUE}, {"set train.v0 1.2.3", ERR_BAD_VALUE},
+        {"set train.v0 10km/h", ERR_BAD_VALUE}, {"set train.v0 1,5", ERR_BAD_VALUE},
+        {"set train.v0 --5", ERR_BAD_VALUE}, {"set train.v0 1e99999", ERR_BAD_VALUE},
+        {"set train.v0 1e400", ERR_BAD_VALUE}, {"set train.v0 401", ERR_RANGE},
+        {"set train.v0 -1", ERR_RANGE}, {"set train.v0 400.001", ERR_RANGE},
+        {"set sim.dt 0", ERR_RANGE}, {"set sim.dt 1", ERR_RANGE}, {"set sim.dt -1e-4", ERR_RANGE},
+        {"set axle1.mu 1.5", ERR_RANGE}, {"set axle1.mu -0.1", ERR_RANGE},
+        {"set disk.count 2.5", ERR_BAD_VALUE}, {"set disk.count 5", ERR_RANGE},
+        {"set disk.count -1", ERR_RANGE}, {"set disk.count 99999999999999", ERR_BAD_VALUE},
+        {"set brake.mode hard", ERR_BAD_VALUE}, {"set brake.mode EMERGENCY", ERR_BAD_VALUE},
+        {"set brake.mode 1", ERR_BAD_VALUE}, {"set contact.model hertz", ERR_BAD_VALUE},
+        {"set wsp on", ERR_BAD_VALUE}, {"set brake.step 8", ERR_RANGE},
+        {"set brake.step x", ERR_BAD_VALUE}, {"set tooth.count 0", ERR_RANGE},
+        {"set tooth.count 1001", ERR_RANGE}, {"run now", ERR_SYNTAX}, {"stop 1", ERR_SYNTAX},
+        {"params all", ERR_SYNTAX}, {"help me", ERR_SYNTAX}, {"set train.v0 1\x01", ERR_SYNTAX},
+        {"set train.v0 \x7f", ERR_SYNTAX}, {"\x1b[A", ERR_SYNTAX}, {"set tr\xc3\xa9in 1", ERR_SYNTAX},
+        {"\xff\xfe\xfd", ERR_SYNTAX}, {long_line, ERR_SYNTAX},
+        /* physically impossible combination, refused as a whole at run */
+        {NULL, 0},
+    };
+    take_params(before);
+    int kinds = 0;
+    for (int i = 0; table[i].line; i++) {
+        const char *reply = exec(table[i].line);
+        char want[16];
+        snprintf(want, sizeof want, "ERR %02d ", table[i].code);
+        int ok = strncmp(reply, want, 7) == 0 && strchr(reply, '\n') == reply + strlen(reply) - 1;
+        if (!ok) printf("line %d %.40s -> %s", i, table[i].line, reply);
+        CHECK(ok);
+        take_params(snapshot);
+        CHECK(strcmp(snapshot, before) == 0);
+        kinds++;
+    }
+    printf("%d kinds of bad input, each refused with its code and nothing changed\n", kinds);
+    CHECK(kinds >= 50);
+
+    /* Good paths. */
+    CHECK(strcmp(exec("set train.v0 50"), "OK train.v0 50\n") == 0);
+    CHECK(strcmp(exec("get train.v0"), "OK train.v0 50 km/h\n") == 0);
+    CHECK(strcmp(exec("set sim.dt 1e-4"), "OK sim.dt 0.0001\n") == 0);
+    CHECK(strcmp(exec("set brake.mode constant"), "OK brake.mode constant\n") == 0);
+    CHECK(strcmp(exec("set axle1.mu 0.015"), "OK axle1.mu 0.015\n") == 0);
+    CHECK(strcmp(exec("  get\taxle1.mu  "), "OK axle1.mu 0.015 -\n") == 0);
+    CHECK(strncmp(exec("version"), "OK wsp-plant", 12) == 0);
+    CHECK(strncmp(exec("status"), "OK state=idle", 13) == 0);
+    /* Non-physical set refused at run, nothing starts. */
+    CHECK(strcmp(exec("set brake.f_spring 20000"), "OK brake.f_spring 20000\n") == 0);
+    CHECK(strncmp(exec("set brake.a_piston 0.0001"), "OK", 2) == 0);
+    CHECK(strncmp(exec("run"), "ERR 08 ", 7) == 0);
+    CHECK(!s.running);
+    CHECK(strncmp(exec("set brake.a_piston 0.0314"), "OK", 2) == 0);
+    CHECK(strncmp(exec("set brake.f_spring 1500"), "OK", 2) == 0);
+    /* While running: live parameters change, others are refused with a reason. */
+    CHECK(strcmp(exec("run"), "OK run\n") == 0);
+    CHECK(s.running);
+    CHECK(strcmp(exec("run"), "ERR 07 already running\n") == 0);
+    CHECK(strncmp(exec("set axle2.mu 0.1"), "OK", 2) == 0);
+    CHECK(strncmp(exec("set tooth.count 80"), "ERR 05 ", 7) == 0);
+    CHECK(strncmp(exec("set car.m_body 30000"), "ERR 05 ", 7) == 0);
+    CHECK(strncmp(exec("status"), "OK state=running", 16) == 0);
+    CHECK(strcmp(exec("stop"), "OK stop\n") == 0);
+    CHECK(strncmp(exec("set tooth.count 80"), "OK", 2) == 0);
+
+    /* Scenario lines: timed events in time order, bad lines counted and refused. */
+    struct scenario sc;
+    scenario_init(&sc);
+    CHECK(scenario_line(&sc, &s, "# comment", &out) == 0);
+    CHECK(scenario_line(&sc, &s, "at 2 set axle1.mu 0.2", &out) == 0);
+    CHECK(scenario_line(&sc, &s, "at 1 set axle1.mu 0.1", &out) == 0);
+    CHECK(scenario_line(&sc, &s, "at x set axle1.mu 0.1", &out) == ERR_BAD_VALUE);
+    CHECK(scenario_line(&sc, &s, "at -1 set axle1.mu 0.1", &out) == ERR_BAD_VALUE);
+    CHECK(scenario_line(&sc, &s, "at 1", &out) == ERR_SYNTAX);
+    CHECK(sc.count == 2 && sc.ev[0].t == 1.0f && sc.ev[1].t == 2.0f && sc.errors == 3);
+    return check_report("test_cmd");
+}

@@ -1,0 +1,923 @@
+/* Tooth engine tests: every emitted edge is checked against an independent reference written
+ * from the definition in firmware/tooth.h (k = floor((2N angle - phase) / 2^32), level = k
+ * even), with the exact crossing time from the linear interpolation in double precision.
+ * Trajectories are generated here (no plant model): constant-deceleration stops from 400, 200,
+ * 100 and 5 km/h with a hold at standstill, the same with sudden wheel locks and spin-ups,
+ * random forward/backward motion with random step lengths, and exact-boundary landings. */
+#include <stdint.h>
+#include <string.h>
+
+#include "firmware/tooth.h"
+#include "tests/check.h"
+
+#define TIMER_HZ 84000000.0
+#define PI 3.14159265358979323846
+#define EDGE_BUF 1024 /* edges per step the harness can take (at most 8 x 84 here) */
+/* Cross-built for QEMU (doubles in software on an emulated M4) the full runs would take
+ * minutes: there the stops use TEST_SCALE times the deceleration (same speed range, fewer
+ * steps) and the random test TEST_SCALE times fewer steps. Natively the full set runs. */
+#if defined(__arm__)
+#define TEST_SCALE 10
+#else
+#define TEST_SCALE 1
+#endif
+/* Per-edge bound documented in tooth.h: 0.5 for rounding to the nearest tick, plus
+ * D*dt/2^63 for the per-step reciprocal (D = 2N |d_angle|); the double-precision reference
+ * itself is good to ~1e-11 tick (53-bit quotient times dt < 2^17), allowed as 1e-9. */
+static double tick_tol(double span_scaled, double dt)
+{
+    return 0.5 + span_scaled * dt / 9223372036854775808.0 + 1e-9;
+}
+
+/* ---------------------------------------------------------------- reference model */
+
+static int64_t floor_div(int64_t a, int64_t b) /* b > 0 */
+{
+    int64_t q = a / b;
+    return (a % b != 0 && a < 0) ? q - 1 : q;
+}
+
+static int64_t mod_pos(int64_t a, int64_t b)
+{
+    int64_t m = a % b;
+    return m < 0 ? m + b : m;
+}
+
+struct ref_out {
+    bool active;
+    struct tooth_fault f; /* as set; applies from the next step, like the engine */
+    uint32_t teeth_cfg;
+    int64_t phase; /* 0 for A, 2^31 for B, in 2N-scaled units */
+    int level;
+    uint64_t last_tick;
+    bool has_last;
+    uint64_t edges;
+    int64_t net;
+    int64_t k_init; /* half-tooth index at init (healthy-output net invariant) */
+    bool ever_faulted;
+};
+
+static uint32_t ref_teeth(const struct ref_out *r)
+{
+    return r->f.teeth ? r->f.teeth : r->teeth_cfg;
+}
+
+/* Half-tooth index straight from the definition; |angle| < 2^51 in every test here. */
+static int64_t ref_k(const struct ref_out *r, int64_t angle)
+{
+    int64_t two_n = 2 * (int64_t)ref_teeth(r);
+    return floor_div(two_n * angle - r->phase, (int64_t)1 << 32);
+}
+
+static int ref_level_k(const struct ref_out *r, int64_t k)
+{
+    int64_t n = ref_teeth(r);
+    int64_t kl = mod_pos(k, 2 * n);
+    if (kl % 2 != 0) {
+        return 0;
+    }
+    if (r->f.missing_count && mod_pos(kl / 2 - (int64_t)r->f.missing_first, n) < (int64_t)r->f.missing_count) {
+        return 0;
+    }
+    return 1;
+}
+
+static int ref_target(const struct ref_out *r, int64_t angle)
+{
+    switch (r->f.drive) {
+    case TOOTH_DRIVE_STUCK_HIGH:
+        return 1;
+    case TOOTH_DRIVE_OPEN:
+    case TOOTH_DRIVE_STUCK_LOW:
+        return 0;
+    default:
+        return ref_level_k(r, ref_k(r, angle));
+    }
+}
+
+/* ---------------------------------------------------------------- statistics */
+
+struct err_stats {
+    uint64_t n;
+    double sum_abs, max_abs, sum;
+    uint64_t hist[6]; /* |err| in [0,0.1) ... [0.5,0.6) ticks */
+};
+
+static struct err_stats g_err;      /* exact edges, whole test */
+static uint64_t g_clamped;          /* the same, summed over the whole test */
+static uint64_t g_stops_edges;      /* edges checked in the stop trajectories */
+static double g_stops_max;          /* and their largest |tick error| */
+
+struct jit_stats {
+    uint64_t n;
+    double sum;
+    int64_t min, max;
+};
+
+/* ---------------------------------------------------------------- harness */
+
+struct harness {
+    struct tooth_engine e;
+    struct ref_out r[TOOTH_MAX_OUTPUTS];
+    uint32_t axles;
+    int64_t angle[TOOTH_MAX_AXLES];
+    uint64_t tick;
+    uint64_t mismatches;
+    uint64_t steps;
+    uint64_t edges_checked;
+    uint64_t clamped; /* exact edges moved by the strictly-increasing rule */
+    double max_err;   /* largest |tick error| of an exact edge */
+    struct jit_stats jit;
+    struct tooth_edge buf[EDGE_BUF];
+    int last_n;
+};
+
+static struct harness g_h, g_h2; /* static: too big for a small MCU stack under QEMU */
+
+static void mismatch(struct harness *h, const char *what, uint32_t o, double a, double b)
+{
+    if (h->mismatches < 8) {
+        printf("  mismatch step %llu output %u: %s (%.6f vs %.6f)\n", (unsigned long long)h->steps,
+               (unsigned)o, what, a, b);
+    }
+    h->mismatches++;
+}
+
+static int h_init(struct harness *h, uint32_t axles, const uint32_t *teeth, bool channel_b,
+                  const int64_t *angle, uint64_t tick)
+{
+    struct tooth_config cfg = {0};
+    cfg.axles = axles;
+    cfg.channel_b = channel_b;
+    for (uint32_t a = 0; a < axles; a++) {
+        cfg.teeth[a] = teeth[a];
+    }
+    memset(h, 0, sizeof *h);
+    int rc = tooth_init(&h->e, &cfg, angle, tick);
+    h->axles = axles;
+    h->tick = tick;
+    h->jit.min = INT64_MAX;
+    h->jit.max = INT64_MIN;
+    for (uint32_t a = 0; a < axles; a++) {
+        h->angle[a] = angle[a];
+    }
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        struct ref_out *r = &h->r[o];
+        r->active = o < 2 * axles && (o % 2 == 0 || channel_b);
+        if (!r->active) {
+            continue;
+        }
+        r->teeth_cfg = teeth[o / 2];
+        r->phase = (o % 2) ? ((int64_t)1 << 31) : 0;
+        r->level = ref_target(r, angle[o / 2]);
+        r->k_init = ref_k(r, angle[o / 2]);
+    }
+    return rc;
+}
+
+static int h_fault(struct harness *h, uint32_t o, const struct tooth_fault *f)
+{
+    int rc = tooth_set_fault(&h->e, o, f);
+    if (rc == 0) {
+        h->r[o].f = *f;
+        if (f->drive != TOOTH_DRIVE_NORMAL || f->teeth || f->missing_count || f->jitter_ticks) {
+            h->r[o].ever_faulted = true;
+        }
+    }
+    return rc;
+}
+
+/* Index of the next edge of output o in buf[from..n), or n. */
+static int next_of(const struct harness *h, int n, int from, uint32_t o)
+{
+    while (from < n && h->buf[from].output != o) {
+        from++;
+    }
+    return from;
+}
+
+/* Check one engine edge of output o against the reference expectation. */
+static void check_edge(struct harness *h, uint32_t o, const struct tooth_edge *ed, int level,
+                       bool transition, double exact, uint64_t t0, double tol)
+{
+    struct ref_out *r = &h->r[o];
+    uint64_t lo = (r->has_last && r->last_tick + 1 > t0) ? r->last_tick + 1 : t0;
+    if (ed->level != level) {
+        mismatch(h, "level", o, ed->level, level);
+    }
+    if (r->has_last && ed->tick <= r->last_tick) {
+        mismatch(h, "tick not after previous edge of output", o, (double)ed->tick, (double)r->last_tick);
+    }
+    if (ed->tick < t0) {
+        mismatch(h, "tick before step start", o, (double)ed->tick, (double)t0);
+    }
+    if (transition) {
+        if (ed->tick != lo) {
+            mismatch(h, "transition tick", o, (double)ed->tick, (double)lo);
+        }
+    } else if (r->f.jitter_ticks == 0) {
+        double err = (double)(int64_t)(ed->tick - t0) - exact;
+        double a = fabs(err);
+        if (ed->tick == lo && a > tol) {
+            h->clamped++; /* moved to previous + 1 by the documented rule */
+            g_clamped++;
+        } else {
+            if (a > tol) {
+                mismatch(h, "tick error vs exact crossing (ticks from step start)", o,
+                         (double)(int64_t)(ed->tick - t0), exact);
+            }
+            g_err.n++;
+            g_err.sum += err;
+            g_err.sum_abs += a;
+            if (a > g_err.max_abs) {
+                g_err.max_abs = a;
+            }
+            if (a > h->max_err) {
+                h->max_err = a;
+            }
+            int bin = (int)(a * 10.0);
+            g_err.hist[bin > 5 ? 5 : bin]++;
+        }
+    } else {
+        double j = r->f.jitter_ticks;
+        double rel = (double)(int64_t)(ed->tick - t0);
+        if (rel > exact + j + tol || (rel < exact - j - tol && ed->tick != lo)) {
+            mismatch(h, "jittered tick outside +/-J", o, rel - exact, j);
+        }
+        if (ed->tick != lo) {
+            int64_t off = (int64_t)floor(rel - exact + 0.5);
+            h->jit.n++;
+            h->jit.sum += (double)off;
+            h->jit.min = off < h->jit.min ? off : h->jit.min;
+            h->jit.max = off > h->jit.max ? off : h->jit.max;
+        }
+    }
+    r->last_tick = ed->tick;
+    r->has_last = true;
+    r->edges++;
+    h->edges_checked++;
+}
+
+/* One step through engine and reference; returns the engine's result. */
+static int h_step(struct harness *h, const int64_t *angle, uint64_t tick, size_t cap)
+{
+    uint64_t t0 = h->tick;
+    double dt = (double)(tick - t0);
+    int n = tooth_step(&h->e, angle, tick, h->buf, cap);
+    h->last_n = n;
+    h->steps++;
+    if (n < 0) {
+        mismatch(h, "tooth_step error", 0, n, 0);
+        return n;
+    }
+    for (int i = 1; i < n; i++) {
+        const struct tooth_edge *p = &h->buf[i - 1], *q = &h->buf[i];
+        if (q->tick < p->tick || (q->tick == p->tick && q->output <= p->output)) {
+            mismatch(h, "edges not in time order", q->output, (double)q->tick, (double)p->tick);
+        }
+    }
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        struct ref_out *r = &h->r[o];
+        int idx = next_of(h, n, 0, o);
+        if (!r->active) {
+            if (idx < n) {
+                mismatch(h, "edge on inactive output", o, 0, 0);
+            }
+            continue;
+        }
+        int64_t a0 = h->angle[o / 2], a1 = angle[o / 2];
+        int target = ref_target(r, a0);
+        if (target != r->level) {
+            if (idx >= n) {
+                mismatch(h, "missing transition edge", o, target, r->level);
+            } else {
+                check_edge(h, o, &h->buf[idx], target, true, 0.0, t0, 0.0);
+                idx = next_of(h, n, idx + 1, o);
+            }
+            r->level = target;
+        }
+        if (r->f.drive == TOOTH_DRIVE_NORMAL) {
+            int64_t k0 = ref_k(r, a0), k1 = ref_k(r, a1);
+            int64_t two_n = 2 * (int64_t)ref_teeth(r);
+            double den = (double)(two_n * (a1 - a0));
+            double tol = tick_tol(fabs(den), dt);
+            int64_t dir = k1 > k0 ? 1 : -1;
+            for (int64_t j = (dir > 0 ? k0 + 1 : k0); j != (dir > 0 ? k1 + 1 : k1); j += dir) {
+                /* boundary j = start of half-tooth j; arriving in j forwards or j-1 backwards */
+                int lv = ref_level_k(r, dir > 0 ? j : j - 1);
+                if (lv == r->level) {
+                    continue; /* missing tooth */
+                }
+                double num = (double)(j * ((int64_t)1 << 32) + r->phase - two_n * a0);
+                double exact = num / den * dt;
+                if (idx >= n) {
+                    mismatch(h, "missing edge", o, exact, (double)j);
+                } else {
+                    check_edge(h, o, &h->buf[idx], lv, false, exact, t0, tol);
+                    idx = next_of(h, n, idx + 1, o);
+                }
+                r->level = lv;
+                r->net += dir;
+            }
+        }
+        if (idx < n) {
+            mismatch(h, "extra edge", o, (double)h->buf[idx].tick, 0);
+        }
+        if (tooth_level(&h->e, o) != r->level) {
+            mismatch(h, "level after step", o, tooth_level(&h->e, o), r->level);
+        }
+        if (tooth_is_open(&h->e, o) != (r->f.drive == TOOTH_DRIVE_OPEN)) {
+            mismatch(h, "open flag", o, tooth_is_open(&h->e, o), 0);
+        }
+        if (tooth_edge_count(&h->e, o) != r->edges || tooth_net_count(&h->e, o) != r->net) {
+            mismatch(h, "edge counters", o, (double)tooth_edge_count(&h->e, o), (double)r->edges);
+        }
+        if (!r->ever_faulted && r->net != ref_k(r, a1) - r->k_init) {
+            mismatch(h, "net count vs half-teeth turned", o, (double)r->net,
+                     (double)(ref_k(r, a1) - r->k_init));
+        }
+    }
+    for (uint32_t a = 0; a < h->axles; a++) {
+        h->angle[a] = angle[a];
+    }
+    h->tick = tick;
+    return n;
+}
+
+/* ---------------------------------------------------------------- trajectories */
+
+static const double WHEEL_R[4] = {0.43, 0.43, 0.425, 0.43}; /* axle 2: worn wheel */
+static const int64_t ANGLE0[4] = {0, -5000000001LL, 1000000012345LL, ((int64_t)1 << 40) + 777};
+#define TICK0 1000000000000ULL /* 3.3 h into a run: exercises the upper tick bits */
+
+/* Car distance (m) at time t of a stop from v0 at deceleration a, then standstill. */
+static double stop_distance(double v0, double a, double t)
+{
+    double ts = v0 / a;
+    if (t > ts) {
+        t = ts;
+    }
+    return v0 * t - 0.5 * a * t * t;
+}
+
+/* Full stop with hold at standstill; with `lock`, axle 0 locks at 40 % of the stop for 20 %
+ * of it and axle 2 at 60 % for 10 %, each re-spinning to rolling speed in one step. */
+static void run_stop(double v0_kmh, uint32_t dt_ticks, uint32_t teeth, bool channel_b, bool lock)
+{
+    /* The engine only sees per-step angle advances: a deceleration that scales with the step
+     * keeps the number of steps per run (and the test time) bounded while every speed from v0
+     * to 0 is still passed at every step size: 1.5 m/s^2 (a service brake) at 1 ms. */
+    double h_s = dt_ticks / TIMER_HZ;
+    double a = 1.5 * (1e-3 / h_s) * TEST_SCALE;
+    double v0 = v0_kmh / 3.6;
+    double ts = v0 / a;
+    uint64_t steps = (uint64_t)((ts + 0.25) / h_s) + 1;
+    uint32_t teeth4[4] = {teeth, teeth, teeth, teeth};
+    struct harness *h = &g_h;
+    h_init(h, 4, teeth4, channel_b, ANGLE0, TICK0);
+    double max_rev_step = v0 / (2 * PI * 0.425) * h_s;
+    size_t cap = tooth_edges_bound(teeth, 8, (uint64_t)(max_rev_step * 4294967296.0) + 1);
+    double lock_on[4] = {0.4 * ts, -1, 0.6 * ts, -1}, lock_len[4] = {0.2 * ts, 0, 0.1 * ts, 0};
+    uint64_t errors = 0, hold_edges = 0;
+    for (uint64_t i = 1; i <= steps; i++) {
+        double t = (double)i * h_s;
+        int64_t ang[4];
+        for (int ax = 0; ax < 4; ax++) {
+            double s = stop_distance(v0, a, t);
+            if (lock && lock_on[ax] >= 0 && t > lock_on[ax]) {
+                /* skid: the wheel stays put while the car slides on */
+                double t_end = lock_on[ax] + lock_len[ax];
+                s -= stop_distance(v0, a, t < t_end ? t : t_end) - stop_distance(v0, a, lock_on[ax]);
+            }
+            ang[ax] = ANGLE0[ax] + (int64_t)floor(s / (2 * PI * WHEEL_R[ax]) * 4294967296.0 + 0.5);
+        }
+        int n = h_step(h, ang, TICK0 + i * dt_ticks, cap);
+        if (n < 0) {
+            errors++;
+        } else if (t > ts + h_s) {
+            hold_edges += (uint64_t)n;
+        }
+    }
+    printf("stop %3.0f km/h step %4.0f us N %3u %s%s: %7llu steps, %8llu edges, max |err| %.4f\n",
+           v0_kmh, h_s * 1e6, (unsigned)teeth, channel_b ? "A+B" : "A  ",
+           lock ? " lock+spin-up" : "             ", (unsigned long long)h->steps,
+           (unsigned long long)h->edges_checked, h->max_err);
+    g_stops_edges += h->edges_checked;
+    g_stops_max = h->max_err > g_stops_max ? h->max_err : g_stops_max;
+    /* exact: counts, levels and ticks of every edge match the reference */
+    CHECK(h->mismatches == 0 && errors == 0);
+    /* at standstill every output holds its level: no edge in the 0.25 s hold */
+    CHECK(hold_edges == 0);
+    /* physical rates never put two edges of one output within a tick: the +1 rule is idle */
+    CHECK(h->clamped == 0);
+}
+
+/* ---------------------------------------------------------------- specific tests */
+
+static void test_exact_boundaries(void)
+{
+    /* N = 128: a half-tooth is exactly 2^24 angle units, so samples can sit on boundaries */
+    struct harness *h = &g_h;
+    const uint32_t teeth[1] = {128};
+    const int64_t a0[1] = {0};
+    const int64_t half = (int64_t)1 << 24;
+    h_init(h, 1, teeth, true, a0, 1000);
+    CHECK(tooth_level(&h->e, 0) == 1); /* angle 0 is the start of half-tooth 0 (high) */
+    CHECK(tooth_level(&h->e, 1) == 0); /* B lags: still in its last (low) half-tooth */
+    int64_t ang[1] = {half};
+    /* 0 -> half: B's boundary half-way (tick 1500), then A lands exactly on its boundary 1:
+     * A's edge is at the step end, the exact crossing */
+    CHECK(h_step(h, ang, 2000, EDGE_BUF) == 2);
+    CHECK(h->buf[0].output == 1 && h->buf[0].tick == 1500);
+    CHECK(h->buf[1].output == 0 && h->buf[1].tick == 2000 && h->buf[1].level == 0);
+    /* holding on the boundary counts nothing more, at any step length */
+    CHECK(h_step(h, ang, 3000, EDGE_BUF) == 0);
+    CHECK(h_step(h, ang, 900000, EDGE_BUF) == 0);
+    /* leaving it forwards does not count boundary 1 again: A only crosses boundary 2, which
+     * it lands on at the step end; B's boundary lies half-way */
+    ang[0] = 2 * half;
+    CHECK(h_step(h, ang, 901000, EDGE_BUF) == 2);
+    CHECK(h->buf[0].output == 1 && h->buf[0].tick == 900500);
+    CHECK(h->buf[1].output == 0 && h->buf[1].tick == 901000 && h->buf[1].level == 1);
+    /* reversing exactly at a boundary: A crosses boundary 2 again at the step start, moved one
+     * tick after its arrival edge by the strictly-increasing rule (a one-tick pulse) */
+    ang[0] = half;
+    CHECK(h_step(h, ang, 902000, EDGE_BUF) == 2);
+    CHECK(h->buf[0].output == 0 && h->buf[0].tick == 901001 && h->buf[0].level == 0);
+    CHECK(h->buf[1].output == 1 && h->buf[1].tick == 901500);
+    CHECK(h->clamped == 1);
+    /* a fault set right after an edge at the step end: its transition goes one tick later
+     * (the step start holds the previous edge already) */
+    ang[0] = 2 * half; /* A lands on boundary 2 at tick 903000 */
+    CHECK(h_step(h, ang, 903000, EDGE_BUF) == 2 && h->buf[1].output == 0 && h->buf[1].tick == 903000);
+    struct tooth_fault f = {0};
+    f.drive = TOOTH_DRIVE_STUCK_LOW;
+    CHECK(h_fault(h, 0, &f) == 0);
+    CHECK(h_step(h, ang, 904000, EDGE_BUF) == 1 && h->buf[0].tick == 903001 && h->buf[0].level == 0);
+    CHECK(h->mismatches == 0);
+}
+
+static uint32_t lcg(uint32_t *s)
+{
+    *s = *s * 1664525u + 1013904223u;
+    return *s >> 8;
+}
+
+/* Random forward and backward motion (rolling back, oscillation about a rest point, reversals
+ * inside a step's neighbourhood), random step lengths 10 us..1 ms, random tooth counts. */
+static void test_random_motion(void)
+{
+    struct harness *h = &g_h;
+    uint32_t seed = 12345u;
+    for (int run = 0; run < 12; run++) {
+        uint32_t teeth[4];
+        for (int a = 0; a < 4; a++) {
+            teeth[a] = run < 4 ? (run % 2 ? 120u : 80u) : 1u + lcg(&seed) % 1000u;
+        }
+        h_init(h, 4, teeth, run % 3 != 2, ANGLE0, TICK0);
+        int64_t ang[4];
+        double rate[4] = {0, 0, 0, 0}; /* rev/s */
+        memcpy(ang, ANGLE0, sizeof ang);
+        uint64_t tick = TICK0;
+        for (int i = 0; i < 20000 / TEST_SCALE; i++) {
+            uint32_t dt = 840u + lcg(&seed) % (84000u - 840u + 1u);
+            for (int a = 0; a < 4; a++) {
+                uint32_t r = lcg(&seed) % 100u;
+                if (r < 3) {
+                    rate[a] = 0; /* sudden lock */
+                } else if (r < 6) {
+                    rate[a] = ((double)(lcg(&seed) % 8200u) - 4100.0) / 100.0; /* jump, +/-41 rev/s */
+                } else {
+                    rate[a] += ((double)(lcg(&seed) % 2001u) - 1000.0) / 1000.0;
+                }
+                if (rate[a] > 41.0 || rate[a] < -41.0) {
+                    rate[a] *= 0.5;
+                }
+                ang[a] += (int64_t)(rate[a] * (dt / TIMER_HZ) * 4294967296.0);
+            }
+            tick += dt;
+            h_step(h, ang, tick, EDGE_BUF);
+        }
+    }
+    /* every edge of 240000 random steps (including backwards) matches the reference */
+    CHECK(h->mismatches == 0);
+}
+
+/* Constant-speed drive of one axle for `steps` steps of 100 us. */
+static void drive(struct harness *h, double rev_s, int steps)
+{
+    int64_t ang[TOOTH_MAX_AXLES];
+    for (int i = 0; i < steps; i++) {
+        for (uint32_t a = 0; a < h->axles; a++) {
+            ang[a] = h->angle[a] + (int64_t)(rev_s * 1e-4 * 4294967296.0);
+        }
+        h_step(h, ang, h->tick + 8400, EDGE_BUF);
+    }
+}
+
+static void test_channel_b_direction(void)
+{
+    struct harness *h = &g_h;
+    const uint32_t teeth[1] = {100};
+    const int64_t a0[1] = {123456789};
+    h_init(h, 1, teeth, true, a0, TICK0);
+    int fwd_ok = 0, fwd_n = 0, back_ok = 0, back_n = 0;
+    for (int dir = 0; dir < 2; dir++) {
+        for (int i = 0; i < 2000; i++) {
+            int64_t ang[1] = {h->angle[0] + (dir ? -1 : 1) * (int64_t)(10.0 * 1e-4 * 4294967296.0)};
+            int n = h_step(h, ang, h->tick + 8400, EDGE_BUF);
+            /* B's level when A rises tells the direction: low forwards, high backwards. B's own
+             * edges are a quarter tooth away, so the level before/after A's edge is the same. */
+            uint8_t b = tooth_level(&h->e, 1);
+            for (int k = n - 1; k >= 0; k--) {
+                if (h->buf[k].output == 1) {
+                    b = (uint8_t)!h->buf[k].level; /* B's level before that later B edge */
+                } else if (h->buf[k].level == 1) {
+                    if (dir == 0) {
+                        fwd_n++;
+                        fwd_ok += b == 0;
+                    } else {
+                        back_n++;
+                        back_ok += b == 1;
+                    }
+                }
+            }
+        }
+    }
+    /* quadrature: each of the 200 A rising edges (2 revolutions of 100 teeth) per direction
+     * sees the B level of that direction */
+    CHECK(fwd_n == 200 && fwd_ok == fwd_n);
+    CHECK(back_n == 200 && back_ok == back_n);
+    CHECK(h->mismatches == 0);
+}
+
+static void test_channel_b_off(void)
+{
+    struct harness *h = &g_h;
+    const uint32_t teeth[2] = {80, 80};
+    h_init(h, 2, teeth, false, ANGLE0, TICK0);
+    drive(h, 30.0, 1000);
+    struct tooth_fault f = {0};
+    /* odd outputs are not driven: never an edge (checked per step), not settable */
+    CHECK(!tooth_output_active(&h->e, 1) && tooth_output_active(&h->e, 2));
+    CHECK(tooth_set_fault(&h->e, 1, &f) == TOOTH_ERR_ARG);
+    CHECK(tooth_edge_count(&h->e, 1) == 0 && tooth_edge_count(&h->e, 0) > 0);
+    CHECK(h->mismatches == 0);
+}
+
+static void fault_setup(struct harness *h)
+{
+    const uint32_t teeth[2] = {80, 120};
+    h_init(h, 2, teeth, true, ANGLE0, TICK0);
+    drive(h, 20.0, 100);
+}
+
+/* Each drive override: transition edge at the step start, no edges while set, open flag; then
+ * clearing gives one transition back to the angle's level and exact edges again. */
+static void test_drive_faults(void)
+{
+    struct harness *h = &g_h;
+    const enum tooth_drive modes[3] = {TOOTH_DRIVE_OPEN, TOOTH_DRIVE_STUCK_HIGH, TOOTH_DRIVE_STUCK_LOW};
+    for (int m = 0; m < 3; m++) {
+        for (uint32_t o = 0; o < 4; o++) {
+            fault_setup(h);
+            struct tooth_fault f = {0};
+            f.drive = modes[m];
+            CHECK(h_fault(h, o, &f) == 0);
+            uint64_t before = tooth_edge_count(&h->e, o);
+            drive(h, 20.0, 500);
+            /* at most the one transition edge while the fault holds, 0.05 s at 20 rev/s */
+            CHECK(tooth_edge_count(&h->e, o) - before <= 1);
+            CHECK(tooth_level(&h->e, o) == (modes[m] == TOOTH_DRIVE_STUCK_HIGH ? 1 : 0));
+            CHECK(tooth_is_open(&h->e, o) == (modes[m] == TOOTH_DRIVE_OPEN));
+            /* the other outputs are unaffected: their edge counts match the reference */
+            f.drive = TOOTH_DRIVE_NORMAL;
+            CHECK(h_fault(h, o, &f) == 0);
+            drive(h, 20.0, 500);
+            CHECK(!tooth_is_open(&h->e, o));
+            CHECK(h->mismatches == 0);
+        }
+    }
+}
+
+static void test_missing_teeth(void)
+{
+    struct harness *h = &g_h;
+    /* a run inside the revolution and one wrapping over tooth 0 */
+    const uint32_t first[2] = {10, 78}, count[2] = {3, 4};
+    for (int c = 0; c < 2; c++) {
+        const uint32_t teeth[1] = {80};
+        const int64_t a0[1] = {0};
+        h_init(h, 1, teeth, false, a0, TICK0);
+        struct tooth_fault f = {0};
+        f.missing_first = first[c];
+        f.missing_count = count[c];
+        CHECK(h_fault(h, 0, &f) == 0);
+        int64_t ang[1] = {0};
+        h_step(h, ang, h->tick + 8400, EDGE_BUF); /* applies the fault (maybe a transition) */
+        uint64_t before = tooth_edge_count(&h->e, 0);
+        /* exactly 10 revolutions in 1000 steps */
+        for (int i = 1; i <= 1000; i++) {
+            ang[0] = i == 1000 ? 10 * TOOTH_ONE_REV : (int64_t)i * (TOOTH_ONE_REV / 100);
+            h_step(h, ang, h->tick + 8400, EDGE_BUF);
+        }
+        /* per revolution 2 edges per present tooth: the count missing teeth give no pulse */
+        CHECK(tooth_edge_count(&h->e, 0) - before == 10u * 2u * (80u - count[c]));
+        /* in the middle of a missing tooth's high half the output is low */
+        int64_t target = ang[0] + (int64_t)((first[c] + 1) % 80) * (TOOTH_ONE_REV / 80) + TOOTH_ONE_REV / 320;
+        while (ang[0] < target) {
+            ang[0] = target - ang[0] > TOOTH_ONE_REV / 8 ? ang[0] + TOOTH_ONE_REV / 8 : target;
+            h_step(h, ang, h->tick + 8400, EDGE_BUF);
+        }
+        CHECK(tooth_level(&h->e, 0) == 0);
+        /* clearing: the tooth reappears at once (transition to high) */
+        f.missing_count = 0;
+        CHECK(h_fault(h, 0, &f) == 0);
+        h_step(h, ang, h->tick + 8400, EDGE_BUF);
+        CHECK(tooth_level(&h->e, 0) == 1 && h->last_n == 1);
+        CHECK(h->mismatches == 0);
+    }
+    /* missing teeth on a B output at speed, against the reference, and cleared again */
+    fault_setup(h);
+    struct tooth_fault f = {0};
+    f.missing_first = 100;
+    f.missing_count = 30;
+    CHECK(h_fault(h, 3, &f) == 0);
+    drive(h, 35.0, 3000);
+    f.missing_count = 0;
+    CHECK(h_fault(h, 3, &f) == 0);
+    drive(h, 35.0, 300);
+    CHECK(h->mismatches == 0);
+}
+
+static void test_wrong_teeth(void)
+{
+    struct harness *h = &g_h;
+    const uint32_t wrong[3] = {79, 81, 120};
+    for (int c = 0; c < 3; c++) {
+        fault_setup(h); /* axle 0 has N = 80 */
+        struct tooth_fault f = {0};
+        f.teeth = wrong[c];
+        CHECK(h_fault(h, c == 2 ? 1 : 0, &f) == 0);
+        uint64_t before = tooth_edge_count(&h->e, 0);
+        const int64_t start = h->angle[0];
+        drive(h, 25.0, 4000); /* 10 revolutions */
+        /* every edge matches a wheel of N' teeth (reference), so 2N' edges per revolution;
+         * tolerance 2: one partial half-tooth at each end, or one plus the transition edge */
+        if (c < 2) {
+            double revs = (double)(h->angle[0] - start) / 4294967296.0;
+            CHECK_NEAR((double)(tooth_edge_count(&h->e, 0) - before), revs * 2 * wrong[c], 2.0);
+        }
+        f.teeth = 0;
+        CHECK(h_fault(h, c == 2 ? 1 : 0, &f) == 0);
+        drive(h, 25.0, 400);
+        CHECK(h->mismatches == 0);
+    }
+}
+
+static void test_jitter(void)
+{
+    struct harness *h = &g_h, *h2 = &g_h2;
+    const uint32_t jit[2] = {40, 30000}; /* small, and larger than the edge spacing */
+    for (int c = 0; c < 2; c++) {
+        fault_setup(h);
+        fault_setup(h2);
+        struct tooth_fault f = {0};
+        f.jitter_ticks = jit[c];
+        f.jitter_seed = 777;
+        CHECK(h_fault(h, 0, &f) == 0 && h_fault(h2, 0, &f) == 0);
+        f.jitter_seed = 778;
+        CHECK(h_fault(h, 3, &f) == 0);
+        CHECK(h_fault(h2, 3, &f) == 0);
+        bool same = true;
+        uint64_t before = tooth_edge_count(&h->e, 0);
+        int64_t k_before = h->r[0].net;
+        for (int i = 0; i < 10000; i++) {
+            int64_t ang[2] = {h->angle[0] + (int64_t)(40.0 * 1e-4 * 4294967296.0),
+                              h->angle[1] + (int64_t)(40.0 * 1e-4 * 4294967296.0)};
+            int n = h_step(h, ang, h->tick + 8400, EDGE_BUF);
+            int n2 = h_step(h2, ang, h2->tick + 8400, EDGE_BUF);
+            same = same && n == n2 && memcmp(h->buf, h2->buf, (size_t)(n > 0 ? n : 0) * sizeof h->buf[0]) == 0;
+        }
+        /* reproducible: the same seeds give the same edges, tick for tick */
+        CHECK(same);
+        /* jitter moves edges, never adds or drops one (reference counts, per step) */
+        CHECK(tooth_edge_count(&h->e, 0) - before == (uint64_t)(h->r[0].net - k_before));
+        CHECK(h->mismatches == 0 && h2->mismatches == 0);
+        if (c == 0) {
+            double mean = h->jit.sum / (double)h->jit.n;
+            printf("jitter J=%u: %llu edges, offset min %lld max %lld mean %.3f ticks\n", (unsigned)jit[c],
+                   (unsigned long long)h->jit.n, (long long)h->jit.min, (long long)h->jit.max, mean);
+            /* uniform on [-J, J] (+/-1 for the nominal's own rounding): extremes reached (each
+             * value has p = 1/81 per edge, ~16000 edges) and mean ~0 (sigma = J/sqrt(3n)
+             * ~ 0.18 tick; 1 tick is > 5 sigma) */
+            CHECK(h->jit.min <= -(int64_t)jit[c] + 1 && h->jit.max >= (int64_t)jit[c] - 1);
+            CHECK(h->jit.min >= -(int64_t)jit[c] - 1 && h->jit.max <= (int64_t)jit[c] + 1);
+            CHECK(fabs(mean) < 1.0);
+        }
+        /* clearing jitter: exact edges again, no transition needed (level already right) */
+        f.jitter_ticks = 0;
+        CHECK(h_fault(h, 0, &f) == 0 && h_fault(h, 3, &f) == 0);
+        drive(h, 40.0, 300);
+        CHECK(h->mismatches == 0);
+    }
+    /* a different seed gives a different sequence */
+    fault_setup(h);
+    fault_setup(h2);
+    struct tooth_fault f = {0};
+    f.jitter_ticks = 40;
+    f.jitter_seed = 1;
+    h_fault(h, 0, &f);
+    f.jitter_seed = 2;
+    h_fault(h2, 0, &f);
+    bool differ = false;
+    for (int i = 0; i < 100; i++) {
+        drive(h, 40.0, 1);
+        drive(h2, 40.0, 1);
+        differ = differ || memcmp(h->buf, h2->buf, (size_t)h->last_n * sizeof h->buf[0]) != 0;
+    }
+    CHECK(differ);
+}
+
+/* Edges placed exactly mid-step (N = 128, advance half a half-tooth per step, boundaries at
+ * the step middle) so the jitter offset of every edge is tick - (t0 + 4200) exactly. */
+static void test_jitter_sequence(void)
+{
+    struct harness *h = &g_h, *h2 = &g_h2;
+    const uint32_t teeth[1] = {128};
+    const int64_t a0[1] = {(int64_t)1 << 22};
+    const uint32_t J = 40;
+    static int16_t off1[100], off2[100];
+    int hist[81] = {0};
+    double sum = 0;
+    bool in_range = true;
+    struct tooth_fault f = {0};
+    f.jitter_ticks = J;
+    f.jitter_seed = 99;
+    h_init(h, 1, teeth, false, a0, TICK0);
+    h_init(h2, 1, teeth, false, a0, TICK0);
+    CHECK(h_fault(h, 0, &f) == 0);
+    int n1 = 0, n2 = 0;
+    int64_t ang[1];
+    /* engine 2 drives 37 steps before the same seed is set: history must not matter */
+    for (int i = 0; i < 37; i++) {
+        ang[0] = h2->angle[0] + ((int64_t)1 << 23);
+        h_step(h2, ang, h2->tick + 8400, EDGE_BUF);
+    }
+    CHECK(h_fault(h2, 0, &f) == 0);
+    for (int i = 0; i < 40000; i++) {
+        ang[0] = h->angle[0] + ((int64_t)1 << 23);
+        if (h_step(h, ang, h->tick + 8400, EDGE_BUF) == 1) {
+            int off = (int)((int64_t)(h->buf[0].tick - (h->tick - 8400)) - 4200);
+            in_range = in_range && off >= -(int)J && off <= (int)J;
+            if (in_range) {
+                hist[off + (int)J]++;
+            }
+            sum += off;
+            if (n1 < 100) {
+                off1[n1] = (int16_t)off;
+            }
+            n1++;
+        }
+        ang[0] = h2->angle[0] + ((int64_t)1 << 23);
+        if (n2 < 100 && h_step(h2, ang, h2->tick + 8400, EDGE_BUF) == 1) {
+            off2[n2++] = (int16_t)((int64_t)(h2->buf[0].tick - (h2->tick - 8400)) - 4200);
+        }
+    }
+    /* one edge every second step: 20000 edges, every one moved by an integer in [-J, J] */
+    CHECK(n1 == 20000 && n2 == 100);
+    CHECK(in_range);
+    /* the same seed gives the same offsets whenever it is set */
+    CHECK(memcmp(off1, off2, sizeof off2) == 0);
+    /* uniform: each of the 81 values expects 247 hits (sd 15.6); all within 247 +/- 100 (6 sd),
+     * mean 0 within 0.5 (sd of the mean J / sqrt(3 n) = 0.16) */
+    int lo = n1, hi = 0;
+    for (int v = 0; v < 81; v++) {
+        lo = hist[v] < lo ? hist[v] : lo;
+        hi = hist[v] > hi ? hist[v] : hi;
+    }
+    printf("jitter J=%u mid-step edges: %d edges, hits per offset value min %d max %d "
+           "(expect 247), mean offset %.3f ticks\n", (unsigned)J, n1, lo, hi, sum / n1);
+    CHECK(lo >= 147 && hi <= 347);
+    CHECK_NEAR(sum / n1, 0.0, 0.5);
+    CHECK(h->mismatches == 0 && h2->mismatches == 0);
+}
+
+static void test_capacity_and_errors(void)
+{
+    struct harness *h = &g_h;
+    fault_setup(h);
+    struct tooth_engine saved;
+    memcpy(&saved, &h->e, sizeof saved);
+    int64_t ang[2] = {h->angle[0] + TOOTH_ONE_REV / 8, h->angle[1] + TOOTH_ONE_REV / 8};
+    int need = tooth_step_need(&h->e, ang);
+    /* 1/8 rev: 20 half-teeth on each N=80 output, 30 on each N=120 one (+1 partial) */
+    CHECK(need >= 100 && need <= 104);
+    struct tooth_edge small[8];
+    /* too small: refused, and nothing changed (engine bit-identical) */
+    CHECK(tooth_step(&h->e, ang, h->tick + 8400, small, 8) == TOOTH_ERR_CAPACITY);
+    CHECK(memcmp(&saved, &h->e, sizeof saved) == 0);
+    /* retry with enough room works and is exact */
+    CHECK(h_step(h, ang, h->tick + 8400, (size_t)need) >= 100 && h->mismatches == 0);
+    /* time must advance; at most TOOTH_MAX_STEP_TICKS per step */
+    memcpy(&saved, &h->e, sizeof saved);
+    CHECK(tooth_step(&h->e, ang, h->tick, small, 8) == TOOTH_ERR_TIME);
+    CHECK(tooth_step(&h->e, ang, h->tick + TOOTH_MAX_STEP_TICKS + 1, small, 8) == TOOTH_ERR_TIME);
+    /* more than half a revolution per step is refused (either direction) */
+    int64_t far[2] = {ang[0] + TOOTH_ONE_REV / 2 + 1, ang[1]};
+    CHECK(tooth_step(&h->e, far, h->tick + 8400, h->buf, EDGE_BUF) == TOOTH_ERR_RANGE);
+    far[0] = ang[0] - TOOTH_ONE_REV / 2 - 1;
+    CHECK(tooth_step(&h->e, far, h->tick + 8400, h->buf, EDGE_BUF) == TOOTH_ERR_RANGE);
+    CHECK(memcmp(&saved, &h->e, sizeof saved) == 0);
+    /* exactly half a revolution is accepted: N+1 at most per output */
+    far[0] = ang[0] + TOOTH_ONE_REV / 2;
+    CHECK(h_step(h, far, h->tick + 8400, EDGE_BUF) > 0 && h->mismatches == 0);
+    /* the sizing helper: 400 km/h, r = 0.43 m, 1 ms steps, N = 120: 11 per output */
+    uint64_t max_step = (uint64_t)(400.0 / 3.6 / (2 * PI * 0.43) * 1e-3 * 4294967296.0);
+    CHECK(tooth_edges_bound(120, 8, max_step) == 88);
+    /* bad config and fault values are refused */
+    struct tooth_config cfg = {0};
+    struct tooth_engine e;
+    cfg.axles = 1;
+    cfg.teeth[0] = 0;
+    CHECK(tooth_init(&e, &cfg, ANGLE0, 0) == TOOTH_ERR_ARG);
+    cfg.teeth[0] = 1001;
+    CHECK(tooth_init(&e, &cfg, ANGLE0, 0) == TOOTH_ERR_ARG);
+    cfg.teeth[0] = 1;
+    cfg.axles = 5;
+    CHECK(tooth_init(&e, &cfg, ANGLE0, 0) == TOOTH_ERR_ARG);
+    struct tooth_fault f = {0};
+    f.missing_count = 81;
+    CHECK(tooth_set_fault(&h->e, 0, &f) == TOOTH_ERR_ARG);
+    f.missing_count = 1;
+    f.missing_first = 80;
+    CHECK(tooth_set_fault(&h->e, 0, &f) == TOOTH_ERR_ARG);
+    f.missing_first = 0;
+    f.teeth = 1001;
+    CHECK(tooth_set_fault(&h->e, 0, &f) == TOOTH_ERR_ARG);
+    f.teeth = 0;
+    f.jitter_ticks = TOOTH_JITTER_MAX + 1;
+    CHECK(tooth_set_fault(&h->e, 0, &f) == TOOTH_ERR_ARG);
+    CHECK(tooth_set_fault(&h->e, 4, &f) == TOOTH_ERR_ARG);
+}
+
+/* N = 1 (one tooth) and N = 1000 at full speed, the extremes of the allowed range. */
+static void test_tooth_count_extremes(void)
+{
+    struct harness *h = &g_h;
+    const uint32_t teeth[2] = {1, 1000};
+    h_init(h, 2, teeth, true, ANGLE0, TICK0);
+    drive(h, 41.0, 5000);
+    drive(h, -41.0, 5000);
+    CHECK(h->mismatches == 0);
+}
+
+int main(void)
+{
+    static const double speeds[4] = {400, 200, 100, 5};
+    static const uint32_t dts[3] = {840, 8400, 84000}; /* 10 us, 100 us, 1 ms at 84 MHz */
+    static const uint32_t teeth[2] = {80, 120};
+    for (int s = 0; s < 4; s++) {
+        for (int d = 0; d < 3; d++) {
+            for (int n = 0; n < 2; n++) {
+                run_stop(speeds[s], dts[d], teeth[n], true, false);
+                run_stop(speeds[s], dts[d], teeth[n], true, true);
+            }
+        }
+        run_stop(speeds[s], 8400, 80, false, true);
+    }
+    test_exact_boundaries();
+    test_random_motion();
+    test_channel_b_direction();
+    test_channel_b_off();
+    test_tooth_count_extremes();
+    test_drive_faults();
+    test_missing_teeth();
+    test_wrong_teeth();
+    test_jitter();
+    test_jitter_sequence();
+    test_capacity_and_errors();
+
+    printf("edge timing error vs exact interpolated crossing: %llu edges checked, max |err| %.4f "
+           "tick, mean |err| %.4f tick, mean err %+.4f tick, moved by +1 rule %llu\n",
+           (unsigned long long)g_err.n, g_err.max_abs, g_err.sum_abs / (double)g_err.n,
+           g_err.sum / (double)g_err.n, (unsigned long long)g_clamped);
+    printf("stop trajectories alone: %llu edges, max |err| %.4f tick\n",
+           (unsigned long long)g_stops_edges, g_stops_max);
+    printf("|err| histogram (0.1 tick bins):");
+    for (int b = 0; b < 6; b++) {
+        printf(" %.4f", (double)g_err.hist[b] / (double)g_err.n);
+    }
+    printf("\n");
+    /* the brief's bound, one tick; each edge was already held to its own documented bound
+     * 0.5 + D*dt/2^63 (mismatch otherwise), and the stops' worst case is 0.5 + 4e-4 */
+    CHECK(g_err.max_abs <= 1.0);
+    /* and uniformly spread: mean |err| of a uniform rounding error is 0.25, each 0.1 bin
+     * holds 20 %, with millions of edges both within a percent; unbiased (mean err ~ 0) */
+    CHECK_NEAR(g_err.sum_abs / (double)g_err.n, 0.25, 0.01);
+    for (int b = 0; b < 5; b++) {
+        CHECK_NEAR((double)g_err.hist[b] / (double)g_err.n, 0.2, 0.01);
+    }
+    CHECK_NEAR(g_err.sum / (double)g_err.n, 0.0, 0.01);
+    return check_report("test_tooth");
+}
