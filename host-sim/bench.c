@@ -8,8 +8,9 @@ int bench_init(struct bench *b, struct sim *s, struct vcd *vcd, const char **why
     *b = (struct bench){0};
     double ticks = (double)s->cfg.plant.dt * (double)BENCH_TIMER_HZ;
     b->ticks_per_step = (uint64_t)(ticks + 0.5);
-    if (b->ticks_per_step == 0 || (double)b->ticks_per_step - ticks > 1e-3 ||
-        ticks - (double)b->ticks_per_step > 1e-3) {
+    /* float dt is not exact (1e-3f is 84000.004 ticks): accept a relative 1e-6 mismatch. */
+    double mismatch = (double)b->ticks_per_step - ticks;
+    if (b->ticks_per_step == 0 || mismatch > 1e-6 * ticks || -mismatch > 1e-6 * ticks) {
         *why = "sim.dt must be a whole number of 84 MHz timer ticks (e.g. 1e-4)";
         return -1;
     }

@@ -22,7 +22,7 @@ _Static_assert((int)VDEC_FILL == (int)VALVE_FILL && (int)VDEC_HOLD == (int)VALVE
 #define T_OFF MS(2)
 #define STEP US(100)
 #define T0 ((uint64_t)5000000000000ULL) /* ~16 h after power-up */
-#define MAX_EDGES 60000
+#define MAX_EDGES 4096 /* 16 bytes each: 64 KB, fits the QEMU board's RAM */
 #define MAX_CHANGES 64
 
 /* ---------------------------------------------------------------- waveforms */
@@ -35,6 +35,7 @@ struct wave {
 };
 
 static struct wave g_w; /* static: large for a small MCU stack */
+static bool g_wave_overflow;
 
 static void w_clear(struct wave *w)
 {
@@ -50,6 +51,8 @@ static void w_edge(struct wave *w, uint32_t line, uint64_t tick, uint8_t level)
         w->e[w->n].line = (uint8_t)line;
         w->e[w->n].level = level;
         w->n++;
+    } else {
+        g_wave_overflow = true;
     }
     w->level[line] = level;
     if (level == 0) {
@@ -304,7 +307,7 @@ static void test_pwm_hold(void)
                     w_edge(w, VDEC_LINE_HOLD(0), t, 0);
                     t += HZ / freq[f] - HZ / freq[f] * duty[u] / 100u; /* one chop low phase */
                 }
-                uint64_t last_fall = w_pwm(w, VDEC_LINE_HOLD(0), t, MS(150), freq[f], duty[u]);
+                uint64_t last_fall = w_pwm(w, VDEC_LINE_HOLD(0), t, MS(50), freq[f], duty[u]);
                 init(&d, 1);
                 run(&d, w, last_fall + MS(10), STEP, false, &g_log);
                 cases++;
@@ -478,5 +481,7 @@ int main(void)
     test_sequence();
     test_four_valves();
     test_long_silence_and_late_edges();
+    /* every generated waveform fitted its buffer (none was silently cut short) */
+    CHECK(!g_wave_overflow);
     return check_report("test_valve");
 }
