@@ -21,7 +21,7 @@ TEST_CFLAGS := $(SAN_FLAGS) -Wno-double-promotion -Wno-conversion
 HOST_LDLIBS := -lm
 
 .SECONDEXPANSION:
-.PHONY: all run test unit-test integration-test deps clean
+.PHONY: all run test unit-test integration-test deps bench clean
 
 # ---- production sources ---------------------------------------------------------------
 MODEL_SRCS    := $(sort $(wildcard model/*.c))
@@ -67,6 +67,9 @@ run: deps $(BUILD)/host-sim
 integration-test: $(BUILD)/host-sim
 	$(PYTHON) tests/test_scenarios.py
 	$(PYTHON) tests/test_bench.py
+
+bench: $(BUILD)/host-sim
+	@$(PYTHON) tools/bench.py $(BUILD)/host-sim
 
 test: deps
 	@$(MAKE) --no-print-directory unit-test integration-test
