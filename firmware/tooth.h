@@ -30,7 +30,8 @@
  *
  * Edges.
  *   Per step every level change of every active output is emitted into the caller's array,
- *   sorted by tick (ties: lower output first). Tick = exact interpolated crossing rounded to
+ *   sorted by tick (ties: lower output first; across calls only per output, as jitter may put
+ *   an edge up to J ticks after its step's end). Tick = exact interpolated crossing rounded to
  *   the nearest tick; the error is at most 0.5 + 2N*|d_angle|*dt/2^63 ticks, dt = step length
  *   in ticks (the second term is the per-step fixed-point reciprocal: at 41 rev/s with 1 ms
  *   steps at 84 MHz it is 4e-4 tick for N = 120 and 3.2e-3 for N = 1000). Every crossing of a
@@ -97,7 +98,10 @@ struct tooth_config {
 /* What drives an output pin. */
 enum tooth_drive {
     TOOTH_DRIVE_NORMAL = 0, /* level from the angle (with the other fault fields applied) */
-    TOOTH_DRIVE_OPEN,       /* open circuit: level 0 (idle) and tooth_is_open(): HAL tri-states */
+    TOOTH_DRIVE_OPEN,       /* open circuit: no edges, level 0 (idle), tooth_is_open() true:
+                               the HAL tri-states the pin. On clearing, the transition edge
+                               (if the angle's level is 1) restores the level, so the glue
+                               should drive the pin again from that edge's time on */
     TOOTH_DRIVE_STUCK_HIGH, /* level 1, no edges */
     TOOTH_DRIVE_STUCK_LOW   /* level 0, no edges */
 };
@@ -111,9 +115,11 @@ struct tooth_fault {
     uint32_t missing_first; /* missing teeth: teeth missing_first .. missing_first+count-1 */
     uint32_t missing_count; /*   (mod N_eff) of every revolution; the output stays at 0 through
                                each missing tooth (its high half is suppressed); 0: none */
-    uint32_t jitter_ticks;  /* J: each edge moved by a uniform integer in [-J, +J], drawn from a
-                               xorshift32 PRNG; then clamped to >= the step start and > the
-                               output's previous edge, so edges never reorder; 0: none */
+    uint32_t jitter_ticks;  /* J: each angle-driven edge moved by a uniform integer in [-J, +J]
+                               from a xorshift32 PRNG (one draw per edge), then clamped to
+                               >= the step start and > the output's previous edge, so edges
+                               never reorder (near those limits the spread is truncated);
+                               0: none. Counts are unaffected. */
     uint32_t jitter_seed;   /* PRNG seed, applied when the fault is set (0 -> a fixed nonzero
                                seed): the same seed reproduces the same jitter sequence */
 };

@@ -113,7 +113,8 @@ size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n);
  * `now` earlier than a previous call or an edge changes nothing) and update the valve states. */
 void vdec_update(struct vdec *d, uint64_t now);
 
-/* Readings as of the last vdec_update(); out-of-range indices read FILL / false / 0. */
+/* Valve readings as of the last vdec_update(); a line's filter as of its last edge or update.
+ * Out-of-range indices read FILL / false / 0. */
 enum vdec_state vdec_state_of(const struct vdec *d, uint32_t valve);
 uint64_t vdec_changed_at(const struct vdec *d, uint32_t valve);
 uint32_t vdec_change_count(const struct vdec *d, uint32_t valve);

@@ -360,7 +360,7 @@ static double stop_distance(double v0, double a, double t)
     return v0 * t - 0.5 * a * t * t;
 }
 
-/* Full stop with hold at standstill; with `lock`, axle 0 locks at 40 % of the stop for 20 %
+/* Full stop then a hold at standstill; with `lock`, axle 0 locks at 40 % of the stop for 20 %
  * of it and axle 2 at 60 % for 10 %, each re-spinning to rolling speed in one step. */
 static void run_stop(double v0_kmh, uint32_t dt_ticks, uint32_t teeth, bool channel_b, bool lock)
 {
@@ -371,7 +371,8 @@ static void run_stop(double v0_kmh, uint32_t dt_ticks, uint32_t teeth, bool chan
     double a = 1.5 * (1e-3 / h_s) * TEST_SCALE;
     double v0 = v0_kmh / 3.6;
     double ts = v0 / a;
-    uint64_t steps = (uint64_t)((ts + 0.25) / h_s) + 1;
+    const double hold = 0.25 / TEST_SCALE; /* s at standstill after the stop */
+    uint64_t steps = (uint64_t)((ts + hold) / h_s) + 1;
     uint32_t teeth4[4] = {teeth, teeth, teeth, teeth};
     struct harness *h = &g_h;
     h_init(h, 4, teeth4, channel_b, ANGLE0, TICK0);
@@ -406,7 +407,7 @@ static void run_stop(double v0_kmh, uint32_t dt_ticks, uint32_t teeth, bool chan
     g_stops_max = h->max_err > g_stops_max ? h->max_err : g_stops_max;
     /* exact: counts, levels and ticks of every edge match the reference */
     CHECK(h->mismatches == 0 && errors == 0);
-    /* at standstill every output holds its level: no edge in the 0.25 s hold */
+    /* at standstill every output holds its level: no edge in the hold (0.25 s natively) */
     CHECK(hold_edges == 0);
     /* physical rates never put two edges of one output within a tick: the +1 rule is idle */
     CHECK(h->clamped == 0);

@@ -196,6 +196,10 @@ static void test_defaults(void)
     /* lines 0..3 exist with 2 valves, line 4 does not */
     CHECK(vdec_edge_in(&d, 4, T0 + 1, 1) == VDEC_ERR_ARG);
     CHECK(vdec_edge_in(&d, 3, T0 + 1, 1) == 0);
+    /* a batch reports how many edges it had to refuse, and takes the rest */
+    const struct vdec_edge batch[3] = {{T0 + 2, 0, 1}, {T0 + 3, 9, 1}, {T0 + 4, 2, 1}};
+    CHECK(vdec_edges_in(&d, batch, 3) == 1);
+    CHECK(d.line[0].raw == 1 && d.line[2].raw == 1);
 }
 
 static void test_clean_latency(void)
