@@ -11,28 +11,10 @@ ASCU -> drive lines -> valve decoder -> pneumatics.
 """
 import math
 import os
-import subprocess
-import sys
 
-HOST_SIM = "build/host-sim"
-SCEN = "host-sim/scenarios/"
+from hostsim import SCEN, check, summary, report
+
 OUT = "build/test_bench"
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-
-
-def summary(*args):
-    p = subprocess.run([HOST_SIM, *args], capture_output=True, text=True, timeout=600)
-    check(p.returncode == 0, f"host-sim {' '.join(args)}: exit {p.returncode} {p.stderr}")
-    return dict(l.split("=", 1) for l in p.stdout.splitlines() if "=" in l)
 
 
 def read_vcd(path):
@@ -93,5 +75,4 @@ for i in range(1, 5):
               f"axle{i} edges match distance / circumference")
 check(rising["valve1_vent"] == int(c["valve1_vent_cycles"]), "VCD vent pulses = vent cycles")
 
-print(f"test_bench: {passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+report("test_bench")

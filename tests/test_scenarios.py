@@ -8,34 +8,7 @@ Checks the issue's acceptance facts from the outside, as a user would:
   the stopping distance at sim.dt=1e-4 and 1e-5 agree within 0.5 %; sim.dt=1e-3 runs stable;
   bad input is refused with an ERR line and a non-zero exit, running nothing.
 """
-import subprocess
-import sys
-
-HOST_SIM = "build/host-sim"
-SCEN = "host-sim/scenarios/"
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-
-
-def run(*args, expect_ok=True):
-    p = subprocess.run([HOST_SIM, *args], capture_output=True, text=True, timeout=600)
-    if expect_ok and p.returncode != 0:
-        print(p.stdout, p.stderr)
-    return p
-
-
-def summary(*args):
-    p = run(*args)
-    check(p.returncode == 0, f"host-sim {' '.join(args)} exit {p.returncode}")
-    return dict(line.split("=", 1) for line in p.stdout.splitlines() if "=" in line)
+from hostsim import SCEN, check, run, summary, report
 
 
 def params(*args):
@@ -93,5 +66,4 @@ for bad in (["--set", "train.v0=abc"], ["--set", "train.v0=1e9"], ["--set", "nos
     check(p.returncode != 0 and "stop_distance_m" not in p.stdout, f"refused {bad}")
     check("ERR" in p.stderr or "expected" in p.stderr, f"clear error for {bad}: {p.stderr!r}")
 
-print(f"test_scenarios: {passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+report("test_scenarios")
