@@ -28,7 +28,6 @@ void stats_update(struct run_stats *st, const struct plant_consts *c, const stru
         if (s->v_body > STATS_LOCK_MIN_V && s->out[i].v_wheel < STATS_LOCK_RATIO * s->v_body) {
             st->locked_steps[i]++;
         }
-        st->revs[i] = (double)s->angle[i] / (double)PLANT_ANGLE_ONE_REV;
     }
     for (int k = 0; k < c->n_cyl; k++) {
         if (valve[k] == VALVE_VENT) {

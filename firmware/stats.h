@@ -21,7 +21,6 @@ struct run_stats {
     unsigned long vent_steps[BRAKE_MAX_CYL];
     unsigned long vent_cycles[BRAKE_MAX_CYL]; /* changes into VENT */
     enum valve_state last_valve[BRAKE_MAX_CYL];
-    double revs[PLANT_AXLES]; /* wheel revolutions */
     unsigned long steps;
 };
 

@@ -94,7 +94,8 @@ static void print_summary(const struct sim *s, const struct bench *b, const char
         printf("axle%d_max_creep=%.4f\n", i + 1, (double)r->max_creep[i]);
         printf("axle%d_slide_time_s=%.3f\n", i + 1, (double)r->slide_steps[i] * dt);
         printf("axle%d_locked_time_s=%.3f\n", i + 1, (double)r->locked_steps[i] * dt);
-        printf("axle%d_revs=%.3f\n", i + 1, r->revs[i]);
+        printf("axle%d_revs=%.3f\n", i + 1,
+               (double)s->state.angle[i] / (double)PLANT_ANGLE_ONE_REV);
     }
     for (int k = 0; k < s->consts.n_cyl; k++) {
         printf("valve%d_vent_time_s=%.3f\n", k + 1, (double)r->vent_steps[k] * dt);

@@ -182,13 +182,13 @@ static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, 
     float b1 = h * (fext - f2);
     float a11 = m + h * fv;
     float det = m * inertia + h * (inertia * fv - m * r * fw);
-    struct ws_solve out;
 
     /* Stuck candidate: w+ = 0, find dv and the brake torque that holds the wheel there. */
     float dw_s = -w;
     float dv_s = (b1 - h * fw * dw_s) / a11;
     float t_req = r * (f2 + fv * dv_s + fw * dw_s) - inertia * dw_s / h;
     int can_stick = fm_absf(t_req) <= t_max;
+    const struct ws_solve stuck = {dv_s, dw_s, t_req, 1};
 
     /* Slip: the brake torque has its full value against the direction of rotation. The
      * result w+ is linear and decreasing in the torque, with w+(t_req) = 0, so the direction
@@ -196,11 +196,7 @@ static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, 
     float sigma;
     if (was_stuck || w == 0.0f) {
         if (can_stick) {
-            out.dv = dv_s;
-            out.dw = dw_s;
-            out.torque = t_req;
-            out.stuck = 1;
-            return out;
+            return stuck;
         }
         sigma = t_req > 0.0f ? 1.0f : -1.0f; /* the brake slips in the direction pushed */
     } else {
@@ -213,11 +209,7 @@ static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, 
     if ((w + dw) * sigma < 0.0f) {
         if (can_stick) {
             /* The wheel would reverse within the step: Coulomb friction stops it at zero. */
-            out.dv = dv_s;
-            out.dw = dw_s;
-            out.torque = t_req;
-            out.stuck = 1;
-            return out;
+            return stuck;
         }
         /* Pushed through zero harder than the brake holds: it slips the other way, with the
          * friction torque opposing the new direction (never helping the motion). */
@@ -226,11 +218,8 @@ static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, 
         dv = (b1 * (inertia - h * r * fw) - h * fw * b2) / det;
         dw = (a11 * b2 + h * r * fv * b1) / det;
     }
-    out.dv = dv;
-    out.dw = dw;
-    out.torque = t;
-    out.stuck = 0;
-    return out;
+    const struct ws_solve slip = {dv, dw, t, 0};
+    return slip;
 }
 
 void plant_step(const struct plant_consts *c, struct plant_state *s, const struct plant_inputs *in)
