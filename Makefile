@@ -21,7 +21,7 @@ TEST_CFLAGS := $(SAN_FLAGS) -Wno-double-promotion -Wno-conversion
 HOST_LDLIBS := -lm
 
 .SECONDEXPANSION:
-.PHONY: all run test unit-test integration-test deps bench clean
+.PHONY: all run test unit-test integration-test deps test-deps bench clean
 
 # ---- production sources ---------------------------------------------------------------
 MODEL_SRCS    := $(sort $(wildcard model/*.c))
@@ -51,8 +51,12 @@ unit-test: $(UNIT_BINS)
 
 # ---- set-up: the Debian packages the native build and tests need ---------------------
 HOST_DEPS := gcc make python3
+# make test also cross-builds for the Cortex-M4F and runs the images under QEMU.
+TEST_DEPS := $(HOST_DEPS) gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 deps:
 	@sh tools/setup-deps.sh $(HOST_DEPS)
+test-deps:
+	@sh tools/setup-deps.sh $(TEST_DEPS)
 
 # ---- the seed's scenarios --------------------------------------------------------------
 SCENARIOS := host-sim/scenarios
@@ -71,8 +75,8 @@ integration-test: $(BUILD)/host-sim
 bench: $(BUILD)/host-sim
 	@$(PYTHON) tools/bench.py $(BUILD)/host-sim
 
-test: deps
-	@$(MAKE) --no-print-directory unit-test integration-test
+test: test-deps
+	@$(MAKE) --no-print-directory unit-test integration-test hal-test qemu-selftest qemu-unit
 
 -include hal/stm32f4/family.mk
 -include hal/qemu/family.mk

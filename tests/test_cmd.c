@@ -6,7 +6,7 @@
 #include "firmware/scenario.h"
 #include "tests/check.h"
 
-static char outbuf[65536];
+static char outbuf[16384];
 static size_t outlen;
 
 static void capture(void *ctx, const char *text, size_t len)
@@ -30,7 +30,7 @@ static const char *exec(const char *line)
     return outbuf;
 }
 
-static char snapshot[65536];
+static char snapshot[16384];
 
 static void take_params(char *dst)
 {
@@ -46,7 +46,7 @@ struct bad {
 int main(void)
 {
     sim_init(&s);
-    char before[65536];
+    static char before[16384];
     static char long_line[300];
     memset(long_line, 'a', sizeof long_line - 1);
     memcpy(long_line, "set train.v0 ", 13);

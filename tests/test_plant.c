@@ -195,6 +195,12 @@ static void test_stability_sweep(void)
             for (size_t b = 0; b < sizeof mus / sizeof mus[0]; b++) {
                 for (size_t k = 0; k < sizeof dts / sizeof dts[0]; k++) {
                     if (dts[k] < 1e-4f && speeds[a] > 20.0f) continue; /* runtime budget */
+#ifdef __arm__
+                    /* Under QEMU (about 30x slower) the same code runs a subset: every
+                     * speed and adhesion at h = 1 ms, the low speeds also at 100 us. */
+                    if (dts[k] < 1e-3f && speeds[a] > 20.0f) continue;
+                    if (dts[k] < 1e-4f) continue;
+#endif
                     struct plant_params p = base(dts[k]);
                     p.contact.model = model ? CONTACT_POLACH : CONTACT_KALKER;
                     struct plant_inputs in = inputs(mus[b], 400e3f);

@@ -1,0 +1,44 @@
+/* Time-base arithmetic shared by the timer drivers (pure: unit-tested in hal/tests).
+ *
+ * The 64-bit time base is TIM2's 32-bit count plus a software high word incremented by its
+ * overflow interrupt; TIM3/TIM4 (16 bit, for capture) and TIM5 (32 bit, for pulses) run
+ * synchronised to it, so their counts equal its low 16 / 32 bits. */
+#ifndef WSP_HAL_COMMON_TIMECALC_H
+#define WSP_HAL_COMMON_TIMECALC_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+/* 64-bit time from the high word, the counter and the overflow flag read after it (with the
+ * overflow interrupt held off). A pending overflow belongs to this reading only if the
+ * counter has already wrapped, i.e. reads small. */
+static inline uint64_t timecalc_extend32(uint32_t high, uint32_t count, bool overflow_pending)
+{
+    if (overflow_pending && count < 0x80000000u) {
+        high++;
+    }
+    return ((uint64_t)high << 32) | count;
+}
+
+/* 64-bit time of a 16-bit capture taken from a counter that equals the low 16 bits of the
+ * time base, given the time base `now` read after the capture. Exact while the capture is
+ * less than 65536 ticks old. */
+static inline uint64_t timecalc_extend16(uint64_t now, uint16_t capture)
+{
+    return now - (uint16_t)((uint16_t)now - capture);
+}
+
+/* Compare value to arm for an edge due at `due` (low 32 bits of the time base) when the
+ * counter reads `count`: the edge itself, or count + margin if it is already (nearly) due
+ * (*late is set then). Edges must be less than 2^31 ticks ahead. */
+static inline uint32_t timecalc_arm(uint32_t due, uint32_t count, uint32_t margin, bool *late)
+{
+    if ((int32_t)(due - count) < (int32_t)margin) {
+        *late = true;
+        return count + margin;
+    }
+    *late = false;
+    return due;
+}
+
+#endif

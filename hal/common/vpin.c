@@ -1,0 +1,183 @@
+/* Virtual pin bus: hal_pulse.h and hal_capture.h for platforms without pins (QEMU, host),
+ * plus their counterpart hal_vpin.h for the virtual ASCU or a recorder. The same queues and
+ * accounting as the board's drivers, so the application cannot tell the difference. */
+#include "hal/hal_capture.h"
+#include "hal/hal_pulse.h"
+#include "hal/hal_time.h"
+#include "hal/hal_vpin.h"
+#include "hal/common/hal_internal.h"
+#include "hal/common/ring.h"
+
+#include <string.h>
+
+typedef struct {
+    hal_ring_t ring;
+    hal_vpin_edge_t queue[HAL_PULSE_QUEUE];
+    hal_vpin_pin_t pin;
+    hal_pulse_stats_t stats;
+} vout_t;
+
+static vout_t vout[HAL_PULSE_MAX];
+static bool vattached;
+
+static hal_ring_t cap_ring;
+static hal_capture_event_t cap_queue[HAL_CAPTURE_QUEUE];
+static hal_capture_stats_t cap_stats;
+static uint8_t cap_level[HAL_CAPTURE_MAX];
+static bool vpin_ready;
+
+static void vpin_init_once(void)
+{
+    if (!vpin_ready) {
+        hal_pulse_reset();
+        hal_ring_init(&cap_ring, HAL_CAPTURE_QUEUE);
+        vpin_ready = true;
+    }
+}
+
+unsigned hal_pulse_count(void) { return HAL_PULSE_MAX; }
+
+uint32_t hal_pulse_latency_ticks(void)
+{
+    return HAL_PULSE_LATENCY_STEPS * hal_step_period_ticks();
+}
+
+bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
+{
+    vpin_init_once();
+    if (out >= HAL_PULSE_MAX) {
+        return false;
+    }
+    vout_t *o = &vout[out];
+    if ((uint8_t)level == o->pin.level) {
+        o->stats.redundant++;
+        return true;
+    }
+    uint64_t emit = tick + hal_pulse_latency_ticks();
+    if (vattached) {
+        if (hal_ring_space(&o->ring) == 0u) {
+            o->stats.dropped++;
+            return false;
+        }
+        hal_vpin_edge_t *e = &o->queue[hal_ring_wr(&o->ring)];
+        e->tick = emit;
+        e->index = (uint8_t)out;
+        e->level = (uint8_t)level;
+        hal_ring_push(&o->ring, 1u);
+    }
+    o->pin.level = (uint8_t)level;
+    o->pin.edges++;
+    o->pin.last_tick = emit;
+    o->stats.pushed++;
+    return true;
+}
+
+void hal_pulse_set_open(unsigned out, bool open)
+{
+    vpin_init_once();
+    if (out < HAL_PULSE_MAX) {
+        vout[out].pin.open = (uint8_t)open;
+    }
+}
+
+bool hal_pulse_is_open(unsigned out)
+{
+    return out < HAL_PULSE_MAX && vout[out].pin.open != 0u;
+}
+
+void hal_pulse_reset(void)
+{
+    memset(vout, 0, sizeof vout);
+    for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
+        hal_ring_init(&vout[i].ring, HAL_PULSE_QUEUE);
+    }
+}
+
+unsigned hal_pulse_pending(unsigned out)
+{
+    return out < HAL_PULSE_MAX ? (unsigned)hal_ring_count(&vout[out].ring) : 0u;
+}
+
+void hal_pulse_stats(unsigned out, hal_pulse_stats_t *stats)
+{
+    if (out < HAL_PULSE_MAX) {
+        *stats = vout[out].stats;
+    } else {
+        memset(stats, 0, sizeof *stats);
+    }
+}
+
+/* Fault state: every output open (high-Z), as on the board. */
+void hal_plat_outputs_safe(void)
+{
+    for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
+        vout[i].pin.open = 1u;
+    }
+}
+
+void hal_vpin_attach(bool attached)
+{
+    vpin_init_once();
+    for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
+        hal_ring_init(&vout[i].ring, HAL_PULSE_QUEUE);
+    }
+    vattached = attached;
+}
+
+bool hal_vpin_pulse_pop(unsigned out, hal_vpin_edge_t *edge)
+{
+    if (out >= HAL_PULSE_MAX || hal_ring_count(&vout[out].ring) == 0u) {
+        return false;
+    }
+    hal_ring_t *r = &vout[out].ring;
+    *edge = vout[out].queue[hal_ring_rd(r)];
+    hal_ring_pop(r, 1u);
+    return true;
+}
+
+void hal_vpin_pulse_pin(unsigned out, hal_vpin_pin_t *pin)
+{
+    vpin_init_once();
+    if (out < HAL_PULSE_MAX) {
+        *pin = vout[out].pin;
+    } else {
+        memset(pin, 0, sizeof *pin);
+    }
+}
+
+bool hal_vpin_drive(unsigned line, uint64_t tick, bool level)
+{
+    vpin_init_once();
+    if (line >= HAL_CAPTURE_MAX || hal_ring_space(&cap_ring) == 0u) {
+        cap_stats.dropped++;
+        return false;
+    }
+    hal_capture_event_t *ev = &cap_queue[hal_ring_wr(&cap_ring)];
+    ev->tick = tick;
+    ev->line = (uint8_t)line;
+    ev->level = (uint8_t)level;
+    hal_ring_push(&cap_ring, 1u);
+    cap_level[line] = (uint8_t)level;
+    cap_stats.events++;
+    return true;
+}
+
+unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
+
+bool hal_capture_pop(hal_capture_event_t *ev)
+{
+    vpin_init_once();
+    if (hal_ring_count(&cap_ring) == 0u) {
+        return false;
+    }
+    *ev = cap_queue[hal_ring_rd(&cap_ring)];
+    hal_ring_pop(&cap_ring, 1u);
+    return true;
+}
+
+bool hal_capture_level(unsigned line)
+{
+    return line < HAL_CAPTURE_MAX && cap_level[line] != 0u;
+}
+
+void hal_capture_stats(hal_capture_stats_t *stats) { *stats = cap_stats; }

@@ -1,0 +1,66 @@
+/* Pulse outputs: the tooth-wheel signals (up to 8: one per axle, plus an optional 90-degree
+ * second channel per axle).
+ *
+ * The application pushes edges: (output, model tick, new level), in non-decreasing tick order
+ * per output. The HAL emits each edge at exactly
+ *         model tick + hal_pulse_latency_ticks()        (in the hal_time.h time base)
+ * where the latency is HAL_PULSE_LATENCY_STEPS step periods (2 x 8400 ticks = 200 us at
+ * 10 kHz). Two steps because step k computes edges in [kP, (k+1)P) while running at about
+ * (k+1)P, and each edge must be queued before it is due: the second period is the margin for
+ * the step's own run time. Edges are therefore hardware-timed to one tick whatever the
+ * interrupt jitter, as long as steps do not overrun.
+ *
+ * Board: TIM2 CH1-4 (outputs 0-3) and TIM5 CH1-4 (outputs 4-7), 32-bit, output compare in
+ * toggle mode; each output has a ring of pending compare values and its CC interrupt writes
+ * the next one. An edge found already due when it is armed (a late step, or two edges on one
+ * output closer than about 1 us) goes out HAL_PULSE_LATE_MARGIN ticks later and is counted as
+ * late: never lost. A push with the level the output already has (or is already scheduled to
+ * have) changes nothing and is counted as redundant.
+ * QEMU and host: there are no usable timers; the edges go to the virtual pin bus (hal_vpin.h)
+ * stamped with the same emission time, so the application code is identical.
+ *
+ * Fault state: on any fault exception every pulse output is set high-Z (pin to input) before
+ * the fault record is written: to the WSP unit this is an open-circuit sensor, which it must
+ * detect; nothing is driven while the MCU resets. */
+#ifndef WSP_HAL_PULSE_H
+#define WSP_HAL_PULSE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#define HAL_PULSE_MAX 8u
+#define HAL_PULSE_QUEUE 32u           /* pending edges per output (power of two) */
+#define HAL_PULSE_LATENCY_STEPS 2u
+#define HAL_PULSE_LATE_MARGIN 32u     /* ticks: earliest a late edge can still be armed */
+
+typedef struct {
+    uint32_t pushed;      /* edges accepted (excluding redundant ones) */
+    uint32_t dropped;     /* refused: queue full or bad output index */
+    uint32_t late;        /* emitted after their due time (board only) */
+    uint32_t redundant;   /* pushes that did not change the level */
+} hal_pulse_stats_t;
+
+/* Outputs available with this platform and pinout (8; 6 with the LQFP64 pinout). */
+unsigned hal_pulse_count(void);
+
+/* Schedule output out to take level at model tick + latency. tick must not be more than 2^30
+ * ticks (12 s) ahead of model time now. Returns false if refused (queue full, bad index). */
+bool hal_pulse_push(unsigned out, uint64_t tick, bool level);
+
+/* Open-circuit fault: open = true sets the pin high-Z, false drives it again. The edge
+ * schedule keeps running while open, so the level is right when the pin is driven again. */
+void hal_pulse_set_open(unsigned out, bool open);
+bool hal_pulse_is_open(unsigned out);
+
+/* Drop every pending edge, drive every output low, clear open states and statistics. */
+void hal_pulse_reset(void);
+
+/* HAL_PULSE_LATENCY_STEPS x hal_step_period_ticks(). */
+uint32_t hal_pulse_latency_ticks(void);
+
+/* Edges queued and not yet emitted on output out. */
+unsigned hal_pulse_pending(unsigned out);
+
+void hal_pulse_stats(unsigned out, hal_pulse_stats_t *stats);
+
+#endif

@@ -1,0 +1,16 @@
+/* Host "board": nothing to bring up. The tick unit stays the board's 84 MHz, so model time
+ * means the same thing on every platform. */
+#include <stdlib.h>
+
+#include "hal/hal_board.h"
+#include "hal/hal_status.h"
+
+static const hal_clock_info_t host_clock = { HAL_CLOCK_HOST, 168000000u, 42000000u,
+                                             84000000u, 84000000u };
+
+int hal_init(void) { return HAL_OK; }
+const hal_clock_info_t *hal_clock_info(void) { return &host_clock; }
+uint32_t hal_reset_flags(void) { return 0u; }
+const char *hal_platform(void) { return "host"; }
+void hal_idle(void) {}
+void hal_reset(void) { exit(0); }

@@ -1,0 +1,25 @@
+# Host (native, POSIX) HAL: the sources the native host-sim links, and a compile check.
+#   make hal-host   compile every host HAL file with the host flags (build/hal-host/)
+# The lead's native host-sim build adds $(HAL_HOST_SRCS) and $(HAL_HOST_CPPFLAGS).
+ifndef HAL_HOST_FAMILY_MK
+HAL_HOST_FAMILY_MK := 1
+
+HAL_HOST_SRCS := hal/host/board.c hal/host/time.c hal/host/uart.c hal/host/nvm.c \
+                 hal/host/misc.c hal/common/vpin.c hal/common/crc32.c hal/common/nvmfmt.c
+HAL_HOST_CPPFLAGS := -D_POSIX_C_SOURCE=200809L
+HAL_HOST_CC ?= $(CC)
+HAL_HOST_FLAGS := -std=c11 $(HAL_HOST_CPPFLAGS) -O2 -g -Wall -Wextra -Werror -Wconversion \
+                  -Wdouble-promotion -Wshadow -fno-common -ffp-contract=off -fno-fast-math \
+                  -fno-math-errno -I.
+
+HAL_HOST_OBJS := $(patsubst %.c,$(BUILD)/hal-host/%.o,$(HAL_HOST_SRCS))
+
+.PHONY: hal-host
+hal-host: $(HAL_HOST_OBJS)
+	@echo "hal-host: $(words $(HAL_HOST_OBJS)) host HAL files compile cleanly"
+
+$(BUILD)/hal-host/%.o: %.c $(wildcard hal/*.h hal/*/*.h) hal/host/family.mk
+	@mkdir -p $(@D)
+	$(HAL_HOST_CC) $(HAL_HOST_FLAGS) -c -o $@ $<
+
+endif

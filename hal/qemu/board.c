@@ -1,0 +1,55 @@
+/* QEMU netduinoplus2 bring-up. QEMU models the core, NVIC, SysTick, FPU and USARTs, not
+ * RCC/GPIO/timers (see the project notes), so this runs the shared clock code only to show
+ * that its bounded waits fall back quickly, then reports QEMU's fixed 168 MHz. */
+#include "hal/common/hal_internal.h"
+#include "hal/hal_board.h"
+#include "hal/hal_fault.h"
+#include "hal/hal_pulse.h"
+#include "hal/hal_semihost.h"
+#include "hal/hal_status.h"
+#include "hal/hal_time.h"
+#include "hal/hal_uart.h"
+#include "hal/qemu/hal_qemu.h"
+#include "hal/stm32f4/regs.h"
+#include "hal/stm32f4/stm32f4.h"
+
+static const hal_clock_info_t qemu_clock = { HAL_CLOCK_QEMU, 168000000u, 42000000u,
+                                             84000000u, 84000000u };
+static hal_clock_source_t fallback_source;
+static uint32_t fallback_cycles;
+
+int hal_init(void)
+{
+    hal_clock_info_t probed;
+    uint32_t t0 = hal_cycles();
+    fallback_source = stm32f4_clock_init(&probed);
+    fallback_cycles = hal_cycles() - t0;
+    hal_pulse_reset();
+    (void)hal_uart_init(HAL_UART_BAUD_DEFAULT);
+    __asm__ volatile("cpsie i" ::: "memory");
+    return HAL_OK;
+}
+
+/* QEMU 7.2's USART raises no TXE interrupt and takes every DR write at once: drain now. */
+void stm32f4_uart_tx_start(void) { stm32f4_uart_tx_poll(); }
+
+const hal_clock_info_t *hal_clock_info(void) { return &qemu_clock; }
+uint32_t hal_reset_flags(void) { return 0u; }
+const char *hal_platform(void) { return "qemu"; }
+/* Not WFI: under -icount shift=0,align=off,sleep=off a WFI loses every other SysTick
+ * interrupt (measured on QEMU 7.2: a 100 us step seen every 200 us; WFE and busy waiting
+ * are exact). Returning at once keeps emulated time exact (1 ns per instruction). */
+void hal_idle(void) {}
+
+void hal_reset(void)
+{
+    DSB();
+    SCB->AIRCR = SCB_AIRCR_SYSRESET;     /* QEMU resets the machine; RAM keeps its contents */
+    DSB();
+    for (;;) {
+    }
+}
+
+hal_clock_source_t hal_qemu_clock_fallback(void) { return fallback_source; }
+uint32_t hal_qemu_clock_init_cycles(void) { return fallback_cycles; }
+

@@ -1,0 +1,94 @@
+# QEMU netduinoplus2 builds (included by the top-level Makefile). QEMU flags are exactly the
+# measured ones in the project notes (notes/qemu-netduinoplus2.md).
+#   make qemu-selftest  build/qemu/selftest.elf and run hal/qemu/run-selftest.sh: the HAL
+#                       bring-up test (UART echo, step rate, cycles, critical sections,
+#                       NVM, fault record, exit codes); exits 0 when every check passes
+#   make qemu-unit      cross-build every test in tests/tests.mk (UNIT_TESTS, <name>_SRCS)
+#                       with newlib rdimon and run each under QEMU; fails if any fails
+#   make qemu-fw        build/qemu/wsp-plant.elf: the application on the QEMU HAL
+#   make qemu-run       run it, USART2 on this terminal
+include hal/stm32f4/cross.mk
+
+QEMU ?= qemu-system-arm
+QEMU_MACHINE := -M netduinoplus2
+QEMU_SEMIHOST := -semihosting-config enable=on,target=native
+# test images: semihosting console on stderr, USART1 on stdout, nothing on stdin
+QEMU_TEST_CMD := $(QEMU) $(QEMU_MACHINE) -nographic $(QEMU_SEMIHOST)
+# USART2 on stdio (1st -serial = USART1, 2nd = USART2)
+QEMU_UART_CMD := $(QEMU) $(QEMU_MACHINE) -display none -monitor none -serial null \
+                 -serial stdio $(QEMU_SEMIHOST)
+# exact instruction counts (TIM2 CNT = 1 per instruction), idle time skipped
+QEMU_ICOUNT := -icount shift=0,align=off,sleep=off
+QEMU_UNIT_TIMEOUT ?= 120
+QEMU_SELFTEST_TIMEOUT ?= 60
+
+HAL_QEMU_SRCS := $(HAL_CORTEX_SRCS) hal/qemu/board.c hal/qemu/time.c hal/qemu/nvm.c \
+                 hal/qemu/wdg.c hal/qemu/semihost.c hal/qemu/fault_report.c hal/common/vpin.c
+# what a unit-test image needs besides its own sources: startup, fault report, semihosting
+HAL_QEMU_TEST_SRCS := hal/stm32f4/startup.c hal/stm32f4/fault.c hal/qemu/fault_report.c \
+                      hal/qemu/semihost.c hal/common/crc32.c
+QEMU_LDSCRIPT := linker/qemu-netduinoplus2.ld
+QEMU_DIR := $(BUILD)/qemu
+FW_APP ?= firmware/app.c
+QEMU_DEPS := $(HAL_HEADERS) $(LINKER_SCRIPTS) hal/qemu/family.mk hal/stm32f4/cross.mk
+
+.PHONY: qemu-selftest qemu-unit qemu-fw qemu-run
+
+# ---- bring-up selftest --------------------------------------------------------------------
+$(QEMU_DIR)/selftest.elf: hal/qemu/selftest.c $(HAL_QEMU_SRCS) $(QEMU_DEPS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ hal/qemu/selftest.c $(HAL_QEMU_SRCS) $(ARM_LDLIBS)
+
+qemu-selftest: $(QEMU_DIR)/selftest.elf
+	$(call hal_size_report,$<)
+	@QEMU_UART_CMD='$(QEMU_UART_CMD) $(QEMU_ICOUNT)' QEMU_TEST_CMD='$(QEMU_TEST_CMD) $(QEMU_ICOUNT)' \
+	  TIMEOUT=$(QEMU_SELFTEST_TIMEOUT) sh hal/qemu/run-selftest.sh $< $(QEMU_DIR)/selftest-logs
+
+# ---- unit tests from tests/tests.mk under QEMU ---------------------------------------------
+QEMU_UNIT_ELFS := $(addprefix $(QEMU_DIR)/tests/,$(addsuffix .elf,$(UNIT_TESTS)))
+
+# Tests compute references in double, as natively (TEST_CFLAGS in the top Makefile).
+QEMU_TEST_CFLAGS := -Wno-double-promotion -Wno-conversion
+
+$(QEMU_DIR)/tests/%.elf: tests/%.c $$($$*_SRCS) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_CFLAGS) $(QEMU_TEST_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ $< $(filter-out $(HAL_QEMU_TEST_SRCS),$($*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+
+# Each test's main() return value is its exit status (newlib exit -> SYS_EXIT_EXTENDED).
+# $(1): the images, $(2): label for the report lines (default qemu-unit).
+define hal_qemu_run_tests
+	@pass=0; fail=0; failed=""; \
+	for elf in $(1); do \
+	  name=$$(basename $$elf .elf); \
+	  timeout $(QEMU_UNIT_TIMEOUT) $(QEMU_TEST_CMD) -kernel $$elf </dev/null; rc=$$?; \
+	  if [ $$rc -eq 0 ]; then pass=$$((pass+1)); echo "$(or $(2),qemu-unit): $$name PASS"; \
+	  elif [ $$rc -eq 124 ]; then fail=$$((fail+1)); failed="$$failed $$name"; \
+	    echo "$(or $(2),qemu-unit): $$name TIMEOUT after $(QEMU_UNIT_TIMEOUT) s"; \
+	  else fail=$$((fail+1)); failed="$$failed $$name"; echo "$(or $(2),qemu-unit): $$name FAIL (exit $$rc)"; fi; \
+	done; \
+	echo "$(or $(2),qemu-unit): $$pass passed, $$fail failed$${failed:+ (}$${failed# }$${failed:+)}"; \
+	[ $$fail -eq 0 ]
+endef
+
+qemu-unit: $(QEMU_UNIT_ELFS)
+	$(if $(strip $(UNIT_TESTS)),$(call hal_qemu_run_tests,$(QEMU_UNIT_ELFS)),@echo "qemu-unit: UNIT_TESTS is empty")
+
+# ---- the application on the QEMU HAL -----------------------------------------------------------
+$(QEMU_DIR)/wsp-plant.elf: $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_QEMU_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+	@test -f $(FW_APP) || { \
+	  echo "make qemu-fw: $(FW_APP) (the application) does not exist yet" >&2; exit 1; }
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) -o $@ \
+	  $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_QEMU_SRCS) $(ARM_LDLIBS)
+
+qemu-fw: $(QEMU_DIR)/wsp-plant.elf
+	$(call hal_size_report,$<)
+
+qemu-run: $(QEMU_DIR)/wsp-plant.elf
+	$(QEMU_UART_CMD) -kernel $<
+
+# ---- HAL's own unit tests (hal/tests), natively and under QEMU -------------------------------
+-include hal/tests/hal_tests.mk
+-include hal/host/family.mk

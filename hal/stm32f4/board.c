@@ -1,0 +1,86 @@
+/* Board bring-up and reset (STM32F405/407). */
+#include "hal/common/hal_internal.h"
+#include "hal/hal_board.h"
+#include "hal/hal_semihost.h"
+#include "hal/hal_status.h"
+#include "hal/hal_uart.h"
+#include "hal/stm32f4/regs.h"
+#include "hal/stm32f4/stm32f4.h"
+
+static hal_clock_info_t clock_info = { HAL_CLOCK_HSI, 16000000u, 16000000u, 16000000u,
+                                       16000000u };
+static uint32_t reset_flags;
+
+static uint32_t decode_reset_flags(uint32_t csr)
+{
+    uint32_t f = 0u;
+    f |= (csr & RCC_CSR_PORRSTF) ? HAL_RESET_POWER : 0u;
+    f |= (csr & RCC_CSR_PINRSTF) ? HAL_RESET_PIN : 0u;
+    f |= (csr & RCC_CSR_SFTRSTF) ? HAL_RESET_SOFTWARE : 0u;
+    f |= (csr & (RCC_CSR_IWDGRSTF | RCC_CSR_WWDGRSTF)) ? HAL_RESET_WATCHDOG : 0u;
+    f |= (csr & RCC_CSR_BORRSTF) ? HAL_RESET_BROWNOUT : 0u;
+    f |= (csr & RCC_CSR_LPWRRSTF) ? HAL_RESET_LOWPOWER : 0u;
+    return f;
+}
+
+int hal_init(void)
+{
+    reset_flags = decode_reset_flags(RCC->CSR);
+    RCC->CSR |= RCC_CSR_RMVF;
+    stm32f4_clock_init(&clock_info);
+    COREDEBUG_DEMCR |= DEMCR_TRCENA;
+    DWT->CYCCNT = 0u;
+    DWT->CTRL |= DWT_CTRL_CYCCNTENA;
+
+    stm32f4_timebase_init();
+    stm32f4_pins_init();
+    stm32f4_pulse_init();
+    stm32f4_capture_init();
+    stm32f4_timebase_start();
+    (void)hal_uart_init(HAL_UART_BAUD_DEFAULT);
+    __asm__ volatile("cpsie i" ::: "memory");
+    return clock_info.source == HAL_CLOCK_HSI ? HAL_ERR_CLOCK : HAL_OK;
+}
+
+/* The TXE interrupt drains the ring at the line rate (uart.c). */
+void stm32f4_uart_tx_start(void) { USART2->CR1 |= USART_CR1_TXEIE; }
+
+const hal_clock_info_t *hal_clock_info(void) { return &clock_info; }
+uint32_t hal_reset_flags(void) { return reset_flags; }
+const char *hal_platform(void) { return "stm32f4"; }
+void hal_idle(void) { __asm__ volatile("wfi"); }
+
+void hal_reset(void)
+{
+    DSB();
+    SCB->AIRCR = SCB_AIRCR_SYSRESET;
+    DSB();
+    for (;;) {
+    }
+}
+
+void hal_plat_fault_finish(const hal_fault_record_t *rec)
+{
+    (void)rec;
+    hal_reset();
+}
+
+/* No debugger host on the board: console text is dropped, exit halts in the safe state. */
+void hal_semihost_write0(const char *text) { (void)text; }
+
+void hal_semihost_exit(int status)
+{
+    (void)status;
+    __asm__ volatile("cpsid i" ::: "memory");
+    hal_plat_outputs_safe();
+    for (;;) {
+    }
+}
+
+int hal_semihost_cmdline(char *buf, size_t size)
+{
+    if (size > 0u) {
+        buf[0] = '\0';
+    }
+    return -1;
+}

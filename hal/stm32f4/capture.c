@@ -1,0 +1,92 @@
+/* Board drive-line capture: TIM3 CH1-4 = lines 0-3, TIM4 CH1-4 = lines 4-7, input capture on
+ * both edges (CCxP = CCxNP = 1, RM0090 18.4.9), filter N = 8 at fCK_INT. TIM3/TIM4 count in
+ * step with TIM2's low 16 bits (time.c), so a capture extends against TIM2 (timecalc.h).
+ * Both interrupts share one priority, so they never preempt each other and the event queue
+ * keeps a single producer. Not verifiable under QEMU (no input capture there). */
+#include "hal/common/ring.h"
+#include "hal/common/timecalc.h"
+#include "hal/hal_capture.h"
+#include "hal/stm32f4/regs.h"
+#include "hal/stm32f4/stm32f4.h"
+
+static hal_ring_t cap_ring;
+static hal_capture_event_t cap_queue[HAL_CAPTURE_QUEUE];
+static hal_capture_stats_t cap_stats;
+
+static void service(tim_regs_t *t, unsigned first_line)
+{
+    uint32_t sr = t->SR;
+    uint16_t capture[4];
+    unsigned n = 0;
+    unsigned which[4];
+    for (unsigned ch = 0; ch < 4u; ch++) {
+        if (sr & TIM_SR_CCIF(ch)) {
+            capture[n] = (uint16_t)t->CCR[ch];   /* reading CCR clears CCxIF (18.4.5) */
+            which[n++] = ch;
+            if (sr & TIM_SR_CCOF(ch)) {
+                t->SR = ~TIM_SR_CCOF(ch);
+                cap_stats.overcaptures++;
+            }
+        }
+    }
+    uint64_t now = stm32f4_timebase_now();       /* read after every capture it extends */
+    uint64_t epoch = stm32f4_timebase_epoch();
+    for (unsigned i = 0; i < n; i++) {
+        unsigned line = first_line + which[i];
+        if (hal_ring_space(&cap_ring) == 0u) {
+            cap_stats.dropped++;
+            continue;
+        }
+        hal_capture_event_t *ev = &cap_queue[hal_ring_wr(&cap_ring)];
+        ev->tick = timecalc_extend16(now, capture[i]) - epoch;
+        ev->line = (uint8_t)line;
+        ev->level = (uint8_t)stm32f4_pin_read(&stm32f4_capture_pins[line]);
+        hal_ring_push(&cap_ring, 1u);
+        cap_stats.events++;
+    }
+}
+
+void TIM3_IRQHandler(void) { service(TIM3, 0u); }
+void TIM4_IRQHandler(void) { service(TIM4, 4u); }
+
+unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
+
+bool hal_capture_pop(hal_capture_event_t *ev)
+{
+    if (hal_ring_count(&cap_ring) == 0u) {
+        return false;
+    }
+    *ev = cap_queue[hal_ring_rd(&cap_ring)];
+    hal_ring_pop(&cap_ring, 1u);
+    return true;
+}
+
+bool hal_capture_level(unsigned line)
+{
+    return line < HAL_CAPTURE_MAX && stm32f4_pin_read(&stm32f4_capture_pins[line]);
+}
+
+void hal_capture_stats(hal_capture_stats_t *stats) { *stats = cap_stats; }
+
+/* Called by hal_init() with the timers stopped. */
+void stm32f4_capture_init(void)
+{
+    hal_ring_init(&cap_ring, HAL_CAPTURE_QUEUE);
+    tim_regs_t *const tims[2] = { TIM3, TIM4 };
+    for (unsigned i = 0; i < 2u; i++) {
+        tim_regs_t *t = tims[i];
+        uint32_t ic = TIM_CCS_INPUT_TI | TIM_ICF_N8;        /* IC prescaler 1: every edge */
+        t->CCER = 0u;                                       /* CCxS writable only with CCxE=0 */
+        t->CCMR1 = ic | (ic << 8);
+        t->CCMR2 = ic | (ic << 8);
+        uint32_t ccer = 0u;
+        for (unsigned ch = 0; ch < 4u; ch++) {
+            ccer |= (TIM_CCER_CCE | TIM_CCER_BOTH_EDGES) << TIM_CCER_SHIFT(ch);
+        }
+        t->CCER = ccer;
+        t->SR = 0u;
+        t->DIER = TIM_DIER_CCIE(0) | TIM_DIER_CCIE(1) | TIM_DIER_CCIE(2) | TIM_DIER_CCIE(3);
+    }
+    nvic_enable(IRQN_TIM3, (uint8_t)PRIO_CAPTURE);
+    nvic_enable(IRQN_TIM4, (uint8_t)PRIO_CAPTURE);
+}

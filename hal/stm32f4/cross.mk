@@ -1,0 +1,43 @@
+# Cross toolchain settings shared by hal/stm32f4/family.mk and hal/qemu/family.mk.
+ifndef HAL_CROSS_MK
+HAL_CROSS_MK := 1
+
+ARM_PREFIX  ?= arm-none-eabi-
+ARM_CC      := $(ARM_PREFIX)gcc
+ARM_OBJCOPY := $(ARM_PREFIX)objcopy
+ARM_SIZE    := $(ARM_PREFIX)size
+
+ARM_ARCH   := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+ARM_CFLAGS := -std=c11 $(ARM_ARCH) -O2 -g -ffp-contract=off -fno-fast-math -fno-math-errno \
+              -Wall -Wextra -Werror -Wdouble-promotion -Wconversion -Wshadow -fno-common \
+              -ffunction-sections -fdata-sections -I.
+# Images with our own startup and no C library start-up code (firmware, bring-up, selftest).
+ARM_LDFLAGS := $(ARM_ARCH) -nostartfiles --specs=nano.specs --specs=nosys.specs \
+               -Wl,--gc-sections -Wl,--no-warn-rwx-segments -Llinker
+# Unit-test images: newlib's rdimon (semihosting printf, argv, exit status), our startup.
+ARM_LDFLAGS_RDIMON := $(ARM_ARCH) --specs=rdimon.specs -Wl,--gc-sections \
+                      -Wl,--no-warn-rwx-segments -Llinker
+ARM_LDLIBS := -lm
+
+HAL_HEADERS := $(wildcard hal/*.h hal/*/*.h)
+LINKER_SCRIPTS := $(wildcard linker/*.ld)
+
+# Shared chip-level pieces: what both the board and QEMU's STM32F405 model run.
+HAL_CORTEX_SRCS := hal/stm32f4/startup.c hal/stm32f4/clock.c hal/stm32f4/crit.c \
+                   hal/stm32f4/step.c hal/stm32f4/fault.c hal/stm32f4/uart.c \
+                   hal/common/crc32.c hal/common/nvmfmt.c
+
+# "size" of an image, then a one-line summary against the chip (896 KB flash for code,
+# 128 KB RAM of which the stack takes 8 KB).
+define hal_size_report
+	@$(ARM_SIZE) -A -d $(1) | awk '$$1 ~ /^\.(vectors|text|rodata|ARM\.ex|preinit|init_array|fini_array|data|bss|noinit|ccmram)/'
+	@$(ARM_SIZE) $(1)
+	@$(ARM_SIZE) -A -d $(1) | awk ' \
+	  $$1 ~ /^\.(vectors|text|rodata|ARM\.ex|preinit_array|init_array|fini_array)/ { flash += $$2 } \
+	  $$1 == ".data" { flash += $$2; ram += $$2 } \
+	  $$1 ~ /^\.(bss|noinit)$$/ { ram += $$2 } \
+	  END { printf "$(notdir $(1)): flash %d B (%.1f%% of 896 KB), static RAM %d B + 8192 B stack (%.1f%% of 128 KB)\n", \
+	        flash, 100 * flash / 917504, ram, 100 * (ram + 8192) / 131072 }'
+endef
+
+endif

@@ -1,0 +1,98 @@
+/* Fault record and handler body (entered from Default_Handler in startup.c on the private
+ * stack, interrupts masked). Shared by the board, QEMU and QEMU unit-test images. */
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hal/common/crc32.h"
+#include "hal/common/hal_internal.h"
+#include "hal/hal_fault.h"
+#include "hal/stm32f4/regs.h"
+#include "hal/stm32f4/stm32f4.h"
+
+#define FAULT_MAGIC 0x544C5546u          /* "FULT" */
+#define FAULT_STACK_WORDS 256u           /* 1 KB: the CRC and the QEMU report need little */
+#define UNREADABLE 0xFFFFFFFFu
+
+/* Physical SRAM of the chip (per-chip linker file): readable whatever the link allocated. */
+extern uint32_t __sram_phys_start[], __sram_phys_end[];
+
+/* .noinit: neither the reset handler nor newlib's crt0 touches it, so it survives resets. */
+__attribute__((section(".noinit"))) static hal_fault_record_t fault_rec;
+
+__attribute__((aligned(8))) static uint32_t fault_stack[FAULT_STACK_WORDS];
+/* Its top, loaded by Default_Handler (startup.c) into SP. */
+extern uint32_t *const hal_fault_stack_top;
+uint32_t *const hal_fault_stack_top = &fault_stack[FAULT_STACK_WORDS];
+
+static uint32_t record_check(const hal_fault_record_t *r)
+{
+    return hal_crc32(0u, r, offsetof(hal_fault_record_t, check));
+}
+
+bool hal_fault_last(hal_fault_record_t *rec)
+{
+    if (fault_rec.magic != FAULT_MAGIC || fault_rec.check != record_check(&fault_rec)) {
+        return false;
+    }
+    *rec = fault_rec;
+    return true;
+}
+
+void hal_fault_clear(void)
+{
+    fault_rec.magic = 0u;
+    fault_rec.check = 0u;
+}
+
+const char *hal_fault_name(uint32_t vector)
+{
+    switch (vector) {
+    case HAL_FAULT_HARD: return "HardFault";
+    case HAL_FAULT_MEMMANAGE: return "MemManage";
+    case HAL_FAULT_BUS: return "BusFault";
+    case HAL_FAULT_USAGE: return "UsageFault";
+    default: return vector >= 16u ? "IRQ" : "Exception";
+    }
+}
+
+/* Images without pulse outputs (unit tests) have nothing to make safe. */
+__attribute__((weak)) void hal_plat_outputs_safe(void) {}
+
+void hal_fault_entry(const uint32_t *frame, uint32_t exc_return, uint32_t ipsr)
+    __attribute__((used, noreturn));
+
+void hal_fault_entry(const uint32_t *frame, uint32_t exc_return, uint32_t ipsr)
+{
+    hal_plat_outputs_safe();
+
+    hal_fault_record_t r;
+    bool had = hal_fault_last(&r);
+    uint32_t count = had ? r.count + 1u : 1u;
+    uintptr_t f = (uintptr_t)frame;
+    /* Only read the frame if it lies in RAM: a stack overflow below RAM is a likely cause. */
+    bool readable = (f & 3u) == 0u && f >= (uintptr_t)__sram_phys_start &&
+                    f + 32u <= (uintptr_t)__sram_phys_end;
+    r.magic = FAULT_MAGIC;
+    r.vector = ipsr & 0x1FFu;
+    r.lr = readable ? frame[5] : UNREADABLE;
+    r.pc = readable ? frame[6] : UNREADABLE;
+    r.xpsr = readable ? frame[7] : UNREADABLE;
+    r.cfsr = SCB->CFSR;
+    r.hfsr = SCB->HFSR;
+    r.mmfar = SCB->MMFAR;
+    r.bfar = SCB->BFAR;
+    r.sp = (uint32_t)f;
+    r.exc_return = exc_return;
+    r.count = count;
+    r.check = record_check(&r);
+    fault_rec = r;
+    DSB();
+    hal_plat_fault_finish(&fault_rec);
+}
+
+void stm32f4_fault_enable(void)
+{
+    SCB->SHCSR |= SCB_SHCSR_MEMFAULTENA | SCB_SHCSR_BUSFAULTENA | SCB_SHCSR_USGFAULTENA;
+    SCB->CCR |= SCB_CCR_DIV_0_TRP;       /* integer division by zero: UsageFault, not 0 */
+}

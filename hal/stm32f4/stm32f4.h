@@ -1,0 +1,56 @@
+/* Internal interface of the STM32F4 drivers (shared by the board and the QEMU platform,
+ * which links the chip-level pieces that QEMU models: startup, clock fallback, USART2,
+ * SysTick step, critical sections, fault handling). Not for the application. */
+#ifndef WSP_HAL_STM32F4_H
+#define WSP_HAL_STM32F4_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "hal/hal_board.h"
+
+/* clock.c: bring up the clock tree (see hal_board.h for the fallback); fills *info. */
+hal_clock_source_t stm32f4_clock_init(hal_clock_info_t *info);
+
+/* fault.c, called by the reset handler: separate MemManage/BusFault/UsageFault, divide-by-zero
+ * trap. */
+void stm32f4_fault_enable(void);
+
+/* step.c calls this with interrupts masked just before SysTick starts: the platform latches
+ * model tick 0 (board: TIM2's extended count; QEMU: nothing). */
+void stm32f4_step_epoch(void);
+/* Whether the clock supports the 84 MHz time base (the board refuses steps on bare HSI). */
+bool stm32f4_step_clock_ok(void);
+
+/* uart.c: drain the TX ring into DR while TXE is set; stm32f4_uart_tx_start() is defined by
+ * the platform (board: enable the TXE interrupt; QEMU: drain synchronously). Called with
+ * interrupts masked. */
+void stm32f4_uart_tx_poll(void);
+void stm32f4_uart_tx_start(void);
+
+/* Board only (time.c): 64-bit TIM2 time base. */
+void stm32f4_timebase_init(void);
+void stm32f4_timebase_start(void);
+uint64_t stm32f4_timebase_now(void);
+uint64_t stm32f4_timebase_epoch(void);
+void stm32f4_timebase_overflow_irq(void);
+
+/* Board only (pins.c): the pinout. */
+typedef struct {
+    uint8_t port;   /* PORT_A .. */
+    uint8_t pin;    /* 0..15 */
+    uint8_t af;     /* alternate function number */
+} stm32f4_pin_t;
+
+extern const stm32f4_pin_t stm32f4_pulse_pins[];
+extern const stm32f4_pin_t stm32f4_capture_pins[];
+extern const unsigned stm32f4_pulse_pin_count;
+void stm32f4_pins_init(void);                 /* UART and capture pins; pulse pins input */
+void stm32f4_pin_mode(const stm32f4_pin_t *p, uint32_t mode);
+bool stm32f4_pin_read(const stm32f4_pin_t *p);
+
+/* Board only (pulse.c, capture.c). */
+void stm32f4_pulse_init(void);
+void stm32f4_capture_init(void);
+
+#endif

@@ -1,0 +1,121 @@
+/* USART2 driver (RM0090 chapter 30), shared by the board and QEMU. RX is interrupt-driven on
+ * both. TX is started through stm32f4_uart_tx_start(), which the platform defines: the board
+ * enables the TXE interrupt, which drains the ring at the line rate; QEMU 7.2's USART model
+ * never raises a TXE interrupt (measured: queued bytes only left when an RX interrupt
+ * happened to run the handler) but accepts every DR write at once, so QEMU drains the ring
+ * synchronously. Pins are set up by pins.c (board). */
+#include "hal/common/ring.h"
+#include "hal/hal_board.h"
+#include "hal/hal_crit.h"
+#include "hal/hal_status.h"
+#include "hal/hal_time.h"
+#include "hal/hal_uart.h"
+#include "hal/stm32f4/regs.h"
+#include "hal/stm32f4/stm32f4.h"
+
+static uint8_t tx_buf[HAL_UART_TX_RING];
+static uint8_t rx_buf[HAL_UART_RX_RING];
+static hal_ring_t tx_ring;
+static hal_ring_t rx_ring;
+static hal_uart_stats_t uart_stats;
+
+/* Move bytes from the ring to DR while the transmitter takes them (call with interrupts
+ * masked, or from the USART interrupt). */
+void stm32f4_uart_tx_poll(void)
+{
+    while (hal_ring_count(&tx_ring) != 0u && (USART2->SR & USART_SR_TXE)) {
+        USART2->DR = tx_buf[hal_ring_rd(&tx_ring)];
+        hal_ring_pop(&tx_ring, 1u);
+    }
+}
+
+int hal_uart_init(uint32_t baud)
+{
+    uint32_t pclk = hal_clock_info()->pclk1_hz;
+    /* Oversampling by 16: BRR holds USARTDIV in 12.4 fixed point = pclk / baud (30.3.4). */
+    uint32_t brr = baud ? (pclk + baud / 2u) / baud : 0u;
+    if (brr < 16u || brr > 0xFFFFu) {
+        return HAL_ERR_PARAM;
+    }
+    RCC->APB1ENR |= RCC_APB1ENR_USART2EN;
+    (void)RCC->APB1ENR;                  /* the clock needs two cycles before the first access */
+    nvic_disable(IRQN_USART2);
+    USART2->CR1 = 0u;
+    hal_ring_init(&tx_ring, HAL_UART_TX_RING);
+    hal_ring_init(&rx_ring, HAL_UART_RX_RING);
+    uart_stats = (hal_uart_stats_t){ 0u, 0u, 0u, 0u };
+    USART2->BRR = brr;
+    USART2->CR2 = 0u;                    /* 1 stop bit */
+    USART2->CR3 = 0u;
+    USART2->CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE; /* 8N1 */
+    nvic_enable(IRQN_USART2, (uint8_t)PRIO_UART);
+    return HAL_OK;
+}
+
+size_t hal_uart_write(const void *data, size_t n)
+{
+    hal_crit_t c = hal_crit_enter();     /* several producers: main loop and step */
+    size_t done = hal_bytes_put(&tx_ring, tx_buf, data, n);
+    if (done == 0u) {
+        uart_stats.tx_dropped += (uint32_t)n;
+    } else {
+        stm32f4_uart_tx_start();
+    }
+    hal_crit_exit(c);
+    return done;
+}
+
+size_t hal_uart_read(void *buf, size_t n)
+{
+    return hal_bytes_get(&rx_ring, rx_buf, buf, n);
+}
+
+size_t hal_uart_tx_free(void) { return hal_ring_space(&tx_ring); }
+
+int hal_uart_flush(uint32_t timeout_ms)
+{
+    uint32_t start = hal_cycles();
+    uint32_t per_ms = hal_cycles_hz() / 1000u + 1u;
+    uint32_t limit = timeout_ms < 0xFFFFFFFFu / per_ms ? timeout_ms * per_ms : 0xFFFFFFFFu;
+    /* Poll instead of waiting for the interrupt, so this also works with interrupts masked. */
+    while (hal_ring_count(&tx_ring) != 0u || !(USART2->SR & USART_SR_TC)) {
+        if (hal_cycles() - start > limit) {
+            return HAL_ERR_TIMEOUT;
+        }
+        hal_crit_t c = hal_crit_enter();
+        stm32f4_uart_tx_poll();
+        hal_crit_exit(c);
+    }
+    return HAL_OK;
+}
+
+void hal_uart_stats(hal_uart_stats_t *out) { *out = uart_stats; }
+
+void USART2_IRQHandler(void)
+{
+    uint32_t sr = USART2->SR;
+    if (sr & (USART_SR_RXNE | USART_SR_ORE)) {
+        /* Reading SR then DR clears RXNE and the error flags (RM0090 30.6.1). */
+        uint8_t byte = (uint8_t)USART2->DR;
+        if (sr & USART_SR_ORE) {
+            uart_stats.rx_overrun++;
+        }
+        if (sr & (USART_SR_FE | USART_SR_NF | USART_SR_PE)) {
+            uart_stats.rx_errors++;
+        }
+        if (hal_ring_space(&rx_ring) != 0u) {
+            rx_buf[hal_ring_wr(&rx_ring)] = byte;
+            hal_ring_push(&rx_ring, 1u);
+        } else {
+            uart_stats.rx_dropped++;
+        }
+    }
+    if ((USART2->CR1 & USART_CR1_TXEIE) && (sr & USART_SR_TXE)) {
+        if (hal_ring_count(&tx_ring) != 0u) {
+            USART2->DR = tx_buf[hal_ring_rd(&tx_ring)];
+            hal_ring_pop(&tx_ring, 1u);
+        } else {
+            USART2->CR1 &= ~USART_CR1_TXEIE;
+        }
+    }
+}

@@ -1,0 +1,33 @@
+# The HAL's own unit tests: pure helpers and the virtual pin bus run natively (with
+# sanitizers) and under QEMU; the host HAL test natively only.
+#   make hal-test   build and run all of them; fails if any fails
+ifndef HAL_TESTS_MK
+HAL_TESTS_MK := 1
+
+HAL_UNIT_TESTS := test_hal_ring test_hal_timecalc test_hal_nvmfmt test_hal_vpin
+test_hal_ring_SRCS :=
+test_hal_timecalc_SRCS :=
+test_hal_nvmfmt_SRCS := hal/common/nvmfmt.c hal/common/crc32.c
+test_hal_vpin_SRCS := hal/common/vpin.c
+HAL_NATIVE_ONLY_TESTS := test_hal_host
+test_hal_host_SRCS = $(HAL_HOST_SRCS)
+
+HAL_TEST_NATIVE_BINS := $(addprefix $(BUILD)/hal-tests/,$(HAL_UNIT_TESTS) $(HAL_NATIVE_ONLY_TESTS))
+HAL_TEST_QEMU_ELFS := $(addprefix $(BUILD)/qemu/hal-tests/,$(addsuffix .elf,$(HAL_UNIT_TESTS)))
+
+$(BUILD)/hal-tests/%: hal/tests/%.c $$($$*_SRCS) tests/check.h $(HAL_HEADERS) hal/tests/hal_tests.mk
+	@mkdir -p $(@D)
+	$(CC) $(HOST_CFLAGS) $(SAN_FLAGS) -D_POSIX_C_SOURCE=200809L -o $@ $< $($*_SRCS) $(HOST_LDLIBS)
+
+$(BUILD)/qemu/hal-tests/%.elf: hal/tests/%.c $$($$*_SRCS) $(HAL_QEMU_TEST_SRCS) tests/check.h $(QEMU_DEPS) hal/tests/hal_tests.mk
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ $< $(filter-out $(HAL_QEMU_TEST_SRCS),$($*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+
+.PHONY: hal-test
+hal-test: $(HAL_TEST_NATIVE_BINS) $(HAL_TEST_QEMU_ELFS)
+	@fail=0; for t in $(HAL_TEST_NATIVE_BINS); do $$t || fail=1; done; \
+	  [ $$fail -eq 0 ] && echo "hal-test: native: all passed" || { echo "hal-test: native: FAILED"; exit 1; }
+	$(call hal_qemu_run_tests,$(HAL_TEST_QEMU_ELFS),hal-test qemu)
+
+endif

@@ -1,0 +1,48 @@
+/* Time-base arithmetic (hal/common/timecalc.h) against a plain 64-bit reference:
+ * - the TIM2 extension must never be off by 2^32 around an overflow that is pending but not
+ *   yet serviced;
+ * - a 16-bit capture must map to the exact 64-bit tick for every age < 65536 ticks,
+ *   across 16- and 32-bit boundaries;
+ * - an edge already (nearly) due is armed margin ticks after now, never 2^32 ticks late. */
+#include "hal/common/timecalc.h"
+#include "tests/check.h"
+
+int main(void)
+{
+    /* extend32: high word h, counter just wrapped (small) with the overflow not yet serviced */
+    CHECK(timecalc_extend32(5u, 10u, true) == ((uint64_t)6u << 32 | 10u));
+    /* read just before the wrap, overflow flag set right after the read */
+    CHECK(timecalc_extend32(5u, 0xFFFFFFF0u, true) == ((uint64_t)5u << 32 | 0xFFFFFFF0u));
+    CHECK(timecalc_extend32(5u, 0xFFFFFFF0u, false) == ((uint64_t)5u << 32 | 0xFFFFFFF0u));
+    CHECK(timecalc_extend32(5u, 10u, false) == ((uint64_t)5u << 32 | 10u));
+
+    /* extend16: sweep true times across boundaries and ages */
+    const uint64_t bases[] = { 0u, 65530u, 0xFFFFFFF0u, ((uint64_t)7u << 32) - 3u,
+                               0x123456789ABCull };
+    unsigned bad = 0u;
+    for (unsigned b = 0; b < sizeof bases / sizeof bases[0]; b++) {
+        for (uint64_t t = bases[b]; t < bases[b] + 70000u; t += 7u) {
+            uint16_t cap = (uint16_t)t;
+            const uint32_t ages[] = { 0u, 1u, 8u, 1000u, 65535u };
+            for (unsigned a = 0; a < 5u; a++) {
+                if (timecalc_extend16(t + ages[a], cap) != t) {
+                    bad++;
+                }
+            }
+        }
+    }
+    CHECK(bad == 0u);
+    /* one tick too old: aliased by exactly 65536 (documented limit) */
+    CHECK(timecalc_extend16(1000u + 65536u, (uint16_t)1000u) == 1000u + 65536u);
+
+    /* arm: future edge as is; due, overdue or within the margin -> now + margin, late */
+    bool late = false;
+    CHECK(timecalc_arm(5000u, 1000u, 32u, &late) == 5000u && !late);
+    CHECK(timecalc_arm(1031u, 1000u, 32u, &late) == 1032u && late);
+    CHECK(timecalc_arm(1032u, 1000u, 32u, &late) == 1032u && !late);
+    CHECK(timecalc_arm(900u, 1000u, 32u, &late) == 1032u && late);
+    CHECK(timecalc_arm(100u, 0xFFFFFFF0u, 32u, &late) == 100u && !late); /* across the wrap */
+    CHECK(timecalc_arm(5u, 0xFFFFFFF0u, 32u, &late) == 16u && late);     /* 21 ahead < 32 */
+    CHECK(timecalc_arm(0xFFFFFFF0u, 5u, 32u, &late) == 37u && late);
+    return check_report("test_hal_timecalc");
+}

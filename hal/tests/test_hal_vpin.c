@@ -1,0 +1,88 @@
+/* Virtual pin bus (hal/common/vpin.c) with a fake time source: edges come out stamped with
+ * model tick + 2 step periods, in order per output; a level already set is not an edge; a
+ * full queue refuses (counted) exactly as the board's; without a consumer the bus is a sink;
+ * drive-line edges come back through hal_capture_pop(); the fault hook opens every output. */
+#include "hal/common/hal_internal.h"
+#include "hal/hal_capture.h"
+#include "hal/hal_pulse.h"
+#include "hal/hal_time.h"
+#include "hal/hal_vpin.h"
+#include "tests/check.h"
+
+/* fake hal_time.h: a 10 kHz step */
+uint32_t hal_step_period_ticks(void) { return 8400u; }
+
+int main(void)
+{
+    hal_vpin_edge_t e;
+    hal_pulse_stats_t st;
+    hal_vpin_attach(true);
+    CHECK(hal_pulse_latency_ticks() == 16800u);
+
+    uint64_t t = 1000u;
+    for (unsigned i = 0; i < 10u; i++) {
+        CHECK(hal_pulse_push(0u, t + 500u * i, (i & 1u) == 0u));
+    }
+    CHECK(hal_pulse_pending(0u) == 10u);
+    for (unsigned i = 0; i < 10u; i++) {
+        CHECK(hal_vpin_pulse_pop(0u, &e));
+        CHECK(e.tick == t + 500u * i + 16800u && e.level == ((i & 1u) == 0u) && e.index == 0u);
+    }
+    CHECK(!hal_vpin_pulse_pop(0u, &e));
+
+    CHECK(hal_pulse_push(1u, 10u, false));          /* already low */
+    CHECK(!hal_vpin_pulse_pop(1u, &e));
+    hal_pulse_stats(1u, &st);
+    CHECK(st.redundant == 1u && st.pushed == 0u);
+
+    unsigned ok = 0u;
+    for (unsigned i = 0; i < HAL_PULSE_QUEUE + 3u; i++) {
+        ok += hal_pulse_push(7u, i, (i & 1u) == 0u) ? 1u : 0u;
+    }
+    hal_pulse_stats(7u, &st);
+    /* 32 accepted (the last one low); then high refused, low redundant (the pin never went
+     * high: a refused edge does not change the level), high refused */
+    CHECK(ok == HAL_PULSE_QUEUE + 1u && st.pushed == HAL_PULSE_QUEUE && st.dropped == 2u &&
+          st.redundant == 1u);
+    CHECK(hal_vpin_pulse_pop(7u, &e) && e.level == 1u);
+    CHECK(hal_pulse_push(7u, 100u, true));          /* room again */
+    hal_vpin_pin_t pin;
+    hal_vpin_pulse_pin(7u, &pin);
+    CHECK(pin.level == 1u && pin.edges == HAL_PULSE_QUEUE + 1u);
+
+    CHECK(!hal_pulse_push(8u, 0u, true));           /* no such output */
+
+    hal_vpin_attach(false);
+    for (unsigned i = 0; i < 1000u; i++) {
+        CHECK(hal_pulse_push(3u, i, (i & 1u) == 0u));
+    }
+    hal_vpin_pulse_pin(3u, &pin);
+    CHECK(hal_pulse_pending(3u) == 0u && pin.edges == 1000u && pin.level == 0u &&
+          pin.last_tick == 999u + 16800u);
+
+    hal_capture_event_t ev;
+    CHECK(hal_vpin_drive(0u, 5u, true) && hal_vpin_drive(7u, 6u, true) &&
+          hal_vpin_drive(0u, 9u, false));
+    CHECK(hal_capture_pop(&ev) && ev.line == 0u && ev.tick == 5u && ev.level == 1u);
+    CHECK(hal_capture_pop(&ev) && ev.line == 7u && ev.tick == 6u && ev.level == 1u);
+    CHECK(hal_capture_pop(&ev) && ev.line == 0u && ev.tick == 9u && ev.level == 0u);
+    CHECK(!hal_capture_pop(&ev));
+    CHECK(!hal_capture_level(0u) && hal_capture_level(7u));
+    unsigned accepted = 0u;
+    for (unsigned i = 0; i < HAL_CAPTURE_QUEUE + 5u; i++) {
+        accepted += hal_vpin_drive(2u, i, (i & 1u) == 0u) ? 1u : 0u;
+    }
+    hal_capture_stats_t cs;
+    hal_capture_stats(&cs);
+    CHECK(accepted == HAL_CAPTURE_QUEUE && cs.dropped == 5u);
+
+    hal_plat_outputs_safe();
+    unsigned open = 0u;
+    for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
+        open += hal_pulse_is_open(i) ? 1u : 0u;
+    }
+    CHECK(open == HAL_PULSE_MAX);
+    hal_pulse_reset();
+    CHECK(!hal_pulse_is_open(0u));
+    return check_report("test_hal_vpin");
+}

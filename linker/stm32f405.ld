@@ -1,0 +1,19 @@
+/* STM32F405/407 xG (RM0090 2.3.1 and 2.4): 1 MB flash in 12 sectors, SRAM1 112 KB + SRAM2
+ * 16 KB contiguous at 0x20000000, 64 KB core-coupled RAM at 0x10000000 (data only, no DMA).
+ * Flash sector 11 (the last 128 KB) is the configuration store (hal/stm32f4/nvm.c), so the
+ * image gets sectors 0-10. */
+MEMORY
+{
+    FLASH  (rx)  : ORIGIN = 0x08000000, LENGTH = 896K
+    NVM    (r)   : ORIGIN = 0x080E0000, LENGTH = 128K
+    RAM    (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
+    CCMRAM (rw)  : ORIGIN = 0x10000000, LENGTH = 64K
+}
+
+/* What the fault handler may read: SRAM1 + SRAM2. */
+__sram_phys_start = 0x20000000;
+__sram_phys_end = 0x20020000;
+
+INCLUDE sections.ld
+
+ASSERT(ORIGIN(NVM) == 0x080E0000 && LENGTH(NVM) == 128K, "NVM must be flash sector 11")
