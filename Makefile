@@ -21,6 +21,11 @@ TEST_CFLAGS := $(SAN_FLAGS) -Wno-double-promotion -Wno-conversion
 HOST_LDLIBS := -lm
 
 .SECONDEXPANSION:
+.DEFAULT_GOAL := all
+
+# Platform fragments first: the native build links the host HAL ($(HAL_HOST_SRCS)).
+include hal/stm32f4/family.mk
+include hal/qemu/family.mk
 .PHONY: all run test unit-test integration-test deps test-deps bench clean
 
 # ---- production sources ---------------------------------------------------------------
@@ -30,12 +35,17 @@ HOSTSIM_SRCS  := $(sort $(wildcard host-sim/*.c))
 
 all: $(BUILD)/host-sim unit-build
 
-$(BUILD)/host-sim: $(HOSTSIM_SRCS) $(MODEL_SRCS) $(FIRMWARE_SRCS) $(wildcard */*.h)
+# host-sim drives the model loop itself: of the host HAL it needs only the stored configuration.
+HOSTSIM_HAL_SRCS := hal/host/nvm.c hal/common/crc32.c hal/common/nvmfmt.c
+NATIVE_SRCS := $(HOSTSIM_SRCS) $(MODEL_SRCS) $(filter-out firmware/app.c,$(FIRMWARE_SRCS)) $(HOSTSIM_HAL_SRCS)
+
+$(BUILD)/host-sim: $(NATIVE_SRCS) $(wildcard */*.h)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) -o $@ $(HOSTSIM_SRCS) $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HOST_LDLIBS)
+	$(CC) $(HOST_CFLAGS) $(HAL_HOST_CPPFLAGS) -o $@ $(NATIVE_SRCS) $(HOST_LDLIBS)
 
 # ---- unit tests: one binary per module, each listing exactly the production files it links
 include tests/tests.mk
+-include tests/integration.mk
 
 UNIT_BINS := $(addprefix $(BUILD)/tests/,$(UNIT_TESTS))
 
@@ -75,11 +85,11 @@ integration-test: $(BUILD)/host-sim
 bench: $(BUILD)/host-sim
 	@$(PYTHON) tools/bench.py $(BUILD)/host-sim
 
+# Fragments add their own test targets to TEST_TARGETS (tests/integration.mk, hal/*/family.mk).
+TEST_TARGETS += unit-test integration-test hal-test qemu-selftest qemu-unit
 test: test-deps
-	@$(MAKE) --no-print-directory unit-test integration-test hal-test qemu-selftest qemu-unit
+	@$(MAKE) --no-print-directory $(TEST_TARGETS)
 
--include hal/stm32f4/family.mk
--include hal/qemu/family.mk
 
 clean:
 	rm -rf $(BUILD)

@@ -2,7 +2,9 @@
 
 #include <string.h>
 
-#define MAX_TOKENS 4
+#include "firmware/telemetry.h"
+
+#define MAX_TOKENS 6
 
 void cmd_puts(const struct cmd_out *out, const char *text)
 {
@@ -89,18 +91,118 @@ static void cmd_params(const struct sim *s, const struct cmd_out *out)
     }
 }
 
+static void put_u32(char *dst, uint32_t v, int base)
+{
+    static const char dig[] = "0123456789ABCDEF";
+    char tmp[12];
+    int n = 0;
+    do {
+        tmp[n++] = dig[v % (uint32_t)base];
+        v /= (uint32_t)base;
+    } while (v);
+    int i = 0;
+    while (n) dst[i++] = tmp[--n];
+    dst[i] = '\0';
+}
+
 static void cmd_status(const struct sim *s, const struct cmd_out *out)
 {
-    char buf[160], t[24], v[24];
+    char buf[256], t[24], v[24], ov[12], dr[12], fs[12], sw[12], hz[24];
     format_float(sim_time_s(s), t, sizeof t);
     format_float(s->state.v_body * 3.6f, v, sizeof v);
+    format_float(s->stream_hz, hz, sizeof hz);
+    put_u32(ov, s->overruns, 10);
+    put_u32(dr, s->tx_drops, 10);
+    put_u32(fs, s->fault_steps, 10);
+    put_u32(sw, tlm_status(s), 16);
     const char *st = s->running ? "running" : (s->finished ? "finished" : "idle");
     size_t n = 0;
-    const char *parts[] = {"OK state=", st, " t=", t, " v_kmh=", v, "\n"};
+    const char *parts[] = {"OK state=", st, " t=", t, " v_kmh=", v, " overruns=", ov,
+                           " tx_drops=", dr, " line_fault_steps=", fs, " stream_hz=", hz,
+                           " status=", sw, "\n"};
     for (size_t k = 0; k < sizeof parts / sizeof parts[0]; k++) {
         for (const char *q = parts[k]; *q && n + 1 < sizeof buf; q++) buf[n++] = *q;
     }
     out->write(out->ctx, buf, n);
+}
+
+static int reply_ok(const struct cmd_out *out, const char *a, const char *b)
+{
+    cmd_puts(out, "OK ");
+    cmd_puts(out, a);
+    if (b) {
+        cmd_puts(out, " ");
+        cmd_puts(out, b);
+    }
+    cmd_puts(out, "\n");
+    return 0;
+}
+
+static int cmd_stream(struct sim *s, int n, char **tok, const struct cmd_out *out)
+{
+    if (n != 2) return cmd_error(out, ERR_SYNTAX, "usage: stream RATE | stream off");
+    float hz = 0.0f;
+    if (strcmp(tok[1], "off") != 0) {
+        if (parse_float(tok[1], &hz) != 0) return cmd_error(out, ERR_BAD_VALUE, "not a number");
+        if (!(hz > 0.0f)) return cmd_error(out, ERR_RANGE, "rate must be > 0 Hz (or off)");
+    }
+    if (sim_set_stream(s, hz) != 0) return cmd_error(out, ERR_RANGE, "rate out of range (1000 Hz max)");
+    return reply_ok(out, "stream", tok[1]);
+}
+
+/* Parse an unsigned decimal argument within [lo, hi]. */
+static int arg_u32(const char *t, long lo, long hi, uint32_t *v)
+{
+    long x;
+    if (parse_int(t, &x) != 0 || x < lo || x > hi) return -1;
+    *v = (uint32_t)x;
+    return 0;
+}
+
+static int cmd_fault(struct sim *s, int n, char **tok, const struct cmd_out *out)
+{
+    if (n == 2 && strcmp(tok[1], "clear") == 0) {
+        const struct tooth_fault none = {TOOTH_DRIVE_NORMAL, 0, 0, 0, 0, 0};
+        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+            if (o % 2u == 0u || s->cfg.channel_b) (void)sim_set_fault(s, o, &none);
+        }
+        return reply_ok(out, "fault clear", NULL);
+    }
+    if (n < 3) return cmd_error(out, ERR_SYNTAX, "usage: fault OUT KIND [ARGS] | fault clear");
+    const char *o = tok[1];
+    if (!(o[0] >= '1' && o[0] <= '4' && (o[1] == 'a' || o[1] == 'b') && o[2] == '\0')) {
+        return cmd_error(out, ERR_BAD_VALUE, "output must be 1a..4a or 1b..4b");
+    }
+    uint32_t output = 2u * (uint32_t)(o[0] - '1') + (o[1] == 'b' ? 1u : 0u);
+    struct tooth_fault f = s->faults[output];
+    const char *k = tok[2];
+    int args = n - 3;
+    int ok = 1;
+    if (strcmp(k, "none") == 0 && args == 0) {
+        f = (struct tooth_fault){TOOTH_DRIVE_NORMAL, 0, 0, 0, 0, 0};
+    } else if (strcmp(k, "open") == 0 && args == 0) {
+        f.drive = TOOTH_DRIVE_OPEN;
+    } else if (strcmp(k, "high") == 0 && args == 0) {
+        f.drive = TOOTH_DRIVE_STUCK_HIGH;
+    } else if (strcmp(k, "low") == 0 && args == 0) {
+        f.drive = TOOTH_DRIVE_STUCK_LOW;
+    } else if (strcmp(k, "missing") == 0 && args == 2) {
+        ok = arg_u32(tok[3], 0, 999, &f.missing_first) == 0 &&
+             arg_u32(tok[4], 0, 1000, &f.missing_count) == 0;
+    } else if (strcmp(k, "jitter") == 0 && (args == 1 || args == 2)) {
+        ok = arg_u32(tok[3], 0, (long)TOOTH_JITTER_MAX, &f.jitter_ticks) == 0 &&
+             (args == 1 || arg_u32(tok[4], 0, 2147483647L, &f.jitter_seed) == 0);
+    } else if (strcmp(k, "teeth") == 0 && args == 1) {
+        ok = arg_u32(tok[3], 1, 1000, &f.teeth) == 0;
+    } else {
+        return cmd_error(out, ERR_SYNTAX, "KIND: none | open | high | low | missing FIRST COUNT"
+                                          " | jitter TICKS [SEED] | teeth N");
+    }
+    if (!ok) return cmd_error(out, ERR_RANGE, "fault argument out of range");
+    int rc = sim_set_fault(s, output, &f);
+    if (rc == ERR_STATE) return cmd_error(out, rc, "channel B is off (set tooth.channel_b 1)");
+    if (rc) return cmd_error(out, rc, "fault refused by the tooth engine");
+    return reply_ok(out, "fault", o);
 }
 
 int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
@@ -155,8 +257,14 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
         cmd_puts(out, "\n");
         return 0;
     }
+    if (strcmp(c, "stream") == 0) {
+        return cmd_stream(s, n, tok, out);
+    }
+    if (strcmp(c, "fault") == 0) {
+        return cmd_fault(s, n, tok, out);
+    }
     static const char *const no_arg[] = {"params", "run", "stop", "reset", "status", "version",
-                                         "help", NULL};
+                                         "help", "save", "load", "defaults", NULL};
     int known = 0;
     for (int i = 0; no_arg[i]; i++) known |= strcmp(c, no_arg[i]) == 0;
     if (!known) {
@@ -200,9 +308,33 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
         cmd_puts(out, "OK " WSP_VERSION "\n");
         return 0;
     }
+    if (strcmp(c, "save") == 0) {
+        if (s->running) return cmd_error(out, ERR_BUSY, "cannot save while running: stop first");
+        int rc = config_store_save(&s->cfg);
+        if (rc) return cmd_error(out, ERR_STATE, "storage write failed");
+        cmd_puts(out, "OK save\n");
+        return 0;
+    }
+    if (strcmp(c, "load") == 0) {
+        if (s->running) return cmd_error(out, ERR_BUSY, "cannot load while running: stop first");
+        const char *why = "";
+        int rc = config_store_load(&s->cfg, &why);
+        if (rc) return cmd_error(out, rc, why);
+        cmd_puts(out, "OK load\n");
+        return 0;
+    }
+    if (strcmp(c, "defaults") == 0) {
+        if (s->running) return cmd_error(out, ERR_BUSY, "cannot change while running: stop first");
+        config_defaults(&s->cfg);
+        cmd_puts(out, "OK defaults\n");
+        return 0;
+    }
     if (strcmp(c, "help") == 0) {
         cmd_puts(out, "commands: help | version | params | get NAME | set NAME VALUE | run | stop"
-                      " | reset | status; scenario files also: at T COMMAND\n");
+                      " | reset | status | stream RATE|off | fault OUT KIND [ARGS] | fault clear"
+                      " | save | load | defaults; scenario files also: at T COMMAND\n");
+        cmd_puts(out, "fault OUT: 1a..4a, 1b..4b; KIND: none | open | high | low | missing FIRST"
+                      " COUNT | jitter TICKS [SEED] | teeth N\n");
         cmd_puts(out, "OK help\n");
         return 0;
     }

@@ -2,6 +2,8 @@
 
 #include <string.h>
 
+#include "hal/hal_nvm.h"
+
 static const char *const brake_modes[] = {"off", "constant", "service", "emergency", NULL};
 static const char *const contact_models[] = {"kalker", "polach", NULL};
 static const char *const polach_sets[] = {"dry", "wet", NULL};
@@ -474,4 +476,75 @@ float config_brake_demand(const struct wsp_config *cfg, const struct plant_const
     default:
         return 0.0f;
     }
+}
+
+size_t config_serialize(const struct wsp_config *cfg, char *buf, size_t cap)
+{
+    size_t n = 0;
+    char val[32];
+    for (size_t i = 0; i < param_count(); i++) {
+        const struct param_desc *d = param_at(i);
+        size_t nl = strlen(d->name);
+        size_t vl = param_format(cfg, d, val, sizeof val);
+        if (n + nl + vl + 2 > cap) return 0;
+        memcpy(buf + n, d->name, nl);
+        n += nl;
+        buf[n++] = ' ';
+        memcpy(buf + n, val, vl);
+        n += vl;
+        buf[n++] = '\n';
+    }
+    return n;
+}
+
+int config_deserialize(struct wsp_config *cfg, const char *text, size_t len, const char **why)
+{
+    struct wsp_config tmp = *cfg;
+    size_t i = 0;
+    while (i < len) {
+        char line[96];
+        size_t n = 0;
+        while (i < len && text[i] != '\n') {
+            if (n + 1 >= sizeof line) {
+                *why = "stored configuration: line too long";
+                return ERR_INVALID;
+            }
+            line[n++] = text[i++];
+        }
+        i++;
+        line[n] = '\0';
+        if (n == 0) continue;
+        char *sp = strchr(line, ' ');
+        if (!sp) {
+            *why = "stored configuration: malformed line";
+            return ERR_INVALID;
+        }
+        *sp = '\0';
+        /* A name this version does not know is skipped (stored by a newer or older build). */
+        if (!param_find(line)) continue;
+        int rc = param_set(&tmp, line, sp + 1, 0, why);
+        if (rc) return rc;
+    }
+    *cfg = tmp;
+    return 0;
+}
+
+int config_store_save(const struct wsp_config *cfg)
+{
+    static char blob[4000]; /* fits the smallest NVM (QEMU: 4 KB less the header) */
+    size_t n = config_serialize(cfg, blob, sizeof blob);
+    if (n == 0 || n > hal_nvm_capacity()) return ERR_STATE;
+    return hal_nvm_save(blob, n) == 0 ? 0 : ERR_STATE;
+}
+
+int config_store_load(struct wsp_config *cfg, const char **why)
+{
+    static char blob[4000];
+    size_t len = 0;
+    int rc = hal_nvm_load(blob, sizeof blob, &len);
+    if (rc != 0) {
+        *why = "no valid stored configuration (never saved, or corrupted)";
+        return ERR_STATE;
+    }
+    return config_deserialize(cfg, blob, len, why);
 }

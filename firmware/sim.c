@@ -14,6 +14,13 @@ static void update_inputs(struct sim *s)
     s->in.p_demand = config_brake_demand(&s->cfg, &s->consts);
 }
 
+static uint32_t stream_every(float hz, float dt)
+{
+    if (!(hz > 0.0f)) return 0;
+    float n = 1.0f / (hz * dt) + 0.5f;
+    return n < 1.0f ? 1u : (uint32_t)n;
+}
+
 int sim_start(struct sim *s, const char **why)
 {
     struct plant_params p;
@@ -23,36 +30,131 @@ int sim_start(struct sim *s, const char **why)
         *why = "parameters do not make a physical car (check masses, pressures, spring force)";
         return ERR_INVALID;
     }
-    s->consts = c;
+    /* The timer tick must divide the step: edges are placed in whole ticks of model time. */
+    float ticks_f = p.dt * (float)SIM_TIMER_HZ;
+    uint64_t ticks = (uint64_t)(ticks_f + 0.5f);
+    float mismatch = (float)ticks - ticks_f;
+    if (ticks == 0 || mismatch > 1e-6f * ticks_f || -mismatch > 1e-6f * ticks_f) {
+        *why = "sim.dt must be a whole number of 84 MHz timer ticks (e.g. 1e-4)";
+        return ERR_INVALID;
+    }
+    /* Edge buffer: the worst step is 400 km/h on the smallest wheel, plus 20 % margin. */
+    float r_min = p.r_wheel[0];
+    for (int i = 1; i < PLANT_AXLES; i++) r_min = p.r_wheel[i] < r_min ? p.r_wheel[i] : r_min;
+    float max_rev = 1.2f * (400.0f / 3.6f) / r_min / 6.28318531f * p.dt;
+    uint64_t max_angle = (uint64_t)(max_rev * (float)PLANT_ANGLE_ONE_REV);
+    uint32_t outputs = s->cfg.channel_b ? TOOTH_MAX_OUTPUTS : TOOTH_MAX_AXLES;
+    if (tooth_edges_bound((uint32_t)s->cfg.teeth, outputs, max_angle) > SIM_EDGE_CAP) {
+        *why = "tooth.count x sim.dt gives more edges per step than the edge buffer holds";
+        return ERR_INVALID;
+    }
+    struct tooth_config tc = {PLANT_AXLES, {0}, s->cfg.channel_b != 0};
+    for (int i = 0; i < PLANT_AXLES; i++) tc.teeth[i] = (uint32_t)s->cfg.teeth;
+    struct tooth_engine te;
+    struct plant_state ps;
     float v0 = s->cfg.v0_kmh / 3.6f;
-    update_inputs(s);
     /* Constant-force mode is the seed's validation case: the force acts from t = 0. Every
      * other mode starts with empty cylinders and goes through dead time and lag. */
-    float p_start = s->cfg.brake_mode == BRAKE_CONSTANT ? s->in.p_demand : 0.0f;
-    plant_reset(&s->consts, &s->state, v0, p_start);
+    float p_start = s->cfg.brake_mode == BRAKE_CONSTANT ? config_brake_demand(&s->cfg, &c) : 0.0f;
+    plant_reset(&c, &ps, v0, p_start);
+    if (tooth_init(&te, &tc, ps.angle, 0) != 0) {
+        *why = "tooth engine refused the configuration";
+        return ERR_INVALID;
+    }
+    s->consts = c;
+    update_inputs(s);
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        /* Faults set before the run; refused ones (channel B without tooth.channel_b) stay
+         * recorded and are reported by `status`, not applied. */
+        (void)tooth_set_fault(&te, o, &s->faults[o]);
+    }
+    s->state = ps;
+    s->tooth = te;
+    struct vdec_config dc;
+    vdec_default_config(&dc, (uint32_t)c.n_cyl, SIM_TIMER_HZ);
+    vdec_init(&s->dec, &dc, 0);
+    s->ticks_per_step = ticks;
+    s->fault_steps = 0;
+    s->n_edges = 0;
+    s->stream_every = stream_every(s->stream_hz, p.dt);
     for (int k = 0; k < BRAKE_MAX_CYL; k++) {
         s->in.valve[k] = VALVE_FILL;
     }
     stats_reset(&s->stats, v0);
     s->running = 1;
     s->finished = 0;
+    s->started = 1;
     return 0;
 }
 
 void sim_stop(struct sim *s) { s->running = 0; }
 
+uint64_t sim_tick(const struct sim *s) { return s->state.step * s->ticks_per_step; }
+
 float sim_time_s(const struct sim *s) { return plant_time_s(&s->consts, &s->state); }
 
-void sim_step(struct sim *s)
+void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, uint8_t level)
 {
+    vdec_edge_in(&s->dec, line, tick, level);
+}
+
+int sim_set_fault(struct sim *s, uint32_t output, const struct tooth_fault *f)
+{
+    if (output >= TOOTH_MAX_OUTPUTS) return ERR_BAD_VALUE;
+    if (output % 2u && !s->cfg.channel_b) return ERR_STATE;
+    if (s->started) {
+        struct tooth_engine probe = s->tooth;
+        if (tooth_set_fault(&probe, output, f) != 0) return ERR_BAD_VALUE;
+        s->tooth = probe;
+    }
+    s->faults[output] = *f;
+    return 0;
+}
+
+int sim_set_stream(struct sim *s, float hz)
+{
+    if (!(hz >= 0.0f) || hz > 1000.0f) return ERR_RANGE;
+    s->stream_hz = hz;
+    s->stream_every = stream_every(hz, s->started ? s->consts.p.dt : s->cfg.plant.dt);
+    return 0;
+}
+
+int sim_stream_due(const struct sim *s)
+{
+    return s->stream_every && s->state.step % s->stream_every == 0;
+}
+
+int sim_step(struct sim *s)
+{
+    s->n_edges = 0;
     if (!s->running) {
-        return;
+        return 0;
     }
     update_inputs(s);
     plant_step(&s->consts, &s->state, &s->in);
     stats_update(&s->stats, &s->consts, &s->state, s->in.valve, s->cfg.v_stop_kmh / 3.6f);
+    uint64_t now = sim_tick(s);
+    int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);
+    if (n < 0) {
+        s->running = 0;
+        s->finished = 1;
+        return -1;
+    }
+    s->n_edges = n;
+    vdec_update(&s->dec, now);
+    for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
+        enum vdec_state st = vdec_state_of(&s->dec, v);
+        if (st == VDEC_FAULT) {
+            /* Vent without hold: reported by the decoder; the pneumatics keep the last legal
+             * state rather than guess what the valve does. */
+            s->fault_steps++;
+            continue;
+        }
+        s->in.valve[v] = (enum valve_state)st;
+    }
     if ((s->cfg.stop_at_rest && s->stats.stopped) || sim_time_s(s) >= s->cfg.t_end) {
         s->running = 0;
         s->finished = 1;
     }
+    return 0;
 }

@@ -1,11 +1,22 @@
-/* The emulator core, target-independent: configuration, model, run control and statistics.
- * Board firmware, QEMU image and host-sim all run the model through this one struct. */
+/* The emulator core, target-independent: configuration, model, signal chain, run control
+ * and statistics. Board firmware, QEMU image and host-sim all run through this one struct;
+ * they differ only in how the pulse edges leave and the drive-line edges arrive.
+ *
+ * Per step (sim_step): live parameters -> model inputs, plant step, tooth engine (the edges
+ * of this step are in s->edges[0 .. n_edges), in model ticks of the 84 MHz timer clock),
+ * valve decoder evaluated at the step's end tick -> valve states used by the next step.
+ * Drive-line edges are handed in with sim_drive_edge() between steps. */
 #ifndef WSP_FIRMWARE_SIM_H
 #define WSP_FIRMWARE_SIM_H
 
 #include "firmware/config.h"
 #include "firmware/stats.h"
+#include "firmware/tooth.h"
+#include "firmware/valve.h"
 #include "model/plant.h"
+
+#define SIM_TIMER_HZ 84000000u /* the board's 32-bit timers */
+#define SIM_EDGE_CAP 256       /* pulse edges one step may emit (checked at start) */
 
 struct sim {
     struct wsp_config cfg;
@@ -13,19 +24,42 @@ struct sim {
     struct plant_state state;
     struct plant_inputs in;
     struct run_stats stats;
+    struct tooth_engine tooth;
+    struct vdec dec;
+    uint64_t ticks_per_step;
+    uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
+    int n_edges;
+    struct tooth_edge edges[SIM_EDGE_CAP];
+    struct tooth_fault faults[TOOTH_MAX_OUTPUTS]; /* injected faults, kept across runs */
+    uint32_t overruns;    /* model steps that overran their period (counted by the platform) */
+    uint32_t tx_drops;    /* telemetry lines the link could not take (counted by the platform) */
+    float stream_hz;      /* telemetry rate, 0 = off */
+    uint32_t stream_every; /* steps between telemetry lines */
     int running;  /* a run is going: sim_step advances it */
     int finished; /* the last run ended (stopped at rest or reached sim.t_end) */
+    int started;  /* a run was prepared (state valid) */
 };
 
 /* Defaults loaded, no run. */
 void sim_init(struct sim *s);
 /* Start a run from the configuration. Returns 0, or ERR_INVALID with a reason when the
- * parameters do not make a physical car (nothing changes then). */
+ * parameters do not make a physical car or a valid signal chain (nothing changes then). */
 int sim_start(struct sim *s, const char **why);
 void sim_stop(struct sim *s);
-/* One model step of the running sim: live parameters -> inputs, plant step, statistics, end
- * of run check. The valve states in s->in.valve are the caller's (WSP or drive lines). */
-void sim_step(struct sim *s);
+/* One model step of the running sim. Returns 0, or -1 if the tooth engine refused the step
+ * (the run stops; cannot happen within the checked configuration). */
+int sim_step(struct sim *s);
+/* A drive-line edge (line 2v = hold of valve v, 2v+1 = vent) at a model tick. */
+void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, uint8_t level);
+/* Model tick at the end of the last step. */
+uint64_t sim_tick(const struct sim *s);
 float sim_time_s(const struct sim *s);
+/* Set the telemetry rate (0 = off); returns 0 or ERR_RANGE. */
+int sim_set_stream(struct sim *s, float hz);
+/* Inject (or with an all-zero fault, clear) a fault on pulse output `output` (2k = axle k+1
+ * channel A, 2k+1 = channel B); applies at once if a run is prepared. 0 or ERR_BAD_VALUE. */
+int sim_set_fault(struct sim *s, uint32_t output, const struct tooth_fault *f);
+/* Telemetry due after this step. */
+int sim_stream_due(const struct sim *s);
 
 #endif

@@ -1,11 +1,11 @@
 /* host-sim: the plant and emulator core on a PC.
  *
- *   host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--params] [SCENARIO_FILE]
+ *   host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--telemetry FILE] [--params]
+ *            [SCENARIO_FILE]
  *
  * Runs the scenario as fast as it can (not in real time) until the car stops or sim.t_end,
  * then prints the summary, one key=value per line. --params prints every parameter as
  * NAME VALUE UNIT (after the scenario and flags are applied) and exits. */
-#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,6 +14,7 @@
 #include "firmware/cmd.h"
 #include "firmware/scenario.h"
 #include "firmware/sim.h"
+#include "firmware/telemetry.h"
 #include "host-sim/bench.h"
 
 
@@ -33,16 +34,14 @@ static void write_errors(void *ctx, const char *text, size_t len)
 
 static void usage(void)
 {
-    fprintf(stderr, "usage: host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--params] [SCENARIO_FILE]\n"
+    fprintf(stderr, "usage: host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--telemetry FILE]\n"
+                    "                [--params] [SCENARIO_FILE]\n"
                     "       parameters: host-sim --params\n");
 }
 
-static double wall_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+/* Processor time: the runner is single-threaded, so this is its time on one core. Plain
+ * C (clock), so the same file builds for the QEMU image with semihosting. */
+static double wall_s(void) { return (double)clock() / (double)CLOCKS_PER_SEC; }
 
 static void csv_header(FILE *f, const struct sim *s)
 {
@@ -102,7 +101,7 @@ static void print_summary(const struct sim *s, const struct bench *b, const char
         printf("valve%d_vent_cycles=%lu\n", k + 1, r->vent_cycles[k]);
     }
     printf("wsp_watchdog_trips=%u\n", b->ascu.watchdog_trips);
-    printf("drive_line_fault_steps=%u\n", b->fault_steps);
+    printf("drive_line_fault_steps=%u\n", s->fault_steps);
     printf("sim_dt_s=%g\n", dt);
     printf("sim_steps=%lu\n", r->steps);
     printf("wall_time_s=%.3f\n", wall);
@@ -159,7 +158,7 @@ int main(int argc, char **argv)
     static struct scenario sc;
     sim_init(&s);
     scenario_init(&sc);
-    const char *csv_path = NULL, *scenario_path = NULL, *vcd_path = NULL;
+    const char *csv_path = NULL, *scenario_path = NULL, *vcd_path = NULL, *tlm_path = NULL;
     int list_params = 0;
     /* Flags are applied after the scenario's own settings, so they override them. */
     const char *sets[64];
@@ -173,6 +172,8 @@ int main(int argc, char **argv)
             sets[n_sets++] = argv[++i];
         } else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
             csv_path = argv[++i];
+        } else if (strcmp(argv[i], "--telemetry") == 0 && i + 1 < argc) {
+            tlm_path = argv[++i];
         } else if (strcmp(argv[i], "--vcd") == 0 && i + 1 < argc) {
             vcd_path = argv[++i];
         } else if (strcmp(argv[i], "--params") == 0) {
@@ -222,10 +223,7 @@ int main(int argc, char **argv)
     }
     static struct bench bench;
     static struct vcd vcd;
-    if (bench_init(&bench, &s, NULL, &why) != 0) {
-        fprintf(stderr, "host-sim: ERR %02d %s\n", ERR_INVALID, why);
-        return 2;
-    }
+    bench_init(&bench, &s);
     if (vcd_path && bench_vcd_open(&bench, &vcd, &s, vcd_path) != 0) {
         fprintf(stderr, "host-sim: cannot write %s\n", vcd_path);
         return 2;
@@ -239,6 +237,16 @@ int main(int argc, char **argv)
         }
         csv_header(csv, &s);
     }
+    FILE *tlm = NULL;
+    uint32_t tlm_seq = 0;
+    char tlm_line[TLM_LINE_MAX];
+    if (tlm_path) {
+        tlm = fopen(tlm_path, "w");
+        if (!tlm) {
+            fprintf(stderr, "host-sim: cannot write %s\n", tlm_path);
+            return 2;
+        }
+    }
     unsigned long log_every = (unsigned long)(1.0 / ((double)s.cfg.log_rate * (double)s.cfg.plant.dt) + 0.5);
     if (log_every == 0) log_every = 1;
     struct reply_filter rf = {"at", 0};
@@ -247,17 +255,23 @@ int main(int argc, char **argv)
     if (csv) csv_row(csv, &s);
     while (s.running) {
         scenario_dispatch(&sc, &s, &events_out);
-        sim_step(&s);
-        if (bench_step(&bench, &s) != 0) {
+        if (sim_step(&s) != 0) {
             fprintf(stderr, "host-sim: tooth engine error at t=%g s\n", (double)sim_time_s(&s));
             return 1;
         }
-        if (csv && (s.state.step % log_every == 0 || !s.running)) {
+        bench_step(&bench, &s);
+        int log_now = s.state.step % log_every == 0 || !s.running;
+        if (csv && log_now) {
             csv_row(csv, &s);
+        }
+        if (tlm && log_now) {
+            size_t n = tlm_format(&s, tlm_seq++, 0, tlm_line, sizeof tlm_line);
+            fwrite(tlm_line, 1, n, tlm);
         }
     }
     double wall = wall_s() - t0;
     if (csv) fclose(csv);
+    if (tlm) fclose(tlm);
     vcd_close(&vcd);
     print_summary(&s, &bench, scenario_path ? base_name(scenario_path) : "default", wall);
     return sc.errors ? 1 : 0;

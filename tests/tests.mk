@@ -21,6 +21,7 @@ UNIT_TESTS += test_plant
 test_plant_SRCS := model/plant.c model/brake.c model/contact.c model/fmath.c model/hanvit200.c
 
 UNIT_TESTS += test_cmd
-test_cmd_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.c \
-                 firmware/scenario.c model/plant.c model/brake.c model/contact.c model/fmath.c \
-                 model/hanvit200.c
+test_cmd_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.c firmware/telemetry.c \
+                 firmware/scenario.c firmware/tooth.c firmware/valve.c model/plant.c \
+                 model/brake.c model/contact.c model/fmath.c \
+                 model/hanvit200.c $(HOSTSIM_HAL_SRCS)

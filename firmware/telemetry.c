@@ -1,0 +1,108 @@
+#include "firmware/telemetry.h"
+
+uint16_t tlm_crc16(const char *data, size_t len)
+{
+    uint16_t crc = 0xFFFFu;
+    for (size_t i = 0; i < len; i++) {
+        crc ^= (uint16_t)((uint16_t)(unsigned char)data[i] << 8);
+        for (int b = 0; b < 8; b++) {
+            crc = (crc & 0x8000u) ? (uint16_t)((crc << 1) ^ 0x1021u) : (uint16_t)(crc << 1);
+        }
+    }
+    return crc;
+}
+
+struct tbuf {
+    char *p;
+    size_t n, cap;
+};
+
+static void put_c(struct tbuf *b, char c)
+{
+    if (b->n + 1 < b->cap) b->p[b->n] = c;
+    b->n++;
+}
+
+static void put_i64(struct tbuf *b, int64_t v)
+{
+    char tmp[24];
+    int n = 0;
+    uint64_t u = v < 0 ? (uint64_t)(-(v + 1)) + 1u : (uint64_t)v;
+    do {
+        tmp[n++] = (char)('0' + u % 10u);
+        u /= 10u;
+    } while (u);
+    put_c(b, ',');
+    if (v < 0) put_c(b, '-');
+    while (n) put_c(b, tmp[--n]);
+}
+
+/* Round to the nearest integer, saturating: float -> int conversion is exact IEEE on every
+ * target, so the text is the same everywhere. */
+static int64_t round_f(float v)
+{
+    if (!(v == v)) return 0;
+    if (v > 9.0e15f) return 9000000000000000LL;
+    if (v < -9.0e15f) return -9000000000000000LL;
+    return (int64_t)(v < 0.0f ? v - 0.5f : v + 0.5f);
+}
+
+uint32_t tlm_status(const struct sim *s)
+{
+    uint32_t st = 0;
+    if (s->running) st |= TLM_RUNNING;
+    if (s->finished) st |= TLM_FINISHED;
+    if (s->stats.stopped) st |= TLM_AT_REST;
+    if (s->overruns) st |= TLM_OVERRUN;
+    if (s->tx_drops) st |= TLM_TX_DROP;
+    for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
+        if (vdec_state_of(&s->dec, v) == VDEC_FAULT) st |= TLM_LINE_FAULT;
+    }
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        const struct tooth_fault *f = &s->tooth.out[o].fault;
+        if (f->drive != TOOTH_DRIVE_NORMAL || f->teeth || f->missing_count || f->jitter_ticks) {
+            st |= TLM_FAULT_INJ;
+        }
+    }
+    return st;
+}
+
+size_t tlm_format(const struct sim *s, uint32_t seq, uint32_t extra, char *buf, size_t cap)
+{
+    static const char valve_letter[] = {'F', 'H', 'V'};
+    struct tbuf b = {buf, 0, cap};
+    const struct plant_state *st = &s->state;
+    put_c(&b, '$');
+    put_c(&b, 'T');
+    put_i64(&b, seq);
+    uint64_t dt_us = (uint64_t)(s->consts.p.dt * 1e6f + 0.5f);
+    put_i64(&b, (int64_t)(st->step * dt_us));
+    put_i64(&b, st->x_pos / (PLANT_POS_ONE_M / 1024) * 1000 / 1024); /* exact to 1 mm */
+    put_i64(&b, round_f(st->v_body * 1000.0f));
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        const struct plant_axle_out *o = &st->out[i];
+        put_i64(&b, round_f(o->v_wheel * 1000.0f));
+        put_i64(&b, round_f(o->creep * 1e6f));
+        put_i64(&b, round_f(o->f_creep));
+        put_i64(&b, round_f(o->n_wheel));
+    }
+    for (int k = 0; k < BRAKE_MAX_CYL; k++) {
+        put_i64(&b, k < s->consts.n_cyl ? round_f(st->brake.p_cyl[k]) : 0);
+    }
+    put_c(&b, ',');
+    for (int k = 0; k < BRAKE_MAX_CYL; k++) {
+        put_c(&b, k < s->consts.n_cyl ? valve_letter[s->in.valve[k] % 3] : '-');
+    }
+    put_c(&b, ',');
+    uint32_t status = tlm_status(s) | extra;
+    static const char hex[] = "0123456789ABCDEF";
+    for (int sh = 12; sh >= 0; sh -= 4) put_c(&b, hex[(status >> sh) & 0xFu]);
+    size_t body_end = b.n;
+    uint16_t crc = tlm_crc16(buf + 1, (body_end < cap ? body_end : cap) - 1);
+    put_c(&b, '*');
+    for (int sh = 12; sh >= 0; sh -= 4) put_c(&b, hex[(crc >> sh) & 0xFu]);
+    put_c(&b, '\r');
+    put_c(&b, '\n');
+    if (cap) buf[b.n < cap ? b.n : cap - 1] = '\0';
+    return b.n < cap ? b.n : 0; /* 0: did not fit, nothing usable */
+}

@@ -1,0 +1,44 @@
+/* Telemetry lines: one line per sample, integers only (the same text on every target), with
+ * a sequence number and a CRC so a host detects lost and corrupted lines.
+ *
+ *   $T,<seq>,<t_us>,<x_mm>,<v_mm_s>,<axle 1..4: w_mm_s,creep_ppm,fcreep_N,load_N>,
+ *      <cyl 1..4: p_Pa>,<valves>,<status>*<crc>\r\n
+ *
+ * seq      increments by one per line from 0 at each `run` (a gap = lost lines)
+ * t_us     run time, us;  x_mm  position of the car since the start, mm
+ * v_mm_s   train (carbody) speed;  w_mm_s  wheel peripheral speed r w
+ * creep_ppm creepage x 1e6;  fcreep_N creep force per wheel (positive braking);  load_N per wheel
+ * p_Pa     brake cylinder pressures (0 for cylinders not present)
+ * valves   one letter per cylinder: F fill, H hold, V vent, - not present
+ * status   hex word, TLM_* bits below
+ * crc      CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF) of the bytes between '$' and '*',
+ *          four upper-case hex digits. */
+#ifndef WSP_FIRMWARE_TELEMETRY_H
+#define WSP_FIRMWARE_TELEMETRY_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "firmware/sim.h"
+
+#define TLM_RUNNING 0x0001u      /* a run is going */
+#define TLM_FINISHED 0x0002u     /* the run ended (stopped at rest or sim.t_end) */
+#define TLM_AT_REST 0x0004u      /* the car has come to rest */
+#define TLM_OVERRUN 0x0008u      /* a model step overran its period (board) */
+#define TLM_LINE_FAULT 0x0010u   /* a valve's drive lines show vent without hold */
+#define TLM_WSP_WATCHDOG 0x0020u /* the virtual ASCU's vent safety timer fired */
+#define TLM_TX_DROP 0x0040u      /* telemetry bytes were dropped (link too slow) */
+#define TLM_FAULT_INJ 0x0080u    /* a pulse-output fault is injected */
+
+#define TLM_LINE_MAX 320
+
+uint16_t tlm_crc16(const char *data, size_t len);
+
+/* Format the line for the sim's current state; `extra` is OR-ed into the status word (bits
+ * only the platform knows: overruns, drops, WSP watchdog). Returns the length (with CRLF). */
+size_t tlm_format(const struct sim *s, uint32_t seq, uint32_t extra, char *buf, size_t cap);
+
+/* Status bits the sim itself knows. */
+uint32_t tlm_status(const struct sim *s);
+
+#endif
