@@ -26,15 +26,13 @@ float contact_kalker_factor(const struct contact_params *p, float r0)
     return g_shear * q * q * p->c11;
 }
 
-struct contact_result contact_force(const struct contact_params *p, float kalker_k, float s,
+struct contact_result contact_force(const struct contact_params *p, float f_lin, float s,
                                     float w_slip, float n, float mu)
 {
     struct contact_result r = {0.0f, 0.0f};
     if (!(n > 0.0f) || !(mu > 0.0f)) {
         return r; /* wheel lifted or no friction: no tangential force */
     }
-    float n13 = fm_cbrtf(n);
-    float f_lin = kalker_k * n13 * n13; /* Kalker coefficient f = G ab C11, N */
     if (p->model == CONTACT_KALKER) {
         float f = f_lin * s;
         float lim = mu * n;

@@ -40,8 +40,9 @@ struct contact_result {
 /* Constant factor of the Kalker coefficient: f = kalker_k * N^(2/3). */
 float contact_kalker_factor(const struct contact_params *p, float r0);
 
-/* Creep force at creepage s, slip velocity w_slip (m/s), wheel load n (N), friction mu. */
-struct contact_result contact_force(const struct contact_params *p, float kalker_k, float s,
+/* Creep force at creepage s, slip velocity w_slip (m/s), wheel load n (N), friction mu, with
+ * f_lin the Kalker coefficient G ab C11 for this load (kalker_k * n^(2/3)). */
+struct contact_result contact_force(const struct contact_params *p, float f_lin, float s,
                                     float w_slip, float n, float mu);
 
 #endif

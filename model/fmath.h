@@ -14,6 +14,10 @@ float fm_atanf(float x);
 /* x^(1/3) for x >= 0 (0 for x <= 0); relative error below 2e-7. */
 float fm_cbrtf(float x);
 
+/* x^(1/3) from a nearby root `guess` (e.g. the previous step's): one Newton step when
+ * |guess^3 - x| < 6e-4 x (then the result has relative error below 3e-7), else fm_cbrtf. */
+float fm_cbrtf_near(float x, float guess);
+
 /* |x| and the larger/smaller of two values, without libm. */
 static inline float fm_absf(float x) { return x < 0.0f ? -x : x; }
 static inline float fm_maxf(float a, float b) { return a > b ? a : b; }

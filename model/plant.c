@@ -14,7 +14,10 @@
  * relative displacement d = p_A - p_B of the points: force on A = -(k d + c d'), on B the
  * opposite, each with its pitch moment from the formula above. So every sign follows from the
  * geometry instead of being expanded by hand (the seed's printed bogie pitch equation is
- * garbled; with connectors there is nothing to transcribe). Per bogie, both sides of the car
+ * garbled; with connectors there is nothing to transcribe). The elements between the same two
+ * bodies form one connector group whose sums of k and c and their moments over the elements'
+ * heights are computed once (plant_prepare), so a step evaluates six groups, not thirteen
+ * elements, with the same forces. Per bogie, both sides of the car
  * together (factor 2 as in the seed):
  *   air springs        2 kx_as, 2 cx_as, 2 kz_as, 2 cz_as  carbody (+-l1, h_as) - bogie (0, h_as)
  *   yaw dampers        2 cx_yd                             carbody (+-l1, h_yd) - bogie (0, h_yd)
@@ -71,31 +74,53 @@ struct kin {
     float x, z, th, vx, vz, om;
 };
 
-struct conn {
-    float kx, cx, kz, cz;
-    float ax_a, az_a, ax_b, az_b;
-};
-
 struct loads {
     float fx[PLANT_BODIES], fz[PLANT_BODIES], my[PLANT_BODIES];
 };
 
-/* Connector between body a (point ax_a, az_a) and body b: accumulates forces and moments. */
-static void connector(const struct conn *c, const struct kin *ka, int a, const struct kin *kb,
-                      int b, struct loads *l)
+/* Add one longitudinal element (stiffness k, damping c) at heights az_a / az_b below the
+ * CGs of bodies a and b to a connector group: the group keeps the sums and first and second
+ * moments of k and c over az, which give the group's forces and moments exactly. */
+static void group_add_x(struct plant_conn *g, float k, float cdamp, float az_a, float az_b)
 {
-    float dx = (ka->x + c->az_a * ka->th) - (kb->x + c->az_b * kb->th);
-    float dz = (ka->z - c->ax_a * ka->th) - (kb->z - c->ax_b * kb->th);
-    float dvx = (ka->vx + c->az_a * ka->om) - (kb->vx + c->az_b * kb->om);
-    float dvz = (ka->vz - c->ax_a * ka->om) - (kb->vz - c->ax_b * kb->om);
-    float fx = -(c->kx * dx + c->cx * dvx);
-    float fz = -(c->kz * dz + c->cz * dvz);
+    g->k0 += k;
+    g->ka += k * az_a;
+    g->kb += k * az_b;
+    g->kaa += k * az_a * az_a;
+    g->kab += k * az_a * az_b;
+    g->kbb += k * az_b * az_b;
+    g->c0 += cdamp;
+    g->ca += cdamp * az_a;
+    g->cb += cdamp * az_b;
+    g->caa += cdamp * az_a * az_a;
+    g->cab += cdamp * az_a * az_b;
+    g->cbb += cdamp * az_b * az_b;
+}
+
+/* Forces of a connector group on its two bodies. For its longitudinal elements i,
+ *   dx_i = (x_a + az_a,i th_a) - (x_b + az_b,i th_b),  f_i = -(k_i dx_i + c_i dx_i')
+ * summed: F_a = sum f_i, M_a = sum az_a,i f_i, M_b = -sum az_b,i f_i (M = az Fx - ax Fz);
+ * its vertical element acts between (ax_a, .) and (ax_b, .). */
+static void connector(const struct plant_conn *g, const struct kin *ka, const struct kin *kb,
+                      struct loads *l)
+{
+    float d = ka->x - kb->x, dv = ka->vx - kb->vx;
+    float fx = -(g->k0 * d + g->ka * ka->th - g->kb * kb->th) -
+               (g->c0 * dv + g->ca * ka->om - g->cb * kb->om);
+    float ma = -(g->ka * d + g->kaa * ka->th - g->kab * kb->th) -
+               (g->ca * dv + g->caa * ka->om - g->cab * kb->om);
+    float mb = (g->kb * d + g->kab * ka->th - g->kbb * kb->th) +
+               (g->cb * dv + g->cab * ka->om - g->cbb * kb->om);
+    float dz = (ka->z - g->ax_a * ka->th) - (kb->z - g->ax_b * kb->th);
+    float dvz = (ka->vz - g->ax_a * ka->om) - (kb->vz - g->ax_b * kb->om);
+    float fz = -(g->kz * dz + g->cz * dvz);
+    int a = g->a, b = g->b;
     l->fx[a] += fx;
     l->fz[a] += fz;
-    l->my[a] += c->az_a * fx - c->ax_a * fz;
+    l->my[a] += ma - g->ax_a * fz;
     l->fx[b] -= fx;
     l->fz[b] -= fz;
-    l->my[b] -= c->az_b * fx - c->ax_b * fz;
+    l->my[b] += mb + g->ax_b * fz;
 }
 
 /* x += dx with the rounding error carried in *err (Kahan): speeds of 100 m/s change by
@@ -142,6 +167,36 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     for (int i = 0; i < PLANT_AXLES; i++) {
         c->kalker_k[i] = contact_kalker_factor(&p->contact, p->r_wheel[i]);
     }
+    /* Connector groups: per bogie the secondary suspension (air springs, yaw dampers,
+     * traction link, both sides), per wheelset its primary suspension. */
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        struct plant_conn *g = &c->conn[j];
+        *g = (struct plant_conn){0};
+        g->a = BODY_CAR;
+        g->b = (uint8_t)(BODY_BOGIE0 + j);
+        group_add_x(g, 2.0f * p->kx_as, 2.0f * p->cx_as, p->h_body - p->h_as, p->h_bogie - p->h_as);
+        group_add_x(g, 0.0f, 2.0f * p->cx_yd, p->h_body - p->h_yd, p->h_bogie - p->h_yd);
+        group_add_x(g, p->kx_tl, 0.0f, p->h_body - p->h_tl, p->h_bogie - p->h_tl);
+        g->kz = 2.0f * p->kz_as;
+        g->cz = 2.0f * p->cz_as;
+        g->ax_a = (j == 0 ? 1.0f : -1.0f) * p->l1;
+        g->ax_b = 0.0f;
+    }
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        struct plant_conn *g = &c->conn[PLANT_BOGIES + i];
+        *g = (struct plant_conn){0};
+        g->a = (uint8_t)(BODY_BOGIE0 + bogie_of_axle(i));
+        g->b = (uint8_t)(BODY_WS0 + i);
+        group_add_x(g, 2.0f * p->kx_ps, 2.0f * p->cx_ps, p->h_bogie - p->r_wheel[i], 0.0f);
+        g->kz = 2.0f * p->kz_ps;
+        g->cz = 2.0f * p->cz_ps;
+        g->ax_a = lead_sign(i) * p->l2;
+        g->ax_b = 0.0f;
+    }
+    c->h_m_body = p->dt / p->m_body;
+    c->h_i_body = p->dt / p->i_body;
+    c->h_m_bogie = p->dt / p->m_bogie;
+    c->h_i_bogie = p->dt / p->i_bogie;
     c->mass_total = p->m_body + 2.0f * p->m_bogie + 4.0f * p->m_ws;
     const float TWO_PI = 6.28318531f;
     c->angle_per_rad = (float)PLANT_ANGLE_ONE_REV / TWO_PI;
@@ -241,27 +296,8 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         k[BODY_WS0 + i] = (struct kin){s->dx_ws[i], 0.0f, 0.0f, s->v_ws[i], 0.0f, 0.0f};
     }
     struct loads l = {{0.0f}, {0.0f}, {0.0f}};
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        float xs = j == 0 ? 1.0f : -1.0f;
-        int b = BODY_BOGIE0 + j;
-        const struct conn air = {2.0f * p->kx_as, 2.0f * p->cx_as, 2.0f * p->kz_as,
-                                 2.0f * p->cz_as, xs * p->l1, p->h_body - p->h_as, 0.0f,
-                                 p->h_bogie - p->h_as};
-        const struct conn yaw = {0.0f, 2.0f * p->cx_yd, 0.0f, 0.0f, xs * p->l1,
-                                 p->h_body - p->h_yd, 0.0f, p->h_bogie - p->h_yd};
-        const struct conn link = {p->kx_tl, 0.0f, 0.0f, 0.0f, xs * p->l1, p->h_body - p->h_tl,
-                                  0.0f, p->h_bogie - p->h_tl};
-        connector(&air, &k[BODY_CAR], BODY_CAR, &k[b], b, &l);
-        connector(&yaw, &k[BODY_CAR], BODY_CAR, &k[b], b, &l);
-        connector(&link, &k[BODY_CAR], BODY_CAR, &k[b], b, &l);
-    }
-    for (int i = 0; i < PLANT_AXLES; i++) {
-        int b = BODY_BOGIE0 + bogie_of_axle(i);
-        float xs = lead_sign(i);
-        const struct conn prim = {2.0f * p->kx_ps, 2.0f * p->cx_ps, 2.0f * p->kz_ps,
-                                  2.0f * p->cz_ps, xs * p->l2, p->h_bogie - p->r_wheel[i],
-                                  0.0f, 0.0f};
-        connector(&prim, &k[b], b, &k[BODY_WS0 + i], BODY_WS0 + i, &l);
+    for (int g = 0; g < PLANT_CONNS; g++) {
+        connector(&c->conn[g], &k[c->conn[g].a], &k[c->conn[g].b], &l);
     }
 
     /* Brake vertical reaction on the wheel load (seed), from the last step's transmitted
@@ -285,8 +321,11 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         float inv_d = 1.0f / d;
         float slip = v - r * w;
         float creep = slip * inv_d;
+        /* Kalker coefficient f = k N^(2/3); the cube root starts from last step's. */
+        float n13 = fm_cbrtf_near(n, s->n13[i]);
+        s->n13[i] = n13;
         struct contact_result cr =
-            contact_force(&p->contact, c->kalker_k[i], creep, slip, n, in->mu[i]);
+            contact_force(&p->contact, c->kalker_k[i] * n13 * n13, creep, slip, n, in->mu[i]);
         /* d creep / dV: 1/D - slip sign(V)/D^2 above v_reg (= r w / V^2 for V > 0); 1/D below. */
         float ds_dv = va > p->contact.v_reg ? (inv_d - (v > 0.0f ? creep : -creep) * inv_d)
                                             : inv_d;
@@ -324,16 +363,16 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
     }
 
     /* 4. Carbody and bogies: symplectic Euler. */
-    add_compensated(&s->v_body, &s->err_v_body, h * l.fx[BODY_CAR] / p->m_body);
-    s->vz_body += h * l.fz[BODY_CAR] / p->m_body;
-    s->om_body += h * l.my[BODY_CAR] / p->i_body;
+    add_compensated(&s->v_body, &s->err_v_body, l.fx[BODY_CAR] * c->h_m_body);
+    s->vz_body += l.fz[BODY_CAR] * c->h_m_body;
+    s->om_body += l.my[BODY_CAR] * c->h_i_body;
     s->z_body += h * s->vz_body;
     s->th_body += h * s->om_body;
     for (int j = 0; j < PLANT_BOGIES; j++) {
         int b = BODY_BOGIE0 + j;
-        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], h * l.fx[b] / p->m_bogie);
-        s->vz_bogie[j] += h * l.fz[b] / p->m_bogie;
-        s->om_bogie[j] += h * l.my[b] / p->i_bogie;
+        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], l.fx[b] * c->h_m_bogie);
+        s->vz_bogie[j] += l.fz[b] * c->h_m_bogie;
+        s->om_bogie[j] += l.my[b] * c->h_i_bogie;
         s->z_bogie[j] += h * s->vz_bogie[j];
         s->th_bogie[j] += h * s->om_bogie[j];
     }

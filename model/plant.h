@@ -51,6 +51,16 @@ struct plant_params {
     struct brake_params brake;
 };
 
+#define PLANT_CONNS 6 /* connector groups: 2 secondary suspensions, 4 primary */
+
+/* A connector group: the suspension elements between two bodies (model/plant.c). */
+struct plant_conn {
+    uint8_t a, b;                     /* body indices */
+    float k0, ka, kb, kaa, kab, kbb;  /* longitudinal stiffness: sum and moments over heights */
+    float c0, ca, cb, caa, cab, cbb;  /* longitudinal damping, likewise */
+    float kz, cz, ax_a, ax_b;         /* vertical element and its longitudinal positions */
+};
+
 /* Constants derived once from the parameters: a plant_step never recomputes them. */
 struct plant_consts {
     struct plant_params p;
@@ -58,6 +68,8 @@ struct plant_consts {
     float n_static[PLANT_AXLES];  /* static load per wheel, N */
     float kalker_k[PLANT_AXLES];  /* Kalker coefficient per N^(2/3), per wheelset */
     float mass_total;             /* all bodies, kg */
+    struct plant_conn conn[PLANT_CONNS];
+    float h_m_body, h_i_body, h_m_bogie, h_i_bogie; /* step over mass / inertia */
     float angle_per_rad;          /* wheel angle units per radian turned */
     float pos_per_m;              /* position units per metre */
     struct brake_consts brake;
@@ -87,6 +99,7 @@ struct plant_state {
     float err_v_body, err_v_bogie[PLANT_BOGIES], err_v_ws[PLANT_AXLES], err_w_ws[PLANT_AXLES];
     float brake_torque[PLANT_AXLES]; /* friction torque transmitted in the last step, N m */
     uint8_t stuck[PLANT_AXLES];    /* 1 while the brake holds the wheel at w = 0 */
+    float n13[PLANT_AXLES];        /* cube root of the last wheel load (start for the next) */
     struct brake_state brake;
     struct plant_axle_out out[PLANT_AXLES];
 };

@@ -8,7 +8,8 @@ int main(void)
     struct contact_params p = {CONTACT_KALKER, 2.1e11f, 0.3f, 4.3f, 0.1f, 1.0f, 0.4f, 0.4f, 0.6f};
     contact_polach_dry(&p);
     const float n = 48000.0f, mu = 0.3f;
-    float k = contact_kalker_factor(&p, 0.43f);
+    /* Kalker coefficient for this load: f = k N^(2/3) */
+    float k = contact_kalker_factor(&p, 0.43f) * fm_cbrtf(n) * fm_cbrtf(n);
     /* Hertz by hand in double: ab = (1.5 (1 - nu^2) N r / E)^(2/3), f = G ab C11. */
     double ab = pow(1.5 * (1.0 - 0.09) * 48000.0 * 0.43 / 2.1e11, 2.0 / 3.0);
     double f_ref = 2.1e11 / 2.6 * ab * 4.3;

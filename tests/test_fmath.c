@@ -31,6 +31,20 @@ int main(void)
         double err = fabs((double)fm_cbrtf(x) - ref) / ref;
         if (err > max_cbrt) max_cbrt = err;
     }
+    /* cbrt from a nearby root (the previous step's), inside and outside the one-step window:
+     * bound 3e-7 relative. */
+    double max_near = 0.0;
+    for (int i = 0; i <= 200000; i++) {
+        float x = (float)pow(10.0, -6.0 + 14.0 * i / 200000.0);
+        double ref = cbrt((double)x);
+        double rel = -3e-3 + 6e-3 * (double)(i % 1000) / 999.0; /* guess off by up to 0.3 % */
+        float guess = (float)(ref * (1.0 + rel));
+        double err = fabs((double)fm_cbrtf_near(x, guess) - ref) / ref;
+        if (err > max_near) max_near = err;
+    }
+    printf("fm_cbrtf_near max rel err %.3g\n", max_near);
+    CHECK(max_near < 3e-7);
+    CHECK(fm_cbrtf_near(8.0f, 0.0f) == fm_cbrtf(8.0f));
     printf("fm_expf max rel err %.3g, fm_atanf max abs err %.3g, fm_cbrtf max rel err %.3g\n",
            max_exp, max_atan, max_cbrt);
     CHECK(max_exp < 2e-7);
