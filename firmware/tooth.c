@@ -153,8 +153,8 @@ static void advance(struct tooth_output *out, struct sweep *s, uint64_t t0, uint
 static int plan(const struct tooth_engine *e, const int64_t *angle, struct sweep *s)
 {
     int need = 0;
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        s[o] = (struct sweep){0};
+    for (uint32_t o = 2u * e->cfg.axles; o < TOOTH_MAX_OUTPUTS; o++) {
+        s[o] = (struct sweep){0}; /* outputs of absent axles; the others are set below */
     }
     for (uint32_t a = 0; a < e->cfg.axles; a++) {
         /* two's-complement difference: right for any |advance| <= 2^31, even across an
@@ -166,11 +166,12 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct sweep
             return TOOTH_ERR_RANGE;
         }
         for (uint32_t o = 2u * a; o < 2u * a + 2u; o++) {
+            struct sweep *w = &s[o];
+            *w = (struct sweep){0};
             if (!active(&e->cfg, o)) {
                 continue;
             }
             const struct tooth_fault *f = &e->out[o].fault;
-            struct sweep *w = &s[o];
             uint32_t frac;
             w->teeth = effective_teeth(e, o);
             locate(e->angle[a], w->teeth, (o & 1u) ? PHASE_B : 0u, &w->kl, &frac);
@@ -284,6 +285,18 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
         return TOOTH_ERR_CAPACITY;
     }
     /* From here on the step cannot fail. */
+    if (need == 0) {
+        /* No boundary crossed and no fault transition (most steps at 10 kHz): only the
+         * open-circuit flags and the step's end move. */
+        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+            e->out[o].open = active(&e->cfg, o) && e->out[o].fault.drive == TOOTH_DRIVE_OPEN;
+        }
+        for (uint32_t a = 0; a < e->cfg.axles; a++) {
+            e->angle[a] = angle[a];
+        }
+        e->tick = tick;
+        return 0;
+    }
     const uint64_t t0 = e->tick;
     const uint64_t dt = tick - t0;
     const uint32_t shift = 64u - bit_length32((uint32_t)dt); /* 32..63 */

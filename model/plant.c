@@ -193,6 +193,9 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
         g->ax_a = lead_sign(i) * p->l2;
         g->ax_b = 0.0f;
     }
+    c->inv_h = 1.0f / p->dt;
+    c->inv_r_disk = 1.0f / p->brake.r_disk;
+    c->inv_disk_arm = p->brake.n_disk > 0 ? 1.0f / ((float)p->brake.n_disk * p->brake.r_disk) : 0.0f;
     c->h_m_body = p->dt / p->m_body;
     c->h_i_body = p->dt / p->i_body;
     c->h_m_bogie = p->dt / p->m_bogie;
@@ -230,39 +233,49 @@ struct ws_solve {
     int stuck;
 };
 
-static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, float fext,
-                                      float f2, float fv, float fw, float w, float t_max,
-                                      int was_stuck)
+/* Stuck candidate: w+ = 0; dv and the brake torque that holds the wheel there. */
+static struct ws_solve stuck_candidate(float inertia, float r, float h, float inv_h, float b1,
+                                       float a11, float f2, float fv, float fw, float w)
+{
+    float dw_s = -w;
+    float dv_s = (b1 - h * fw * dw_s) / a11;
+    float t_req = r * (f2 + fv * dv_s + fw * dw_s) - inertia * dw_s * inv_h;
+    const struct ws_solve st = {dv_s, dw_s, t_req, 1};
+    return st;
+}
+
+static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, float inv_h,
+                                      float fext, float f2, float fv, float fw, float w,
+                                      float t_max, int was_stuck)
 {
     float b1 = h * (fext - f2);
     float a11 = m + h * fv;
-    float det = m * inertia + h * (inertia * fv - m * r * fw);
-
-    /* Stuck candidate: w+ = 0, find dv and the brake torque that holds the wheel there. */
-    float dw_s = -w;
-    float dv_s = (b1 - h * fw * dw_s) / a11;
-    float t_req = r * (f2 + fv * dv_s + fw * dw_s) - inertia * dw_s / h;
-    int can_stick = fm_absf(t_req) <= t_max;
-    const struct ws_solve stuck = {dv_s, dw_s, t_req, 1};
+    float inv_det = 1.0f / (m * inertia + h * (inertia * fv - m * r * fw));
+    struct ws_solve stuck = {0.0f, 0.0f, 0.0f, 0};
 
     /* Slip: the brake torque has its full value against the direction of rotation. The
      * result w+ is linear and decreasing in the torque, with w+(t_req) = 0, so the direction
-     * of the slip is unambiguous. */
+     * of the slip is unambiguous. The stuck candidate is only needed when the wheel is held
+     * or would cross zero in this step. */
     float sigma;
     if (was_stuck || w == 0.0f) {
-        if (can_stick) {
+        stuck = stuck_candidate(inertia, r, h, inv_h, b1, a11, f2, fv, fw, w);
+        if (fm_absf(stuck.torque) <= t_max) {
             return stuck;
         }
-        sigma = t_req > 0.0f ? 1.0f : -1.0f; /* the brake slips in the direction pushed */
+        sigma = stuck.torque > 0.0f ? 1.0f : -1.0f; /* the brake slips in the direction pushed */
     } else {
         sigma = w > 0.0f ? 1.0f : -1.0f;
     }
     float t = sigma * t_max;
     float b2 = h * (r * f2 - t);
-    float dv = (b1 * (inertia - h * r * fw) - h * fw * b2) / det;
-    float dw = (a11 * b2 + h * r * fv * b1) / det;
+    float dv = (b1 * (inertia - h * r * fw) - h * fw * b2) * inv_det;
+    float dw = (a11 * b2 + h * r * fv * b1) * inv_det;
     if ((w + dw) * sigma < 0.0f) {
-        if (can_stick) {
+        if (!stuck.stuck) {
+            stuck = stuck_candidate(inertia, r, h, inv_h, b1, a11, f2, fv, fw, w);
+        }
+        if (fm_absf(stuck.torque) <= t_max) {
             /* The wheel would reverse within the step: Coulomb friction stops it at zero. */
             return stuck;
         }
@@ -270,8 +283,8 @@ static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, 
          * friction torque opposing the new direction (never helping the motion). */
         t = -t;
         b2 = h * (r * f2 - t);
-        dv = (b1 * (inertia - h * r * fw) - h * fw * b2) / det;
-        dw = (a11 * b2 + h * r * fv * b1) / det;
+        dv = (b1 * (inertia - h * r * fw) - h * fw * b2) * inv_det;
+        dw = (a11 * b2 + h * r * fv * b1) * inv_det;
     }
     const struct ws_solve slip = {dv, dw, t, 0};
     return slip;
@@ -304,7 +317,7 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
      * torque: the load it changes moves far slower than a step. */
     const float r_disk = p->brake.r_disk;
     for (int i = 0; i < PLANT_AXLES; i++) {
-        l.fz[BODY_WS0 + i] += lead_sign(i) * s->brake_torque[i] / r_disk;
+        l.fz[BODY_WS0 + i] += lead_sign(i) * s->brake_torque[i] * c->inv_r_disk;
     }
 
     /* 3. Wheelsets: contact and brake, implicit. */
@@ -339,8 +352,8 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         int cyl = plant_cylinder_of_axle(c, i);
         float f_disk = s->brake.p_cyl[cyl] * c->brake.force_per_pa;
         float t_max = (float)p->brake.n_disk * r_disk * f_disk;
-        struct ws_solve ws = solve_wheelset(p->m_ws, p->i_ws, r, h, l.fx[BODY_WS0 + i], f2, fv,
-                                            fw, w, t_max, s->stuck[i]);
+        struct ws_solve ws = solve_wheelset(p->m_ws, p->i_ws, r, h, c->inv_h, l.fx[BODY_WS0 + i],
+                                            f2, fv, fw, w, t_max, s->stuck[i]);
         add_compensated(&s->v_ws[i], &s->err_v_ws[i], ws.dv);
         if (ws.stuck) {
             s->w_ws[i] = 0.0f;
@@ -355,9 +368,7 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         s->out[i].creep = creep;
         s->out[i].f_creep = f_step;
         s->out[i].n_wheel = n;
-        s->out[i].brake_force = p->brake.n_disk > 0
-                                    ? ws.torque / ((float)p->brake.n_disk * r_disk)
-                                    : 0.0f;
+        s->out[i].brake_force = ws.torque * c->inv_disk_arm;
         s->out[i].v_wheel = r * s->w_ws[i];
         s->angle[i] += (int64_t)(s->w_ws[i] * h * c->angle_per_rad);
     }
