@@ -133,6 +133,25 @@ static void add_compensated(float *x, float *err, float dx)
     *x = t;
 }
 
+/* The same for a group whose body b is a wheelset (no pitch, no vertical motion): the terms
+ * of b's pitch and height are exact zeros there, so this gives identical results cheaper. */
+static void connector_ws(const struct plant_conn *g, const struct kin *ka, const struct kin *kb,
+                         struct loads *l)
+{
+    float d = ka->x - kb->x, dv = ka->vx - kb->vx;
+    float fx = -(g->k0 * d + g->ka * ka->th) - (g->c0 * dv + g->ca * ka->om);
+    float ma = -(g->ka * d + g->kaa * ka->th) - (g->ca * dv + g->caa * ka->om);
+    float dz = ka->z - g->ax_a * ka->th;
+    float dvz = ka->vz - g->ax_a * ka->om;
+    float fz = -(g->kz * dz + g->cz * dvz);
+    int a = g->a, b = g->b;
+    l->fx[a] += fx;
+    l->fz[a] += fz;
+    l->my[a] += ma - g->ax_a * fz;
+    l->fx[b] -= fx;
+    l->fz[b] -= fz;
+}
+
 static int bogie_of_axle(int i) { return i / 2; }
 /* +1 for the leading wheelset of a bogie (1, 3), -1 for the trailing one (2, 4). */
 static float lead_sign(int i) { return (i % 2 == 0) ? 1.0f : -1.0f; }
@@ -309,8 +328,11 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         k[BODY_WS0 + i] = (struct kin){s->dx_ws[i], 0.0f, 0.0f, s->v_ws[i], 0.0f, 0.0f};
     }
     struct loads l = {{0.0f}, {0.0f}, {0.0f}};
-    for (int g = 0; g < PLANT_CONNS; g++) {
+    for (int g = 0; g < PLANT_BOGIES; g++) {
         connector(&c->conn[g], &k[c->conn[g].a], &k[c->conn[g].b], &l);
+    }
+    for (int g = PLANT_BOGIES; g < PLANT_CONNS; g++) {
+        connector_ws(&c->conn[g], &k[c->conn[g].a], &k[c->conn[g].b], &l);
     }
 
     /* Brake vertical reaction on the wheel load (seed), from the last step's transmitted
