@@ -4,6 +4,7 @@
 
 #include "firmware/cmd.h"
 #include "firmware/scenario.h"
+#include "firmware/telemetry.h"
 #include "tests/check.h"
 
 static char outbuf[16384];
@@ -123,6 +124,44 @@ int main(void)
     CHECK(strncmp(exec("status"), "OK state=running", 16) == 0);
     CHECK(strcmp(exec("stop"), "OK stop\n") == 0);
     CHECK(strncmp(exec("set tooth.count 80"), "OK", 2) == 0);
+
+    /* Fault injection commands: syntax, ranges, channel B only when enabled, and effect. */
+    CHECK(strcmp(exec("fault 1a open"), "OK fault 1a\n") == 0);
+    CHECK(strncmp(exec("fault 1b open"), "ERR 07 ", 7) == 0); /* channel B is off */
+    CHECK(strncmp(exec("fault 5a open"), "ERR 03 ", 7) == 0);
+    CHECK(strncmp(exec("fault 1a missing 5"), "ERR 06 ", 7) == 0);
+    CHECK(strncmp(exec("fault 1a teeth 0"), "ERR 04 ", 7) == 0);
+    CHECK(strncmp(exec("fault 1a melt"), "ERR 06 ", 7) == 0);
+    CHECK(strcmp(exec("fault 2a missing 3 2"), "OK fault 2a\n") == 0);
+    CHECK(strcmp(exec("set tooth.count 100"), "OK tooth.count 100\n") == 0);
+    CHECK(strcmp(exec("run"), "OK run\n") == 0);
+    for (int k = 0; k < 20000 && s.running; k++) sim_step(&s); /* 2 s at 100 km/h: 20 revs */
+    /* Open circuit: axle 1 emits only the one transition to its idle level; axle 3 healthy
+     * (50 km/h braking for 2 s: about 10 revolutions, 2 edges per tooth); axle 2 misses two of
+     * 100 teeth per revolution, so 2 % fewer edges, within one revolution's 4 edges. */
+    uint64_t e1 = tooth_edge_count(&s.tooth, 0), e2 = tooth_edge_count(&s.tooth, 2),
+             e3 = tooth_edge_count(&s.tooth, 4);
+    printf("fault run: edges axle1 %llu, axle2 %llu, axle3 %llu\n", (unsigned long long)e1,
+           (unsigned long long)e2, (unsigned long long)e3);
+    CHECK(e1 == 1 && e3 > 1500);
+    CHECK(fabs((double)e2 - (double)e3 * 0.98) <= 4.0);
+    CHECK((tlm_status(&s) & TLM_FAULT_INJ) != 0);
+    CHECK(strcmp(exec("fault clear"), "OK fault clear\n") == 0);
+    CHECK((tlm_status(&s) & TLM_FAULT_INJ) == 0);
+    CHECK(strcmp(exec("stop"), "OK stop\n") == 0);
+    /* stream: rate limits and off */
+    CHECK(strcmp(exec("stream 50"), "OK stream 50\n") == 0);
+    CHECK(strncmp(exec("stream 0"), "ERR 04 ", 7) == 0);
+    CHECK(strncmp(exec("stream 5000"), "ERR 04 ", 7) == 0);
+    CHECK(strncmp(exec("stream fast"), "ERR 03 ", 7) == 0);
+    CHECK(strcmp(exec("stream off"), "OK stream off\n") == 0);
+    /* save / load round trip through the NVM; load refuses while running */
+    CHECK(strcmp(exec("set train.v0 77"), "OK train.v0 77\n") == 0);
+    CHECK(strcmp(exec("save"), "OK save\n") == 0);
+    CHECK(strcmp(exec("defaults"), "OK defaults\n") == 0);
+    CHECK(strcmp(exec("get train.v0"), "OK train.v0 100 km/h\n") == 0);
+    CHECK(strcmp(exec("load"), "OK load\n") == 0);
+    CHECK(strcmp(exec("get train.v0"), "OK train.v0 77 km/h\n") == 0);
 
     /* Scenario lines: timed events in time order, bad lines counted and refused. */
     struct scenario sc;
