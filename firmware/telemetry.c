@@ -75,9 +75,13 @@ size_t tlm_format(const struct sim *s, uint32_t seq, uint32_t extra, char *buf, 
     put_c(&b, '$');
     put_c(&b, 'T');
     put_i64(&b, seq);
-    uint64_t dt_us = (uint64_t)(s->consts.p.dt * 1e6f + 0.5f);
-    put_i64(&b, (int64_t)(st->step * dt_us));
-    put_i64(&b, st->x_pos / (PLANT_POS_ONE_M / 1024) * 1000 / 1024); /* exact to 1 mm */
+    /* Run time from the step count in timer ticks (84 per us): exact for every step the
+     * 84 MHz clock allows, also those that are not a whole number of microseconds. */
+    put_i64(&b, (int64_t)(st->step * s->ticks_per_step / (SIM_TIMER_HZ / 1000000u)));
+    /* Position to the nearest mm: in 2^-16 m, then x 1000 / 2^16 rounded (no overflow for
+     * any 64-bit position). */
+    int64_t x16 = st->x_pos / (PLANT_POS_ONE_M >> 16);
+    put_i64(&b, (x16 * 1000 + (x16 < 0 ? -32768 : 32768)) / 65536);
     put_i64(&b, round_f(st->v_body * 1000.0f));
     for (int i = 0; i < PLANT_AXLES; i++) {
         const struct plant_axle_out *o = &st->out[i];

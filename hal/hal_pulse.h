@@ -29,6 +29,11 @@
 #include <stdint.h>
 
 #define HAL_PULSE_MAX 8u
+/* Which output carries which sensor signal, on every platform: outputs 0-3 are channel A of
+ * axles 1-4 (all on TIM2 on the board), outputs 4-7 channel B (TIM5). So the four A channels
+ * exist on every pinout, and the LQFP64 pinout (6 outputs) loses only B of axles 3 and 4. */
+#define HAL_PULSE_CHANNEL_A(axle) (axle)          /* axle 0..3 */
+#define HAL_PULSE_CHANNEL_B(axle) (4u + (axle))
 #define HAL_PULSE_QUEUE 32u           /* pending edges per output (power of two) */
 #define HAL_PULSE_LATENCY_STEPS 2u
 #define HAL_PULSE_LATE_MARGIN 32u     /* ticks: earliest a late edge can still be armed */
@@ -40,7 +45,7 @@ typedef struct {
     uint32_t redundant;   /* pushes that did not change the level */
 } hal_pulse_stats_t;
 
-/* Outputs available with this platform and pinout (8; 6 with the LQFP64 pinout). */
+/* Outputs available with this platform and pinout (8; 6 with the LQFP64 pinout: 0-5). */
 unsigned hal_pulse_count(void);
 
 /* Schedule output out to take level at model tick + latency. tick must not be more than 2^30

@@ -2,10 +2,14 @@
  *
  *   host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--telemetry FILE] [--params]
  *            [SCENARIO_FILE]
+ *   host-sim --serve stdio|pty|tcp:127.0.0.1:PORT [--serve-speed X] [--set ...] [--vcd FILE]
+ *            [SCENARIO_FILE]
  *
  * Runs the scenario as fast as it can (not in real time) until the car stops or sim.t_end,
  * then prints the summary, one key=value per line. --params prints every parameter as
- * NAME VALUE UNIT (after the scenario and flags are applied) and exits. */
+ * NAME VALUE UNIT (after the scenario and flags are applied) and exits. --serve serves the
+ * command language and telemetry in real time (X times faster with --serve-speed) instead:
+ * host-sim/serve.h. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +20,7 @@
 #include "firmware/sim.h"
 #include "firmware/telemetry.h"
 #include "host-sim/bench.h"
+#include "host-sim/serve.h"
 
 
 /* Replies to scenario and flag commands: errors to stderr, OK replies dropped. */
@@ -36,6 +41,8 @@ static void usage(void)
 {
     fprintf(stderr, "usage: host-sim [--set NAME=VALUE ...] [--csv FILE] [--vcd FILE] [--telemetry FILE]\n"
                     "                [--params] [SCENARIO_FILE]\n"
+                    "       host-sim --serve stdio|pty|tcp:127.0.0.1:PORT [--serve-speed X]\n"
+                    "                [--set NAME=VALUE ...] [--vcd FILE] [SCENARIO_FILE]\n"
                     "       parameters: host-sim --params\n");
 }
 
@@ -100,8 +107,8 @@ static void print_summary(const struct sim *s, const struct bench *b, const char
         printf("valve%d_vent_time_s=%.3f\n", k + 1, (double)r->vent_steps[k] * dt);
         printf("valve%d_vent_cycles=%lu\n", k + 1, r->vent_cycles[k]);
     }
-    printf("wsp_watchdog_trips=%u\n", b->ascu.watchdog_trips);
-    printf("drive_line_fault_steps=%u\n", s->fault_steps);
+    printf("wsp_watchdog_trips=%lu\n", (unsigned long)b->ascu.watchdog_trips);
+    printf("drive_line_fault_steps=%lu\n", (unsigned long)s->fault_steps);
     printf("sim_dt_s=%g\n", dt);
     printf("sim_steps=%lu\n", r->steps);
     printf("wall_time_s=%.3f\n", wall);
@@ -160,6 +167,7 @@ int main(int argc, char **argv)
     scenario_init(&sc);
     const char *csv_path = NULL, *scenario_path = NULL, *vcd_path = NULL, *tlm_path = NULL;
     int list_params = 0;
+    struct serve_opts serve = {NULL, 1.0, NULL};
     /* Flags are applied after the scenario's own settings, so they override them. */
     const char *sets[64];
     int n_sets = 0;
@@ -176,6 +184,16 @@ int main(int argc, char **argv)
             tlm_path = argv[++i];
         } else if (strcmp(argv[i], "--vcd") == 0 && i + 1 < argc) {
             vcd_path = argv[++i];
+        } else if (strcmp(argv[i], "--serve") == 0 && i + 1 < argc) {
+            serve.spec = argv[++i];
+            if (serve_check_spec(serve.spec) != 0) return 2;
+        } else if (strcmp(argv[i], "--serve-speed") == 0 && i + 1 < argc) {
+            float x;
+            if (parse_float(argv[++i], &x) != 0 || !(x >= 0.01f && x <= 1000.0f)) {
+                fprintf(stderr, "host-sim: --serve-speed: expected a number from 0.01 to 1000\n");
+                return 2;
+            }
+            serve.speed = (double)x;
         } else if (strcmp(argv[i], "--params") == 0) {
             list_params = 1;
         } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
@@ -215,6 +233,15 @@ int main(int argc, char **argv)
             printf("%s %s %s\n", d->name, val, d->unit);
         }
         return 0;
+    }
+    if (serve.spec) {
+        if (csv_path || tlm_path) {
+            fprintf(stderr, "host-sim: --csv and --telemetry are batch options; with --serve, "
+                            "record with tools/wsp_client.py\n");
+            return 2;
+        }
+        serve.vcd_path = vcd_path;
+        return serve_run(&s, &sc, &serve);
     }
     const char *why = "";
     if (sim_start(&s, &why) != 0) {

@@ -12,8 +12,8 @@ int vcd_open(struct vcd *v, const char *path, uint32_t timer_hz, int n, const ch
     v->timer_hz = timer_hz;
     v->n = n;
     fprintf(v->f, "$version wsp-plant host-sim $end\n$timescale 1 ps $end\n");
-    fprintf(v->f, "$comment timer clock %u Hz: one tick = %.3f ps $end\n", timer_hz,
-            1e12 / (double)timer_hz);
+    fprintf(v->f, "$comment timer clock %lu Hz: one tick = %.3f ps $end\n",
+            (unsigned long)timer_hz, 1e12 / (double)timer_hz);
     fprintf(v->f, "$scope module wsp_plant $end\n");
     for (int i = 0; i < n; i++) {
         fprintf(v->f, "$var wire 1 %c %s $end\n", code_of(i), names[i]);

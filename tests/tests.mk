@@ -25,3 +25,17 @@ test_cmd_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.
                  firmware/scenario.c firmware/tooth.c firmware/valve.c model/plant.c \
                  model/brake.c model/contact.c model/fmath.c \
                  model/hanvit200.c $(HOSTSIM_HAL_SRCS)
+
+# Serial link (issue 4): line assembly in front of the command language, telemetry lines.
+# The NVM is a stub inside each test (the host HAL's file store does not fit QEMU's RAM).
+CMD_CORE_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.c \
+                 firmware/telemetry.c firmware/tooth.c firmware/valve.c model/plant.c \
+                 model/brake.c model/contact.c model/fmath.c model/hanvit200.c
+
+UNIT_TESTS += test_shell
+test_shell_SRCS := firmware/shell.c $(CMD_CORE_SRCS)
+
+UNIT_TESTS += test_telemetry
+test_telemetry_SRCS := firmware/telemetry.c firmware/sim.c firmware/config.c firmware/stats.c \
+                       firmware/tooth.c firmware/valve.c model/plant.c model/brake.c \
+                       model/contact.c model/fmath.c model/hanvit200.c

@@ -5,8 +5,16 @@
 #                       NVM, fault record, exit codes); exits 0 when every check passes
 #   make qemu-unit      cross-build every test in tests/tests.mk (UNIT_TESTS, <name>_SRCS)
 #                       with newlib rdimon and run each under QEMU; fails if any fails
-#   make qemu-fw        build/qemu/wsp-plant.elf: the application on the QEMU HAL
+#   make qemu-fw        build/qemu/wsp-plant.elf: the application on the QEMU HAL, with the
+#                       virtual ASCU on the virtual pin bus (hal/qemu/bench.c)
 #   make qemu-run       run it, USART2 on this terminal
+#   make qemu-hostsim   build/qemu/host-sim.elf: the batch runner host-sim/main.c cross-built
+#                       with newlib rdimon (files and argv through semihosting)
+#   make qemu-test      (in make test) tests/qemu/test_qemu.py: host-sim under QEMU bit-identical
+#                       with the native one, a UART conversation with the firmware image,
+#                       the firmware against host-sim, repeatable instruction counts
+#   make bench-fw       tools/bench_fw.py: instructions per model step of the firmware image
+#                       over scenario (c) under -icount, and the board image's sizes
 include hal/stm32f4/cross.mk
 
 QEMU ?= qemu-system-arm
@@ -46,15 +54,21 @@ qemu-selftest: $(QEMU_DIR)/selftest.elf
 	  TIMEOUT=$(QEMU_SELFTEST_TIMEOUT) sh hal/qemu/run-selftest.sh $< $(QEMU_DIR)/selftest-logs
 
 # ---- unit tests from tests/tests.mk under QEMU ---------------------------------------------
-QEMU_UNIT_ELFS := $(addprefix $(QEMU_DIR)/tests/,$(addsuffix .elf,$(UNIT_TESTS)))
+# Recursive (=) and second expansion ($$): tests/tests.mk, which fills UNIT_TESTS, is included
+# by the top Makefile after this file.
+QEMU_UNIT_ELFS = $(addprefix $(QEMU_DIR)/tests/,$(addsuffix .elf,$(UNIT_TESTS)))
 
 # Tests compute references in double, as natively (TEST_CFLAGS in the top Makefile).
 QEMU_TEST_CFLAGS := -Wno-double-promotion -Wno-conversion
 
-$(QEMU_DIR)/tests/%.elf: tests/%.c $$($$*_SRCS) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+# The host NVM (a file, or a 128 KB memory image) is replaced by the QEMU one (4 KB of RAM):
+# the same contract, and it fits the image.
+qemu_test_srcs = $(patsubst hal/host/nvm.c,hal/qemu/nvm.c,$(filter-out $(HAL_QEMU_TEST_SRCS),$(1)))
+
+$(QEMU_DIR)/tests/%.elf: tests/%.c $$(call qemu_test_srcs,$$($$*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_CFLAGS) $(QEMU_TEST_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
-	  -o $@ $< $(filter-out $(HAL_QEMU_TEST_SRCS),$($*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+	  -o $@ $< $(call qemu_test_srcs,$($*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
 
 # Each test's main() return value is its exit status (newlib exit -> SYS_EXIT_EXTENDED).
 # $(1): the images, $(2): label for the report lines (default qemu-unit).
@@ -72,22 +86,56 @@ define hal_qemu_run_tests
 	[ $$fail -eq 0 ]
 endef
 
-qemu-unit: $(QEMU_UNIT_ELFS)
+qemu-unit: $$(QEMU_UNIT_ELFS)
 	$(if $(strip $(UNIT_TESTS)),$(call hal_qemu_run_tests,$(QEMU_UNIT_ELFS)),@echo "qemu-unit: UNIT_TESTS is empty")
 
 # ---- the application on the QEMU HAL -----------------------------------------------------------
-$(QEMU_DIR)/wsp-plant.elf: $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_QEMU_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+# The QEMU image's bench: the virtual ASCU on the virtual pin bus (the board links
+# hal/stm32f4/bench.c: the real unit is on the pins).
+HAL_QEMU_APP_SRCS := $(HAL_QEMU_SRCS) hal/qemu/bench.c host-sim/vascu.c
+
+# $$(MODEL_SRCS) $$(FIRMWARE_SRCS): the top Makefile defines them after including this file,
+# so they are expanded in the second phase (.SECONDEXPANSION).
+$(QEMU_DIR)/wsp-plant.elf: $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_QEMU_APP_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
 	@test -f $(FW_APP) || { \
 	  echo "make qemu-fw: $(FW_APP) (the application) does not exist yet" >&2; exit 1; }
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) -o $@ \
-	  $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_QEMU_SRCS) $(ARM_LDLIBS)
+	  $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_QEMU_APP_SRCS) $(ARM_LDLIBS)
 
 qemu-fw: $(QEMU_DIR)/wsp-plant.elf
 	$(call hal_size_report,$<)
 
 qemu-run: $(QEMU_DIR)/wsp-plant.elf
 	$(QEMU_UART_CMD) -kernel $<
+
+# ---- host-sim's batch runner under QEMU (semihosting: fopen, argv from -append) ------------------
+# Everything the native build/host-sim links except what is POSIX: host-sim/serve.c (its entry
+# points are stubbed, tests/qemu/serve_stub.c) and the host NVM (the QEMU one instead).
+QEMU_HOSTSIM_SRCS = $(filter-out host-sim/serve.c,$(HOSTSIM_SRCS)) $(MODEL_SRCS) \
+                    $(filter-out firmware/app.c,$(FIRMWARE_SRCS)) hal/qemu/nvm.c hal/common/nvmfmt.c \
+                    $(if $(wildcard host-sim/serve.h),tests/qemu/serve_stub.c)
+
+.PHONY: qemu-hostsim qemu-test bench-fw
+qemu-hostsim: $(QEMU_DIR)/host-sim.elf
+
+$(QEMU_DIR)/host-sim.elf: $$(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ $(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+
+# ---- QEMU integration tests and the firmware instruction-count benchmark -------------------------
+QEMU_TEST_TIMEOUT ?= 300
+qemu-test: $(BUILD)/host-sim $(QEMU_DIR)/host-sim.elf $(QEMU_DIR)/wsp-plant.elf
+	timeout $(QEMU_TEST_TIMEOUT) $(PYTHON) tests/qemu/test_qemu.py --qemu $(QEMU) \
+	  --native $(BUILD)/host-sim --hostsim-elf $(QEMU_DIR)/host-sim.elf \
+	  --fw-elf $(QEMU_DIR)/wsp-plant.elf --out $(QEMU_DIR)/test
+
+bench-fw: $(QEMU_DIR)/wsp-plant.elf $(BUILD)/fw/wsp-plant.elf
+	@$(PYTHON) tools/bench_fw.py --qemu $(QEMU) --fw-elf $(QEMU_DIR)/wsp-plant.elf \
+	  --board-elf $(BUILD)/fw/wsp-plant.elf
+
+TEST_TARGETS += qemu-test
 
 # ---- HAL's own unit tests (hal/tests), natively and under QEMU -------------------------------
 -include hal/tests/hal_tests.mk

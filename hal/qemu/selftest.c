@@ -108,10 +108,11 @@ void app_step_irq(void)
     isr_duration = hal_cycles() - t0;
 }
 
+/* Busy-waits, not hal_idle(): under icount a WFI wake-up skips every other step period
+ * (hal/qemu/board.c), and these waits time the periods. */
 static void wait_calls(uint32_t n)
 {
     while (isr_calls < n) {
-        hal_idle();
     }
 }
 

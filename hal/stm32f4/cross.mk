@@ -28,7 +28,8 @@ HAL_CORTEX_SRCS := hal/stm32f4/startup.c hal/stm32f4/clock.c hal/stm32f4/crit.c 
                    hal/common/crc32.c hal/common/nvmfmt.c
 
 # "size" of an image, then a one-line summary against the chip (896 KB flash for code,
-# 128 KB RAM of which the stack takes 8 KB).
+# 128 KB RAM of which the stack takes 8 KB), then the same as key=value lines: flash_bytes
+# (code, constants, .data's load image), ram_bytes (.data + .bss + .noinit, without the stack).
 define hal_size_report
 	@$(ARM_SIZE) -A -d $(1) | awk '$$1 ~ /^\.(vectors|text|rodata|ARM\.ex|preinit|init_array|fini_array|data|bss|noinit|ccmram)/'
 	@$(ARM_SIZE) $(1)
@@ -37,7 +38,8 @@ define hal_size_report
 	  $$1 == ".data" { flash += $$2; ram += $$2 } \
 	  $$1 ~ /^\.(bss|noinit)$$/ { ram += $$2 } \
 	  END { printf "$(notdir $(1)): flash %d B (%.1f%% of 896 KB), static RAM %d B + 8192 B stack (%.1f%% of 128 KB)\n", \
-	        flash, 100 * flash / 917504, ram, 100 * (ram + 8192) / 131072 }'
+	        flash, 100 * flash / 917504, ram, 100 * (ram + 8192) / 131072; \
+	        printf "flash_bytes=%d\nram_bytes=%d\n", flash, ram }'
 endef
 
 endif

@@ -1,6 +1,7 @@
 # STM32F405/407 board build (included by the top-level Makefile).
 #   make fw           build/fw/wsp-plant.elf .bin .hex .map + size report
-#                     (PINOUT=lqfp64 for 64-pin parts: USART2 on PA2/PA3, 6 pulse outputs)
+#                     (PINOUT=lqfp64 for 64-pin parts: USART2 on PA2/PA3, 6 pulse outputs:
+#                     no channel B on axles 3 and 4)
 #   make fw-bringup   build/fw-bringup/bringup.elf: HAL-only board bring-up image
 #   make flash        program build/fw/wsp-plant.elf (FLASH_ELF=... for another image) with
 #                     openocd (ST-LINK), else st-flash
@@ -16,7 +17,7 @@ endif
 
 HAL_STM32F4_SRCS := $(HAL_CORTEX_SRCS) hal/stm32f4/board.c hal/stm32f4/time.c \
                     hal/stm32f4/pins.c hal/stm32f4/pulse.c hal/stm32f4/capture.c \
-                    hal/stm32f4/nvm.c hal/stm32f4/wdg.c
+                    hal/stm32f4/nvm.c hal/stm32f4/wdg.c hal/stm32f4/bench.c
 FW_LDSCRIPT := linker/stm32f405.ld
 
 FW_APP ?= firmware/app.c
@@ -27,11 +28,21 @@ BRINGUP_ELF := $(BRINGUP_DIR)/bringup.elf
 
 .PHONY: fw fw-bringup flash openocd gdb
 
+# The images depend on PINOUT: a stamp per pinout (the others deleted) rebuilds them when it
+# changes.
+FW_PINOUT_STAMP := $(BUILD)/pinout-$(PINOUT).stamp
+$(FW_PINOUT_STAMP):
+	@mkdir -p $(@D)
+	@rm -f $(BUILD)/pinout-*.stamp
+	@touch $@
+
 fw: $(FW_ELF) $(FW_DIR)/wsp-plant.bin $(FW_DIR)/wsp-plant.hex
 	$(call hal_size_report,$(FW_ELF))
 
-$(FW_ELF): $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_STM32F4_SRCS) $(wildcard */*.h) $(HAL_HEADERS) \
-           $(LINKER_SCRIPTS) hal/stm32f4/family.mk hal/stm32f4/cross.mk
+# $$(MODEL_SRCS) $$(FIRMWARE_SRCS): the top Makefile defines them after including this file,
+# so they are expanded in the second phase (.SECONDEXPANSION).
+$(FW_ELF): $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_STM32F4_SRCS) $(wildcard */*.h) $(HAL_HEADERS) \
+           $(LINKER_SCRIPTS) hal/stm32f4/family.mk hal/stm32f4/cross.mk $(FW_PINOUT_STAMP)
 	@test -f $(FW_APP) || { \
 	  echo "make fw: $(FW_APP) (the application, with int main(void) and app_step_irq())" \
 	       "does not exist yet; nothing to link" >&2; exit 1; }
@@ -44,7 +55,7 @@ fw-bringup: $(BRINGUP_ELF) $(BRINGUP_DIR)/bringup.bin
 	$(call hal_size_report,$(BRINGUP_ELF))
 
 $(BRINGUP_ELF): hal/stm32f4/bringup.c $(HAL_STM32F4_SRCS) $(HAL_HEADERS) $(LINKER_SCRIPTS) \
-                hal/stm32f4/family.mk hal/stm32f4/cross.mk
+                hal/stm32f4/family.mk hal/stm32f4/cross.mk $(FW_PINOUT_STAMP)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_CFLAGS) $(FW_PINOUT_FLAGS) $(ARM_LDFLAGS) -T $(FW_LDSCRIPT) \
 	  -Wl,-Map=$(BRINGUP_DIR)/bringup.map -o $@ hal/stm32f4/bringup.c $(HAL_STM32F4_SRCS) \

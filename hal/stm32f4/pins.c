@@ -2,14 +2,14 @@
  *
  *  signal                 pin    AF   timer / peripheral   notes
  *  ---------------------  -----  ---  -------------------  -----------------------------------
- *  pulse out 0            PA15   1    TIM2_CH1             JTDI after reset (SWD still works)
- *  pulse out 1            PB3    1    TIM2_CH2             JTDO/SWO after reset: no SWO trace
- *  pulse out 2            PB10   1    TIM2_CH3
- *  pulse out 3            PB11   1    TIM2_CH4
- *  pulse out 4            PA0    2    TIM5_CH1             (user button on STM32F4DISCOVERY)
- *  pulse out 5            PA1    2    TIM5_CH2
- *  pulse out 6            PA2    2    TIM5_CH3             not on the LQFP64 pinout
- *  pulse out 7            PA3    2    TIM5_CH4             not on the LQFP64 pinout
+ *  pulse out 0 (axle 1 A) PA15   1    TIM2_CH1             JTDI after reset (SWD still works)
+ *  pulse out 1 (axle 2 A) PB3    1    TIM2_CH2             JTDO/SWO after reset: no SWO trace
+ *  pulse out 2 (axle 3 A) PB10   1    TIM2_CH3
+ *  pulse out 3 (axle 4 A) PB11   1    TIM2_CH4
+ *  pulse out 4 (axle 1 B) PA0    2    TIM5_CH1             (user button on STM32F4DISCOVERY)
+ *  pulse out 5 (axle 2 B) PA1    2    TIM5_CH2
+ *  pulse out 6 (axle 3 B) PA2    2    TIM5_CH3             not on the LQFP64 pinout
+ *  pulse out 7 (axle 4 B) PA3    2    TIM5_CH4             not on the LQFP64 pinout
  *  drive line 0 (hold 1)  PC6    2    TIM3_CH1             inputs pulled down: open = off
  *  drive line 1 (vent 1)  PC7    2    TIM3_CH2
  *  drive line 2 (hold 2)  PC8    2    TIM3_CH3
@@ -27,7 +27,8 @@
  * pins), and USART2's default pins PA2/PA3 are two of them. The default pinout therefore
  * moves USART2 to PD5/PD6 (100+ pins: STM32F407VG/F405VG and larger) and keeps all eight
  * pulse outputs. Build with PINOUT=lqfp64 (-DHAL_PINOUT_LQFP64) for 64-pin parts such as
- * the STM32F405RG: USART2 stays on PA2/PA3 and only pulse outputs 0-5 exist.
+ * the STM32F405RG: USART2 stays on PA2/PA3 and only pulse outputs 0-5 exist (every axle's
+ * channel A; channel B of axles 1 and 2). Signal of each output: hal_pulse.h.
  * Pulse pins: push-pull, medium speed (25 MHz class, ~10 ns edges), no pull; high-Z (input)
  * when open or after a fault. Drive-line inputs: pull-down, so an unconnected line reads
  * de-energised. Signal conditioning (level shifting, opto-isolation) is external. */

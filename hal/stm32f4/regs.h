@@ -223,6 +223,10 @@ typedef struct {
 #define IWDG_KEY_START  0xCCCCu
 #define IWDG_SR_PVU     (1u << 0)
 #define IWDG_SR_RVU     (1u << 1)
+/* DBGMCU_APB1_FZ (RM0090 38.16.4): DBG_IWDG_STOP freezes the IWDG while the core is halted
+ * by a debugger. */
+#define DBGMCU_APB1_FZ (*(REG *)0xE0042008u)
+#define DBGMCU_APB1_FZ_IWDG_STOP (1u << 12)
 
 /* ---- Cortex-M4 core (ARMv7-M ARM B3.2) ------------------------------------------------ */
 typedef struct {

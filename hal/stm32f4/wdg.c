@@ -1,6 +1,7 @@
 /* Board watchdog: IWDG (RM0090 chapter 21), LSI nominal 32 kHz. Timeout =
  * (4 << PR) x (RLR + 1) / 32 kHz; the smallest prescaler that fits RLR's 12 bits keeps the
- * resolution finest. */
+ * resolution finest. The watchdog is frozen while a debugger halts the core (DBGMCU), so
+ * stepping through the firmware with gdb does not reset it. */
 #include "hal/hal_status.h"
 #include "hal/hal_wdg.h"
 #include "hal/stm32f4/regs.h"
@@ -21,6 +22,7 @@ int hal_wdg_start(uint32_t timeout_ms)
     if (reload == 0u) {
         reload = 1u;
     }
+    DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_IWDG_STOP;  /* a gdb halt must not reset the board */
     IWDG->KR = IWDG_KEY_START;                   /* also starts the LSI */
     IWDG->KR = IWDG_KEY_ACCESS;
     IWDG->PR = pr;

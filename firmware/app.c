@@ -1,0 +1,815 @@
+/* The emulator application: the same code on the STM32F4 board and in the QEMU image; the
+ * platform is chosen by the link (hal/<platform>/), including what sits on the other side of
+ * the pins (hal/hal_bench.h: the real ASCU on the board, the virtual ASCU under QEMU).
+ *
+ * Two contexts share struct sim:
+ *   step interrupt (app_step_irq, lowest priority, sim.dt period): drive-line events in,
+ *     one model step, its pulse edges out, the virtual ASCU (QEMU), cycle statistics, and
+ *     when telemetry is due a snapshot of struct sim for the main loop. It never waits:
+ *     every HAL call it makes is bounded.
+ *   main loop: UART bytes -> command lines -> cmd_exec, replies, telemetry lines formatted
+ *     from the snapshot, run start and stop, watchdog, idle.
+ * Telemetry is formatted in the main loop because a line costs about 21000 instructions
+ * (64-bit decimal conversions: more than a whole model step, more than a 100 us period at
+ * 168 MHz), while copying the snapshot costs the step a few hundred. A line due while the
+ * previous snapshot is still being sent, or that the UART cannot take whole, is dropped and
+ * counted (sim.tx_drops); the sequence number goes on, so the host sees the gap.
+ * Locking: the main loop runs each command that touches what the step uses (set, stream,
+ * fault, status, run, stop, reset, save, load, defaults) with interrupts masked (hal_crit),
+ * so the step never sees half a change and `status` reads one consistent state; its reply
+ * is buffered meanwhile and sent after. Commands that only read the configuration run
+ * unmasked, because their replies are long: params, help, version, get (the step writes the
+ * configuration only through timed events, one aligned word per parameter, so a reader sees
+ * the old or the new value). A run is (re)started with the step interrupt stopped.
+ * The UART carries complete lines only: replies are written a line at a time and telemetry
+ * a line at a time, each with one all-or-nothing hal_uart_write(), so they never interleave
+ * inside a line. Lines starting with '#' are information (boot report, run stopped by the
+ * overrun guard, a timed event refused); a client can ignore them.
+ * Timed events: `at T COMMAND` lines (as in scenario files) are queued before a run and run
+ * by the step itself, before the model step at run time T, at every run from its start: so a
+ * scenario file sent line by line reproduces host-sim's run exactly, whatever the link's
+ * timing. Only what may change during a run is accepted (set of a live parameter, stream,
+ * fault, stop), and only before the run. */
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "firmware/cmd.h"
+#include "firmware/config.h"
+#include "firmware/scenario.h"
+#include "firmware/shell.h"
+#include "firmware/sim.h"
+#include "firmware/telemetry.h"
+#include "firmware/tooth.h"
+#include "hal/hal_bench.h"
+#include "hal/hal_board.h"
+#include "hal/hal_capture.h"
+#include "hal/hal_crit.h"
+#include "hal/hal_fault.h"
+#include "hal/hal_pulse.h"
+#include "hal/hal_status.h"
+#include "hal/hal_time.h"
+#include "hal/hal_uart.h"
+#include "hal/hal_wdg.h"
+
+/* The main loop kicks at least every few ms (its waits for UART space kick too, and a
+ * flash erase feeds the watchdog itself): 500 ms leaves the LSI's 0.7x tolerance a wide
+ * margin. */
+#define APP_WDG_TIMEOUT_MS 500u
+/* A reply line waits this long for UART space before it is dropped (cannot happen unless
+ * the transmitter is stuck: 2 KB drain in 180 ms at 115200 baud). */
+#define APP_TX_WAIT_MS 300u
+#define APP_REPLY_CAP 512u
+/* Stop a run whose steps overrun back to back for this long: the CPU cannot keep up with
+ * sim.dt, the outputs are no longer real time, and the main loop (which only runs between
+ * steps) would starve until the watchdog resets the board. */
+#define APP_OVERRUN_GUARD_DIV 5u    /* rate / 5 consecutive overruns = 0.2 s */
+
+static struct sim sim;
+static struct shell shell;
+static struct scenario events;     /* `at T COMMAND`: run by the step, at every run */
+
+/* ---- step statistics: written by the step, read by the main loop with interrupts masked -- */
+struct step_stats {
+    uint32_t steps;        /* steps measured (running steps of this run) */
+    uint64_t sum;          /* hal_cycles() counts of the step work: events in, model, edges out,
+                              virtual ASCU; telemetry excluded */
+    uint32_t max;
+    uint32_t max_step;     /* model step number of the longest one */
+    uint32_t tlm_lines;    /* telemetry lines formatted */
+    uint64_t tlm_sum;      /* counts spent formatting and queueing them */
+    uint32_t tlm_max;
+    uint32_t pulse_refused;   /* hal_pulse_push refusals (queue full, output not on this pinout) */
+    uint32_t capture_events;  /* drive-line events handed to the valve decoder */
+};
+
+static struct step_stats stats;
+static uint32_t tlm_seq;
+static uint32_t step_rate_hz;
+static uint32_t overrun_guard;   /* consecutive overrunning steps that stop the run */
+static uint32_t overrun_streak;
+static volatile bool guard_stopped;
+static volatile bool prime;       /* next step is a run's first: set the pins' start levels */
+static bool stepping;             /* main loop: the step interrupt is started */
+static bool open_want[TOOTH_MAX_OUTPUTS]; /* open-circuit state computed by the last step */
+static bool open_now[TOOTH_MAX_OUTPUTS];  /* as applied to the pins */
+static char tlm_buf[TLM_LINE_MAX];
+/* The telemetry snapshot: struct sim without its edge buffer (tlm_format() does not read the
+ * edges), handed from the step to the main loop. */
+static struct sim snap;
+static uint32_t snap_seq, snap_extra;
+static volatile bool snap_full;        /* set by the step, cleared by the main loop */
+static uint32_t drops_step;            /* lines not handed over: snapshot still busy */
+static volatile uint32_t drops_link;   /* lines the UART refused (main loop) */
+
+static bool run_active(void) { return *(volatile int *)&sim.running != 0; }
+
+/* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B). */
+static unsigned pulse_out(uint32_t o)
+{
+    return o % 2u ? HAL_PULSE_CHANNEL_B(o / 2u) : HAL_PULSE_CHANNEL_A(o / 2u);
+}
+
+/* ---- the step ----------------------------------------------------------------------------- */
+
+static void apply_open_states(void)
+{
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        if (open_want[o] != open_now[o]) {
+            hal_pulse_set_open(pulse_out(o), open_want[o]);
+            open_now[o] = open_want[o];
+        }
+    }
+}
+
+/* A run's first step: the pins were reset low; drive each to the tooth engine's level at
+ * angle 0, at model tick 0 (emitted after the pulse latency like every edge). */
+static void prime_pins(struct sim *s)
+{
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        if (tooth_output_active(&s->tooth, o) && tooth_level(&s->tooth, o) &&
+            !hal_pulse_push(pulse_out(o), 0u, true)) {
+            stats.pulse_refused++;
+        }
+    }
+}
+
+static void telemetry(struct sim *s)
+{
+    uint32_t seq = tlm_seq++;
+    bool busy = snap_full;
+    drops_step += busy ? 1u : 0u;
+    s->tx_drops = drops_step + drops_link;
+    if (!busy) {
+        memcpy(&snap, s, offsetof(struct sim, edges));
+        memcpy(&snap.faults, &s->faults, sizeof *s - offsetof(struct sim, faults));
+        snap_seq = seq;
+        snap_extra = hal_bench_watchdog_trips() ? TLM_WSP_WATCHDOG : 0u;
+        snap_full = true;
+    }
+}
+
+/* Replies of timed events (in the step): OK dropped, an ERR reported as one '#' line. */
+static struct {
+    char buf[2u * CMD_LINE_MAX];
+    size_t len;
+} ev_reply;
+
+static void event_write(void *ctx, const char *text, size_t n)
+{
+    (void)ctx;
+    for (size_t i = 0; i < n && ev_reply.len < sizeof ev_reply.buf; i++) {
+        ev_reply.buf[ev_reply.len++] = text[i];
+    }
+}
+
+static const struct cmd_out event_out = {event_write, NULL};
+
+static void dispatch_events(struct sim *s)
+{
+    static const char prefix[] = "# at: ";
+    ev_reply.len = 0u;
+    scenario_dispatch(&events, s, &event_out);
+    size_t start = 0u;
+    for (size_t i = 0; i < ev_reply.len; i++) {
+        if (ev_reply.buf[i] != '\n') {
+            continue;
+        }
+        size_t n = i + 1u - start;
+        if (n > 3u && memcmp(ev_reply.buf + start, "ERR", 3u) == 0) {
+            char line[sizeof prefix + sizeof ev_reply.buf];
+            memcpy(line, prefix, sizeof prefix - 1u);
+            memcpy(line + sizeof prefix - 1u, ev_reply.buf + start, n);
+            (void)hal_uart_write(line, sizeof prefix - 1u + n);   /* one write: stays whole */
+        }
+        start = i + 1u;
+    }
+}
+
+void app_step_irq(void)
+{
+    uint32_t c0 = hal_cycles();
+    struct sim *s = &sim;
+    if (!s->running) {
+        return;                           /* the run ended; the main loop stops the step */
+    }
+    /* Overruns are counted by the HAL after a step returns: this sees the previous one's. */
+    uint32_t ov = hal_step_overruns();
+    overrun_streak = ov != s->overruns ? overrun_streak + 1u : 0u;
+    s->overruns = ov;
+    if (overrun_guard && overrun_streak >= overrun_guard) {
+        sim_stop(s);
+        guard_stopped = true;
+        return;
+    }
+    if (prime) {
+        prime_pins(s);
+        prime = false;
+    }
+    /* Open-circuit changes of the last step, a step later: closer to when its edges leave
+     * (they go out two steps after their model time). */
+    apply_open_states();
+    hal_capture_event_t ev;
+    while (hal_capture_pop(&ev)) {
+        sim_drive_edge(s, ev.line, ev.tick, ev.level);
+        stats.capture_events++;
+    }
+    if (events.next < events.count) {
+        dispatch_events(s);               /* as host-sim: due events, then the step */
+    }
+    (void)sim_step(s);                    /* a refused step stops the run (sim.h) */
+    for (int k = 0; k < s->n_edges; k++) {
+        const struct tooth_edge *e = &s->edges[k];
+        if (!hal_pulse_push(pulse_out(e->output), e->tick, e->level != 0u)) {
+            stats.pulse_refused++;
+        }
+    }
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        open_want[o] = tooth_is_open(&s->tooth, o);
+    }
+    hal_bench_step(sim_tick(s));
+    uint32_t c1 = hal_cycles();
+    uint32_t d = c1 - c0;
+    stats.steps++;
+    stats.sum += d;
+    if (d > stats.max) {
+        stats.max = d;
+        stats.max_step = (uint32_t)s->state.step;
+    }
+    /* The last line of a run (FINISHED in its status) goes out whatever the phase. tlm_*:
+     * what the step spends handing the line over, not the formatting. */
+    if (s->stream_every && (sim_stream_due(s) || !s->running)) {
+        telemetry(s);
+        uint32_t dt = hal_cycles() - c1;
+        stats.tlm_lines++;
+        stats.tlm_sum += dt;
+        stats.tlm_max = dt > stats.tlm_max ? dt : stats.tlm_max;
+    }
+}
+
+/* ---- output ------------------------------------------------------------------------------- */
+
+/* One whole line to the UART, waiting (main loop, outside any critical section) for room.
+ * Returns false if the UART refused it (all or nothing; the HAL counts the bytes). */
+static bool uart_put(const char *p, size_t n)
+{
+    uint32_t t0 = hal_cycles();
+    uint32_t limit = hal_cycles_hz() / 1000u * APP_TX_WAIT_MS;
+    while (hal_uart_tx_free() < n && hal_cycles() - t0 < limit) {
+        hal_wdg_kick();
+    }
+    return hal_uart_write(p, n) == n;
+}
+
+/* The telemetry line of the step's snapshot, if one is waiting. */
+static void send_telemetry(void)
+{
+    if (!snap_full) {
+        return;
+    }
+    size_t n = tlm_format(&snap, snap_seq, snap_extra, tlm_buf, sizeof tlm_buf);
+    snap_full = false;                    /* the snapshot is free once formatted */
+    if (n == 0u || !uart_put(tlm_buf, n)) {
+        drops_link = drops_link + 1u;
+    }
+}
+
+/* A reply line; a telemetry line already due goes first, so lines keep their order. */
+static void uart_line(const char *p, size_t n)
+{
+    send_telemetry();
+    (void)uart_put(p, n);
+}
+
+/* Replies: collected into whole lines; held back while a command runs masked. */
+static struct {
+    char buf[APP_REPLY_CAP];
+    size_t len;
+    bool hold;
+    uint32_t lost;   /* reply bytes that did not fit while held */
+} reply;
+
+static void reply_send(void)
+{
+    size_t start = 0u;
+    for (size_t i = 0; i < reply.len; i++) {
+        if (reply.buf[i] == '\n') {
+            uart_line(reply.buf + start, i + 1u - start);
+            start = i + 1u;
+        }
+    }
+    if (start < reply.len) {
+        uart_line(reply.buf + start, reply.len - start);
+    }
+    reply.len = 0u;
+}
+
+static void reply_write(void *ctx, const char *text, size_t n)
+{
+    (void)ctx;
+    for (size_t i = 0; i < n; i++) {
+        if (reply.len == APP_REPLY_CAP) {
+            if (reply.hold) {
+                reply.lost++;
+                continue;
+            }
+            reply_send();                 /* a line longer than the buffer: sent in parts */
+        }
+        reply.buf[reply.len++] = text[i];
+        if (text[i] == '\n' && !reply.hold) {
+            reply_send();
+        }
+    }
+}
+
+static const struct cmd_out uart_out = {reply_write, NULL};
+
+static void reply_hold(void) { reply.hold = true; }
+
+static void reply_release(void)
+{
+    reply.hold = false;
+    reply_send();
+}
+
+/* A line builder for the application's own lines (no printf in the image). */
+struct line {
+    char buf[400];
+    size_t n;
+};
+
+static void put_str(struct line *l, const char *s)
+{
+    while (*s && l->n + 1u < sizeof l->buf) {
+        l->buf[l->n++] = *s++;
+    }
+}
+
+static void put_u64(struct line *l, uint64_t v)
+{
+    char tmp[20];
+    int k = 0;
+    do {
+        tmp[k++] = (char)('0' + (int)(v % 10u));
+        v /= 10u;
+    } while (v);
+    while (k && l->n + 1u < sizeof l->buf) {
+        l->buf[l->n++] = tmp[--k];
+    }
+}
+
+static void put_kv(struct line *l, const char *key, uint64_t v)
+{
+    put_str(l, key);
+    put_u64(l, v);
+}
+
+/* v / div with two decimals, rounded. */
+static void put_ratio(struct line *l, const char *key, uint64_t v, uint64_t div)
+{
+    uint64_t x100 = div ? (v * 100u + div / 2u) / div : 0u;
+    put_kv(l, key, x100 / 100u);
+    put_str(l, ".");
+    put_str(l, x100 % 100u < 10u ? "0" : "");
+    put_u64(l, x100 % 100u);
+}
+
+static void put_hex(struct line *l, const char *key, uint32_t v)
+{
+    put_str(l, key);
+    put_str(l, "0x");
+    for (int sh = 28; sh >= 0; sh -= 4) {
+        char c[2] = {"0123456789abcdef"[(v >> (unsigned)sh) & 0xFu], '\0'};
+        put_str(l, c);
+    }
+}
+
+static void line_send(struct line *l)
+{
+    l->buf[l->n++] = '\n';
+    reply_write(NULL, l->buf, l->n);
+    l->n = 0u;
+}
+
+static void say(const char *text)
+{
+    reply_write(NULL, text, strlen(text));
+}
+
+/* ---- platform commands -------------------------------------------------------------------- */
+
+/* `cpu`: cycle statistics of this run's steps (hal_cycles() counts: CPU cycles on the board,
+ * emulated ns under QEMU, i.e. instructions with -icount shift=0). */
+static void cmd_cpu(void)
+{
+    struct step_stats st;
+    hal_crit_t c = hal_crit_enter();
+    st = stats;
+    uint32_t overruns = sim.overruns;
+    hal_crit_exit(c);
+    uint64_t hz = hal_cycles_hz();
+    uint64_t period = step_rate_hz ? hz / step_rate_hz : 0u;
+    struct line l = {{0}, 0u};
+    put_kv(&l, "OK cpu steps=", st.steps);
+    put_ratio(&l, " mean=", st.sum, st.steps);
+    put_kv(&l, " max=", st.max);
+    put_kv(&l, " max_step=", st.max_step);
+    put_kv(&l, " sum=", st.sum);
+    put_kv(&l, " period=", period);
+    put_ratio(&l, " load_mean_pct=", st.sum * 100u, (uint64_t)st.steps * period);
+    put_ratio(&l, " load_max_pct=", (uint64_t)st.max * 100u, period);
+    put_kv(&l, " tlm_lines=", st.tlm_lines);
+    put_ratio(&l, " tlm_mean=", st.tlm_sum, st.tlm_lines);
+    put_kv(&l, " tlm_max=", st.tlm_max);
+    put_kv(&l, " pulse_refused=", st.pulse_refused);
+    put_kv(&l, " capture_events=", st.capture_events);
+    put_kv(&l, " overruns=", overruns);
+    put_kv(&l, " reply_lost=", reply.lost);
+    put_kv(&l, " cycles_hz=", hz);
+    put_kv(&l, " step_hz=", step_rate_hz);
+    put_str(&l, " bench=");
+    put_str(&l, hal_bench_name());
+    line_send(&l);
+}
+
+/* ---- run control -------------------------------------------------------------------------- */
+
+/* The step rate sim.dt asks for, exactly as sim_start() rounds it to timer ticks; 0 if it
+ * is not one the time base can run (84 MHz / ticks whole, within the HAL's range). */
+static uint32_t rate_for_dt(float dt)
+{
+    uint64_t ticks = (uint64_t)(dt * (float)SIM_TIMER_HZ + 0.5f);
+    if (ticks == 0u || HAL_TICK_HZ % ticks != 0u) {
+        return 0u;
+    }
+    uint64_t rate = HAL_TICK_HZ / ticks;
+    return rate >= HAL_STEP_RATE_MIN_HZ && rate <= HAL_STEP_RATE_MAX_HZ ? (uint32_t)rate : 0u;
+}
+
+static void stop_stepping(void)
+{
+    if (!stepping) {
+        return;
+    }
+    hal_step_stop();
+    stepping = false;
+    sim.overruns = hal_step_overruns();   /* the last step's, counted after it returned */
+    if (guard_stopped) {
+        guard_stopped = false;
+        say("# run stopped: steps overran their period back to back for 0.2 s "
+            "(sim.dt too small for this CPU; see cpu)\n");
+    }
+}
+
+/* After sim_start() succeeded, with the step stopped: pins, bench and counters for a new run,
+ * then the step interrupt at the rate of sim.dt. false if the time base refused. */
+static bool start_run(uint32_t rate)
+{
+    hal_pulse_reset();
+    memset(open_want, 0, sizeof open_want);
+    memset(open_now, 0, sizeof open_now);
+    if (sim.cfg.wsp == WSP_REF) {
+        /* The unit assumes the nominal diameter, as host-sim's (host-sim/bench.c). */
+        hal_bench_config_t bc = {(uint32_t)sim.cfg.teeth, 2.0f * sim.cfg.wheel_radius,
+                                 (uint32_t)sim.consts.n_cyl, sim.cfg.v0_kmh / 3.6f};
+        (void)hal_bench_start(&bc);      /* false on the board: the real unit is on the pins */
+    } else {
+        hal_bench_stop();
+    }
+    /* Drive-line events from before this run are stale; lines already energised enter the
+     * valve decoder as edges at tick 0 (valve.h). */
+    hal_capture_event_t ev;
+    while (hal_capture_pop(&ev)) {
+    }
+    for (uint32_t line = 0; line < hal_capture_count(); line++) {
+        if (hal_capture_level(line)) {
+            sim_drive_edge(&sim, line, 0u, 1u);
+        }
+    }
+    memset(&stats, 0, sizeof stats);
+    snap_full = false;                    /* a line of the last run not sent yet: stale */
+    drops_step = 0u;
+    drops_link = 0u;
+    events.next = 0;                      /* the timed events again, from the start */
+    events.errors = 0;
+    tlm_seq = 0u;
+    sim.overruns = 0u;
+    sim.tx_drops = 0u;
+    overrun_streak = 0u;
+    guard_stopped = false;
+    overrun_guard = rate / APP_OVERRUN_GUARD_DIV;
+    if (sim.stream_every) {
+        telemetry(&sim);                  /* the state at t = 0 first, as host-sim --serve */
+    }
+    prime = true;
+    step_rate_hz = rate;
+    if (hal_step_start(rate) == 0u) {
+        return false;
+    }
+    stepping = true;
+    return true;
+}
+
+/* `run`: refuse a sim.dt the time base cannot step at before anything changes; then start
+ * the run with its reply held until the step interrupt is really going. */
+static void cmd_run(const char *line)
+{
+    uint32_t rate = rate_for_dt(sim.cfg.plant.dt);
+    if (rate == 0u) {
+        cmd_error(&uart_out, ERR_RANGE, "sim.dt gives no whole step rate of 100..50000 Hz"
+                                        " (e.g. 1e-4 = 10 kHz)");
+        return;
+    }
+    stop_stepping();
+    reply_hold();
+    hal_crit_t c = hal_crit_enter();
+    int rc = cmd_exec(&sim, line, &uart_out);
+    hal_crit_exit(c);
+    if (rc == 0 && !start_run(rate)) {
+        sim_stop(&sim);
+        reply.len = 0u;                   /* not "OK run" after all */
+        reply_release();
+        cmd_error(&uart_out, ERR_STATE, "step timer refused: the clock is not at 168 MHz "
+                                        "(see the boot report)");
+        return;
+    }
+    reply_release();
+}
+
+/* ---- timed events -------------------------------------------------------------------------- */
+
+/* Up to `max` blank-separated words of text into tok (in buf); returns the count. */
+static int split_words(const char *text, char *buf, size_t cap, char **tok, int max)
+{
+    size_t n = strlen(text);
+    if (n >= cap) {
+        n = cap - 1u;
+    }
+    memcpy(buf, text, n);
+    buf[n] = '\0';
+    int k = 0;
+    char *p = buf;
+    while (k < max) {
+        while (*p == ' ') {
+            p++;
+        }
+        if (*p == '\0') {
+            break;
+        }
+        tok[k++] = p;
+        while (*p && *p != ' ') {
+            p++;
+        }
+        if (*p) {
+            *p++ = '\0';
+        }
+    }
+    return k;
+}
+
+/* `at` lists the events, `at clear` forgets them, `at T COMMAND` queues one (before a run:
+ * adding while the step dispatches would disturb its order). A `set` is tried on a copy of
+ * the configuration now, so a bad one is refused here, not at time T. */
+static void cmd_at(const char *line)
+{
+    char buf[CMD_LINE_MAX + 1];
+    char *tok[5];
+    int n = split_words(line, buf, sizeof buf, tok, 5);
+    if (n == 1) {
+        struct line l = {{0}, 0u};
+        for (int i = 0; i < events.count; i++) {
+            char t[24];
+            format_float(events.ev[i].t, t, sizeof t);
+            put_str(&l, "at ");
+            put_str(&l, t);
+            put_str(&l, " ");
+            put_str(&l, events.ev[i].cmd);
+            line_send(&l);
+        }
+        put_kv(&l, "OK at ", (uint64_t)events.count);
+        line_send(&l);
+        return;
+    }
+    if (run_active()) {
+        cmd_error(&uart_out, ERR_BUSY, "at: timed events are set up before run");
+        return;
+    }
+    if (n == 2 && strcmp(tok[1], "clear") == 0) {
+        scenario_init(&events);
+        say("OK at clear\n");
+        return;
+    }
+    if (n < 3) {
+        cmd_error(&uart_out, ERR_SYNTAX, "usage: at T COMMAND | at clear | at");
+        return;
+    }
+    const char *c = tok[2];
+    if (strcmp(c, "set") == 0) {
+        if (n != 5) {
+            cmd_error(&uart_out, ERR_SYNTAX, "usage: at T set NAME VALUE");
+            return;
+        }
+        const struct param_desc *d = param_find(tok[3]);
+        if (!d) {
+            cmd_error(&uart_out, ERR_UNKNOWN_PARAM, "unknown parameter");
+            return;
+        }
+        if (!(d->flags & PARAM_LIVE)) {
+            cmd_error(&uart_out, ERR_BUSY, "at: only live parameters can change during a run");
+            return;
+        }
+        struct wsp_config probe = sim.cfg;
+        const char *why = "";
+        int rc = param_set(&probe, tok[3], tok[4], 1, &why);
+        if (rc) {
+            cmd_error(&uart_out, rc, why);
+            return;
+        }
+    } else if (strcmp(c, "stream") != 0 && strcmp(c, "fault") != 0 && strcmp(c, "stop") != 0) {
+        cmd_error(&uart_out, ERR_UNKNOWN_COMMAND, "at: COMMAND must be set, stream, fault or stop");
+        return;
+    }
+    /* scenario_line() replies only on error (and then queues nothing). */
+    if (scenario_line(&events, &sim, line, &uart_out) == 0) {
+        say("OK ");
+        while (*line == ' ') {
+            line++;
+        }
+        say(line);
+        say("\n");
+    }
+}
+
+/* ---- command dispatch --------------------------------------------------------------------- */
+
+static bool word_is(const char *line, const char *word, bool alone)
+{
+    while (*line == ' ') {
+        line++;
+    }
+    size_t n = strlen(word);
+    if (strncmp(line, word, n) != 0) {
+        return false;
+    }
+    const char *rest = line + n;
+    if (*rest != '\0' && *rest != ' ') {
+        return false;
+    }
+    while (*rest == ' ') {
+        rest++;
+    }
+    return !alone || *rest == '\0';
+}
+
+static void exec_line(const char *line)
+{
+    send_telemetry();                     /* what happened before this command, first */
+    if (stepping && !run_active()) {
+        stop_stepping();
+    }
+    if (word_is(line, "cpu", true)) {
+        cmd_cpu();
+        return;
+    }
+    if (word_is(line, "at", false)) {
+        cmd_at(line);
+        return;
+    }
+    if (word_is(line, "run", true) && !run_active()) {
+        cmd_run(line);
+        return;
+    }
+    if (word_is(line, "help", true)) {
+        say("platform: cpu (step cycle statistics of this run) | at T COMMAND (timed event of"
+            " every run: set of a live parameter, stream, fault, stop) | at clear | at\n");
+    }
+    /* Read-only on the configuration, long replies: no need to hold the step off. */
+    if (word_is(line, "params", false) || word_is(line, "help", false) ||
+        word_is(line, "version", false) || word_is(line, "get", false)) {
+        (void)cmd_exec(&sim, line, &uart_out);
+        return;
+    }
+    reply_hold();
+    hal_crit_t c = hal_crit_enter();
+    (void)cmd_exec(&sim, line, &uart_out);
+    hal_crit_exit(c);
+    reply_release();
+    if (!run_active()) {
+        stop_stepping();                  /* stop, reset: the step has nothing left to do */
+    }
+}
+
+static void input_byte(uint8_t byte)
+{
+    switch (shell_feed(&shell, byte)) {
+    case SHELL_LINE:
+        exec_line(shell.line);
+        break;
+    case SHELL_TOO_LONG:
+        cmd_error(&uart_out, ERR_SYNTAX, "line too long");
+        break;
+    case SHELL_BAD_BYTE:
+        cmd_error(&uart_out, ERR_SYNTAX, "non-printable character");
+        break;
+    case SHELL_NONE:
+        break;
+    }
+}
+
+/* ---- boot --------------------------------------------------------------------------------- */
+
+static void report_reset_and_fault(void)
+{
+    static const char *const causes[] = {"power", "pin", "software", "watchdog", "brownout",
+                                         "lowpower"};
+    uint32_t flags = hal_reset_flags();
+    if (flags) {
+        struct line l = {{0}, 0u};
+        put_str(&l, "# reset:");
+        for (unsigned i = 0; i < sizeof causes / sizeof causes[0]; i++) {
+            if (flags & (1u << i)) {
+                put_str(&l, " ");
+                put_str(&l, causes[i]);
+            }
+        }
+        line_send(&l);
+    }
+    hal_fault_record_t r;
+    if (hal_fault_last(&r)) {
+        struct line l = {{0}, 0u};
+        put_str(&l, "# FAULT ");
+        put_str(&l, hal_fault_name(r.vector));
+        put_kv(&l, " vector=", r.vector);
+        put_hex(&l, " pc=", r.pc);
+        put_hex(&l, " lr=", r.lr);
+        put_hex(&l, " xpsr=", r.xpsr);
+        put_hex(&l, " cfsr=", r.cfsr);
+        put_hex(&l, " hfsr=", r.hfsr);
+        put_hex(&l, " mmfar=", r.mmfar);
+        put_hex(&l, " bfar=", r.bfar);
+        put_hex(&l, " sp=", r.sp);
+        put_kv(&l, " count=", r.count);
+        line_send(&l);
+        hal_fault_clear();                /* reported once */
+    }
+}
+
+static void report_clock(int init_rc)
+{
+    const hal_clock_info_t *ci = hal_clock_info();
+    if (init_rc == HAL_ERR_CLOCK) {
+        say("# clock: PLL did not lock, running on HSI 16 MHz: run is refused\n");
+    } else if (ci->source == HAL_CLOCK_HSI_PLL) {
+        say("# clock: no crystal, 168 MHz from HSI (about 1 % frequency error)\n");
+    }
+}
+
+static void report_config(void)
+{
+    const char *why = "";
+    if (config_store_load(&sim.cfg, &why) == 0) {
+        say("# config: loaded from storage\n");
+    } else {
+        say("# config: defaults: ");      /* a refused load changes nothing */
+        say(why);
+        say("\n");
+    }
+}
+
+int main(void)
+{
+    int init_rc = hal_init();
+    sim_init(&sim);
+    shell_init(&shell);
+    scenario_init(&events);
+    report_reset_and_fault();
+    report_clock(init_rc);
+    report_config();
+    (void)hal_wdg_start(APP_WDG_TIMEOUT_MS);
+    const char *version = strchr(WSP_VERSION, ' ');
+    say("wsp-plant ready ");
+    say(version ? version + 1 : WSP_VERSION);
+    say(" ");
+    say(hal_platform());
+    say("\n");
+    for (;;) {
+        uint8_t rx[64];
+        /* Check for input and sleep with interrupts masked: an interrupt that arrives in
+         * between stays pending and ends the WFI at once, so no byte waits for the next one. */
+        hal_crit_t c = hal_crit_enter();
+        size_t n = hal_uart_read(rx, sizeof rx);
+        if (n == 0u && !snap_full && !(stepping && !run_active())) {
+            hal_idle();
+        }
+        hal_crit_exit(c);
+        send_telemetry();
+        for (size_t i = 0; i < n; i++) {
+            input_byte(rx[i]);
+        }
+        if (stepping && !run_active()) {
+            stop_stepping();
+        }
+        hal_wdg_kick();
+    }
+}

@@ -1,0 +1,45 @@
+/* The bench: what is wired to the other end of the pulse outputs and drive-line inputs.
+ *
+ * Board: the real WSP unit (ASCU) is on the pins; there is nothing to run, hal_bench_start()
+ * returns false and hal_bench_step() does nothing.
+ * QEMU: there are no pins; the virtual ASCU (host-sim/vascu.c, the reference controller
+ * host-sim uses) sits on the virtual pin bus (hal_vpin.h). It receives every pulse edge at
+ * its emission time (model tick + hal_pulse_latency_ticks(), as a real unit sees the pin)
+ * and drives the valve lines back through hal_vpin_drive(), so the application reads them
+ * with hal_capture_pop() exactly as on the board.
+ * Host: host-sim wires its own bench (host-sim/bench.c); there is no implementation.
+ *
+ * Calls: hal_bench_start() / hal_bench_stop() from the main loop with the step interrupt
+ * stopped (at each run); hal_bench_step() from the step, after the step's edges were pushed. */
+#ifndef WSP_HAL_BENCH_H
+#define WSP_HAL_BENCH_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+typedef struct {
+    uint32_t teeth;      /* tooth-wheel teeth per revolution the unit is configured with */
+    float diameter_m;    /* wheel diameter the unit assumes */
+    uint32_t valves;     /* dump valves: 2 (per bogie) or 4 (per axle) */
+    float v0_mps;        /* train speed at the start of the run (the unit's first estimate) */
+} hal_bench_config_t;
+
+/* Connect a virtual unit for a new run (pending edges and drive-line events are dropped).
+ * Returns true if one is connected, false where the pins go to real hardware (board). */
+bool hal_bench_start(const hal_bench_config_t *cfg);
+
+/* Disconnect: pulse outputs go nowhere (the virtual pin bus is a sink), drive lines stay low. */
+void hal_bench_stop(void);
+
+/* Run the virtual unit up to model tick `now` (the end of the step just computed): it takes
+ * the pulse edges emitted up to `now` and drives its lines for the control cycles due. */
+void hal_bench_step(uint64_t now);
+
+/* WSP watchdog trips of the virtual unit in this run (its vent safety timer forced a valve
+ * back to fill); 0 where the unit is real. */
+uint32_t hal_bench_watchdog_trips(void);
+
+/* Name of what is on the pins: "ascu pins" (board), "virtual ascu" (QEMU, connected), "none". */
+const char *hal_bench_name(void);
+
+#endif

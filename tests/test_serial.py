@@ -1,0 +1,378 @@
+#!/usr/bin/env python3
+"""Integration test of the serial link: host-sim --serve (pty, tcp, stdio) with
+tools/wsp_client.py, socat and raw sockets.
+
+ 1. pty, client-side scenario (c) at 50 Hz (the client sends `at 1.0 set axle1.mu 0.015`
+    when telemetry reaches 1.0 s): no line lost unless the server counted it as dropped, no
+    line corrupt; the CSV has host-sim --csv's header; the final position is host-sim
+    batch's stop distance within 1 % (the event lands one sample period plus the link's
+    round trip late, 10-30 ms of run time, which moves the stop by about 0.05 %); wheelset 1
+    slides only after 1.0 s; the PNG is a PNG; the run took at least 90 % of
+    t_end / speed of wall time (paced by the clock, not run flat out).
+ 2. tcp, server-side scenario (c) at 50 Hz = log.rate: the client's CSV is host-sim batch's
+    --csv of the same scenario row for row (same times, values within the telemetry's
+    integer resolution): the served run is the batch run. A second client meanwhile gets
+    ERR 07 busy; a new client after the first one left is served.
+ 3. pty, the client stops reading for 1 s at 1000 Hz (telemetry dropped, the link being
+    full) and the server is stopped (SIGSTOP) for 0.5 s (overruns): lost lines = the
+    server's tx_drops exactly, TLM_TX_DROP / TLM_OVERRUN in the status words after, at least
+    0.5 s - slack of steps counted as overruns, and the run still ends where the batch run
+    ends (to the mm: the model never blocked nor skipped steps).
+ 4. commands with socat over the pty (replies checked in order, CR / LF / CRLF, backspace,
+    an overlong line) and with the client's --cmd mode (exit 1 at an ERR); stdio mode.
+ 5. loss detection: the client's hidden --test-drop / --test-corrupt on a live run, and
+    `wsp_client.py check` on host-sim --telemetry output with lines removed, a byte flipped,
+    a line cut short, a '$' lost, two lines merged and a garbage line: exact counts.
+ 6. connection errors: the client exits 4; host-sim refuses a non-loopback address.
+Every child process is killed at the end, also on failure; every wait has a timeout.
+"""
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+from hostsim import HOST_SIM, SCEN, check, report, summary
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+import wsp_client  # noqa: E402  (parse_tlm, TLM_* bits)
+
+OUT = "build/test_serial"
+CLIENT = [sys.executable, "tools/wsp_client.py"]
+SCEN_C = SCEN + "c_emergency_low_adhesion_wsp.wsp"
+SPEED = 10.0  # --serve-speed: (c) takes ~41 s of run time, ~4 s of wall time
+children = []
+
+
+def start_server(*args):
+    """Start host-sim --serve ...; return (Popen, the name it serves on)."""
+    err = open(f"{OUT}/server{len(children)}.err", "w+")
+    p = subprocess.Popen([HOST_SIM, "--serve-speed", f"{SPEED:g}", *args],
+                         stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err)
+    children.append(p)
+    end = time.monotonic() + 5
+    while time.monotonic() < end:
+        err.seek(0)
+        m = re.search(r"serving on (\S+)", err.read())
+        if m:
+            return p, m.group(1)
+        if p.poll() is not None:
+            break
+        time.sleep(0.02)
+    raise RuntimeError(f"host-sim {' '.join(args)} did not start")
+
+
+def stop_children():
+    for p in children:
+        if p.poll() is None:
+            try:
+                p.send_signal(signal.SIGCONT)
+                p.terminate()
+                p.wait(timeout=3)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(timeout=3)
+
+
+def client(*args, timeout=60):
+    t0 = time.monotonic()
+    p = subprocess.run([*CLIENT, *args], capture_output=True, text=True, timeout=timeout)
+    return p, time.monotonic() - t0
+
+
+def counts(text):
+    m = re.search(r"^lines=(\d+) lost=(\d+) corrupt=(\d+)$", text, re.M)
+    return tuple(int(x) for x in m.groups()) if m else None
+
+
+def kv(text, prefix):
+    """key=value pairs of the output line starting with prefix."""
+    for line in text.splitlines():
+        if line.startswith(prefix):
+            return dict(w.split("=", 1) for w in line.split() if "=" in w)
+    return {}
+
+
+def read_csv(path):
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        rows = [[float(x) for x in line.split(",")] for line in f if line.strip()]
+    return header, rows
+
+
+# How far the client's CSV (from telemetry integers) may be from host-sim --csv (floats
+# printed with 4-6 decimals) for the same model state: half a telemetry unit (mm, mm/s, ppm,
+# N, Pa), the rounding of both CSVs' last digit, and float32 rounding of the products both
+# sides compute (2^-22 relative). host-sim's t_s is float32 seconds (2^-23 relative).
+UNIT = {"x_m": (0.0005, 0.00005), "_kmh": (0.0018, 0.000005), "_creep": (0.5e-6, 0.5e-6),
+        "_kN": (0.0005, 0.000005), "_kPa": (0.0005, 0.0005)}
+
+
+def tolerance(col, value):
+    if col == "t_s":
+        return 2.0 ** -23 * abs(value) + 0.5e-6
+    if col.startswith("valve"):
+        return 0.0
+    for suffix, (half_unit, half_digit) in UNIT.items():
+        if col.endswith(suffix):
+            return half_unit + 2 * half_digit + 2.0 ** -22 * abs(value)
+    raise KeyError(col)
+
+
+def test_pty_client_scenario(pty, batch):
+    csv, png = f"{OUT}/pty_c.csv", f"{OUT}/pty_c.png"
+    for f in (csv, png):
+        if os.path.exists(f):
+            os.remove(f)
+    p, wall = client("--port", pty, "--scenario", SCEN_C, "--rate", "50", "--csv", csv,
+                     "--plot", png, "--title", "(c) over a pty")
+    print(f"1. pty client run of (c): {wall:.1f} s wall; {p.stdout.strip()}")
+    check(p.returncode == 0, f"1. client exit {p.returncode}: {p.stderr}")
+    c = counts(p.stdout)
+    srv = kv(p.stdout, "server:")
+    run = kv(p.stdout, "run:")
+    check(c is not None and c[2] == 0, f"1. no corrupt line on a pty: {c}")
+    check(c is not None and srv and c[1] == int(srv["tx_drops"]),
+          f"1. every lost line is one the server dropped: {c} {srv}")
+    check(c is not None and run and c[0] + c[1] == int(run["last_seq"]) + 1,
+          f"1. lines + lost = sequence numbers sent: {c} {run}")
+    header, rows = read_csv(csv)
+    bh, _ = read_csv(f"{OUT}/batch_c.csv")
+    check(header == bh, "1. CSV header as host-sim --csv's")
+    stop = float(batch["stop_distance_m"])
+    x_end = rows[-1][header.index("x_m")]
+    print(f"   final x {x_end:.3f} m, batch stop distance {stop:.3f} m "
+          f"({100 * (x_end - stop) / stop:+.3f} %)")
+    check(abs(x_end - stop) <= 0.01 * stop, "1. stop distance within 1 % of batch")
+    check(run.get("finished") == "1", "1. the last line has TLM_FINISHED")
+    ti, ci = header.index("t_s"), header.index("axle1_creep")
+    # rolling wheels creep about 0.0005; the virtual ASCU vents at 12 % slip
+    before = max(r[ci] for r in rows if r[ti] < 1.0)
+    after = max(r[ci] for r in rows if 1.0 <= r[ti] < 2.0)
+    check(before < 0.01 and after > 0.1,
+          f"1. wheelset 1 slides only after the 1.0 s event: max creep {before} / {after}")
+    with open(png, "rb") as f:
+        magic = f.read(8)
+    check(magic == b"\x89PNG\r\n\x1a\n" and os.path.getsize(png) > 10000,
+          f"1. {png} is a PNG of a real plot ({os.path.getsize(png)} bytes)")
+    t_end = float(run.get("t_end_s", 0))
+    check(wall >= 0.9 * t_end / SPEED,
+          f"1. paced by the clock: {wall:.2f} s wall >= 0.9 x {t_end:.2f} s / {SPEED:g}")
+
+
+def test_tcp_server_scenario(batch):
+    srv, addr = start_server("--serve", "tcp:127.0.0.1:%d" % free_port(), SCEN_C)
+    hostport = addr.split(":", 1)[1]
+    csv = f"{OUT}/tcp_c.csv"
+    main = subprocess.Popen([*CLIENT, "--tcp", hostport, "--rate", "50", "--csv", csv],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    children.append(main)
+    time.sleep(1.0)  # the first client is running
+    busy, _ = client("--tcp", hostport, "--cmd", "status", timeout=20)
+    check(busy.returncode == 4 and "ERR 07 busy" in busy.stderr,
+          f"2. a second client is turned away: {busy.returncode} {busy.stderr.strip()}")
+    out, err = main.communicate(timeout=60)
+    print(f"2. tcp run of (c) with the scenario in host-sim: {out.strip()}")
+    check(main.returncode == 0, f"2. client exit {main.returncode}: {err}")
+    again, _ = client("--tcp", hostport, "--cmd", "status", timeout=20)
+    check(again.returncode == 0 and again.stdout.startswith("OK state=finished"),
+          f"2. a new client after the first left: {again.stdout.strip()} {again.stderr.strip()}")
+    header, rows = read_csv(csv)
+    bh, brows = read_csv(f"{OUT}/batch_c.csv")
+    check(header == bh and len(rows) == len(brows),
+          f"2. as many rows as host-sim --csv at log.rate 50: {len(rows)} vs {len(brows)}")
+    worst = {}
+    for r, b in zip(rows, brows):
+        for k, col in enumerate(header):
+            d, tol = abs(r[k] - b[k]), tolerance(col, b[k])
+            if col not in worst or d - tol > worst[col][0] - worst[col][2]:
+                worst[col] = (d, b[0], tol)
+    bad = {c: w for c, w in worst.items() if w[0] > w[2]}
+    check(not bad, f"2. every value within the telemetry resolution of batch: {bad}")
+    print(f"   largest differences: x {worst['x_m'][0]:.5f} m, v {worst['v_train_kmh'][0]:.5f} "
+          f"km/h, cyl1 {worst['cyl1_kPa'][0]:.4f} kPa, valves {worst['valve1'][0]:g}")
+    x_end = rows[-1][header.index("x_m")]
+    check(abs(x_end - float(batch["stop_distance_m"])) <= 0.0011,
+          f"2. stop at the batch run's distance to the mm: {x_end} vs {batch['stop_distance_m']}")
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def test_drops_and_overruns(batch):
+    # a pty: its kernel buffer is a few KB, as a UART's FIFO would be (a loopback TCP socket
+    # buffers megabytes)
+    srv, pty = start_server("--serve", "pty", SCEN_C)
+    link = wsp_client.FdLink(pty, 115200)
+    link.write(b"stream 1000\r\nrun\r\n")
+    t_run = time.monotonic()
+    time.sleep(1.0)  # not reading: the link fills up, the server must drop, not wait
+    srv.send_signal(signal.SIGSTOP)
+    time.sleep(0.5)  # the model falls 0.5 s behind the clock
+    srv.send_signal(signal.SIGCONT)
+    buf, samples, corrupt = b"", [], 0
+    finished = False
+    end = time.monotonic() + 30
+    while not finished and time.monotonic() < end:
+        buf += link.read(0.5)
+        *lines, buf = buf.split(b"\n")
+        for line in lines:
+            text = line.decode("latin-1")
+            if not text.startswith("$"):
+                continue
+            s = wsp_client.parse_tlm(text)
+            if s is None:
+                corrupt += 1
+                continue
+            samples.append(s)
+            finished = bool(s.status & wsp_client.TLM_FINISHED)
+    wall = time.monotonic() - t_run
+    link.write(b"status\r\n")
+    reply = b""
+    end = time.monotonic() + 5
+    while b"OK state=" not in reply and time.monotonic() < end:
+        reply += link.read(0.5)
+    link.close()
+    status = kv(reply.decode("latin-1").split("OK state=", 1)[-1], "")
+    lost = sum(b.seq - a.seq - 1 for a, b in zip(samples, samples[1:]))
+    drops = int(status.get("tx_drops", -1))
+    overruns = int(status.get("overruns", -1))
+    print(f"3. stalled client + stopped server: {len(samples)} lines, {lost} lost, {corrupt} "
+          f"corrupt; server tx_drops={drops} overruns={overruns}; {wall:.1f} s wall")
+    check(finished and corrupt == 0, "3. the run ends and no line is damaged")
+    check(samples and samples[0].seq == 0, "3. seq starts at 0 at run")
+    check(lost > 0 and lost == drops, f"3. lost lines = the server's tx_drops ({lost} / {drops})")
+    check(len(samples) + lost == samples[-1].seq + 1, "3. lines + lost = sequence numbers")
+    first_gap = next((b for a, b in zip(samples, samples[1:]) if b.seq != a.seq + 1), None)
+    check(first_gap is not None and first_gap.status & wsp_client.TLM_TX_DROP,
+          "3. the line after the first gap has TLM_TX_DROP")
+    dt = 1e-4
+    check(overruns >= (0.5 - 0.005) * SPEED / dt,
+          f"3. the 0.5 s stop counts as overruns: {overruns} >= {(0.5 - 0.005) * SPEED / dt:.0f}")
+    check(samples[-1].status & wsp_client.TLM_OVERRUN, "3. TLM_OVERRUN in the status word")
+    x_end = samples[-1].x_mm / 1000.0
+    check(abs(x_end - float(batch["stop_distance_m"])) <= 0.0011,
+          f"3. the run ends where batch ends: {x_end} vs {batch['stop_distance_m']} m")
+
+
+def test_commands(pty):
+    script = (b"version\r\n"
+              b"get train.v0\n"
+              b"set train.v0 401\r"
+              b"set train.v0 80\r\n"
+              b"get train.vx\x080\n"
+              b"set train.v0 " + b"9" * 130 + b"\n"
+              b"get train.v0\n"
+              b"bogus\n")
+    want = ["OK wsp-plant", "OK train.v0 ", "ERR 04 ", "OK train.v0 80", "OK train.v0 80 km/h",
+            "ERR 06 line too long", "OK train.v0 80 km/h", "ERR 01 "]
+    p = subprocess.run(["socat", "-t", "1", "-", f"{pty},raw,echo=0"], input=script,
+                       capture_output=True, timeout=20)
+    got = p.stdout.decode("latin-1").splitlines()
+    print(f"4. socat on the pty: {got}")
+    check(len(got) == len(want) and all(g.startswith(w) for g, w in zip(got, want)),
+          f"4. one reply per line, in order: {got}")
+    p, _ = client("--port", pty, "--cmd", "get train.v0", "--cmd", "set train.v0 999",
+                  "--cmd", "version", timeout=20)
+    check(p.returncode == 1 and p.stdout.strip() == "OK train.v0 80 km/h" and
+          "ERR 04" in p.stderr, f"4. --cmd stops at the ERR, exit 1: {p.stdout} {p.stderr}")
+    p, _ = client("--port", pty, "--cmd", "help", timeout=20)
+    check(p.returncode == 0 and p.stdout.splitlines()[-1] == "OK help" and
+          len(p.stdout.splitlines()) >= 3, "4. --cmd help prints the body lines and OK help")
+    p = subprocess.run([HOST_SIM, "--serve", "stdio"], input="version\nget train.v0\nset x 1\n",
+                       capture_output=True, text=True, timeout=10)
+    check(p.returncode == 0 and p.stdout.splitlines() ==
+          ["OK " + "wsp-plant 0.1.0", "OK train.v0 100 km/h", "ERR 02 unknown parameter"],
+          f"4. stdio mode answers and ends at EOF: {p.returncode} {p.stdout!r}")
+
+
+def test_loss_detection(pty):
+    drop, corrupt = [5, 6, 40], [10, 41, 77]
+    p, _ = client("--port", pty, "--scenario", SCEN_C, "--set", "train.v0=30", "--rate", "100",
+                  "--test-drop", ",".join(map(str, drop)),
+                  "--test-corrupt", ",".join(map(str, corrupt)))
+    c, run, srv = counts(p.stdout), kv(p.stdout, "run:"), kv(p.stdout, "server:")
+    print(f"5. live run with lines {drop} dropped and {corrupt} corrupted: {c}, {srv}")
+    check(p.returncode == 0, f"5. client exit {p.returncode} {p.stderr}")
+    if c and run and srv:
+        total = int(run["last_seq"]) + 1
+        lost_by_server = int(srv["tx_drops"])
+        # 40 dropped and 41 corrupted next to it: 2 sequence numbers missing, 1 damaged
+        # line received for them -> 1 lost; 5 and 6 -> 2 lost
+        check(c == (total - len(drop) - lost_by_server, len(drop) + lost_by_server, len(corrupt)),
+              f"5. exact counts: {c}, {total} sent, {lost_by_server} dropped by the server")
+
+    # offline: batch telemetry with known damage
+    path = f"{OUT}/batch_c.tlm"
+    with open(path, "rb") as f:
+        lines = f.read().split(b"\r\n")[:-1]
+    n = len(lines)
+    bad = list(lines)
+    bad[100] = bad[100][:30] + bytes([bad[100][30] ^ 0x04]) + bad[100][31:]  # a bit flipped
+    bad[200] = bad[200][:len(bad[200]) // 2]                                   # cut short
+    bad[300] = b"X" + bad[300][1:]                                            # '$' lost
+    bad[400] = bad[400] + bad[401]                                            # CR LF lost
+    bad[401] = None
+    bad[600] = bad[600] + b"\r\n\x00\xff\x13garbage\x7f"                      # noise line
+    for k in (10, 11, 12, 500):                                               # lost
+        bad[k] = None
+    damaged = f"{OUT}/damaged.tlm"
+    with open(damaged, "wb") as f:
+        f.write(b"".join(x + b"\r\n" for x in bad if x is not None))
+    p, _ = client("check", damaged, timeout=20)
+    want = (n - 4 + 1, 4, 4)  # 4 removed, 1 noise line; flip + cut + '$' + noise corrupt
+    print(f"   offline check of {n} batch lines, damaged: {p.stdout.strip()}")
+    check(counts(p.stdout) == want, f"5. check counts {counts(p.stdout)} == {want}")
+    p, _ = client("check", path, timeout=20)
+    check(counts(p.stdout) == (n, 0, 0), f"5. undamaged batch telemetry: {p.stdout.strip()}")
+
+
+def test_errors():
+    p, _ = client("--port", "/dev/pts/no-such-pty", "--cmd", "status", timeout=20)
+    check(p.returncode == 4 and "cannot open" in p.stderr, f"6. no such port: {p.returncode}")
+    p, _ = client("--tcp", "127.0.0.1:%d" % free_port(), "--cmd", "status", timeout=20)
+    check(p.returncode == 4 and "cannot connect" in p.stderr, f"6. no server: {p.returncode}")
+    p = subprocess.run([HOST_SIM, "--serve", "tcp:0.0.0.0:%d" % free_port()],
+                       capture_output=True, text=True, timeout=10)
+    check(p.returncode == 2 and "loopback" in p.stderr, "6. host-sim refuses 0.0.0.0")
+    p = subprocess.run([HOST_SIM, "--serve", "tcp:127.0.0.1:1x"], capture_output=True,
+                       text=True, timeout=10)
+    check(p.returncode == 2, "6. host-sim refuses a bad port")
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    t0 = time.monotonic()
+    batch = summary(SCEN_C, "--set", "log.rate=50", "--csv", f"{OUT}/batch_c.csv",
+                    "--telemetry", f"{OUT}/batch_c.tlm")
+    _, pty = start_server("--serve", "pty")
+    test_pty_client_scenario(pty, batch)
+    test_commands(pty)          # the same pty: a new client after the first one left
+    test_loss_detection(pty)
+    test_tcp_server_scenario(batch)
+    test_drops_and_overruns(batch)
+    test_errors()
+    print(f"test_serial: {time.monotonic() - t0:.1f} s")
+
+
+def on_alarm(signum, frame):
+    raise TimeoutError("test_serial took over 180 s")
+
+
+if __name__ == "__main__":
+    signal.signal(signal.SIGALRM, on_alarm)
+    signal.alarm(180)
+    try:
+        main()
+    except Exception as e:  # a failure to run is a failed check, never a hang
+        check(False, f"{type(e).__name__}: {e}")
+    finally:
+        stop_children()
+    report("test_serial")

@@ -1,0 +1,264 @@
+#!/usr/bin/env python3
+"""Instruction counts of the firmware's model step under QEMU, and the board image's sizes.
+
+    tools/bench_fw.py [--qemu QEMU] [--fw-elf build/qemu/wsp-plant.elf]
+                      [--board-elf build/fw/wsp-plant.elf] [--scenario FILE] [--runs N]
+
+Boots the QEMU firmware image (make qemu-fw) under -icount shift=0,align=off,sleep=off, where
+the cycle counter the firmware reads (hal_cycles(): TIM2 CNT, emulated ns) advances exactly one
+count per instruction. Sends the scenario's lines over the emulated UART (`at T ...` lines
+become the firmware's timed events, run by the step itself, so the run does not depend on the
+link's timing), streams telemetry at 1 Hz only to see the run end, then reads the firmware's
+`cpu` statistics: the instructions of each step from the first to the last instruction of the
+step work in app_step_irq() (drive-line events in, timed events, sim_step: car, contacts,
+brake, tooth engine, valve decoder; pulse edges out, open-circuit states, the virtual ASCU),
+without the exception entry/exit and without telemetry (the step only copies a snapshot for
+the main loop, which formats the line: that copy is counted apart, fw_tlm_handover_instr). Nothing
+else can run inside a step: the host sends nothing during the run, and QEMU has no other
+interrupt source. Prints one key=value per line:
+
+  fw_instr_per_step      mean instructions per model step over the run
+  fw_instr_per_step_max  the longest single step
+  fw_cpu_at_10khz_pct    fw_instr_per_step_max * 10000 / 168e6 * 100: the share of a 168 MHz
+                         Cortex-M4 at 10 kHz if every instruction took one cycle (a lower
+                         bound: loads, divisions and flash wait states take more)
+  flash_bytes, ram_bytes the board image: flash = code, constants and .data's load image;
+                         RAM = .data + .bss + .noinit (the 8 KB stack comes on top)
+With --runs 2 or more it also checks that every run gives the same counts (exit 1 if not).
+
+The QEMU link class (FwLink) is shared with tests/qemu/test_qemu.py.
+"""
+import argparse
+import os
+import select
+import subprocess
+import sys
+import tempfile
+import time
+
+QEMU = "qemu-system-arm"
+ICOUNT = ["-icount", "shift=0,align=off,sleep=off"]
+TLM_FINISHED = 0x0002
+
+
+def crc16_ccitt(data: bytes) -> int:
+    crc = 0xFFFF
+    for b in data:
+        crc ^= b << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
+def parse_telemetry(line: str):
+    """A $T line -> (seq, fields list of str, status int), or None if malformed / bad CRC."""
+    if not line.startswith("$T,") or "*" not in line:
+        return None
+    body, _, crc = line[1:].rstrip("\r\n").rpartition("*")
+    if len(crc) != 4 or crc16_ccitt(body.encode()) != int(crc, 16):
+        return None
+    fields = body.split(",")
+    try:
+        return int(fields[1]), fields, int(fields[-1], 16)
+    except (ValueError, IndexError):
+        return None
+
+
+class FwLink:
+    """The firmware image under qemu-system-arm -M netduinoplus2, USART2 on a pipe
+    (-serial null -serial stdio: the second -serial is USART2). Replies are lines starting
+    with OK or ERR; $T lines are telemetry, '#' lines information, collected as they pass."""
+
+    def __init__(self, elf, qemu=QEMU, icount=False, extra_args=()):
+        args = [qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none",
+                "-serial", "null", "-serial", "stdio",
+                "-semihosting-config", "enable=on,target=native"]
+        if icount:
+            args += ICOUNT
+        args += list(extra_args) + ["-kernel", elf]
+        self.args = args
+        self.err = tempfile.TemporaryFile()
+        self.p = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                  stderr=self.err, bufsize=0)
+        self.buf = b""
+        self.transcript = []   # every line received, in order
+        self.telemetry = []    # $T lines received
+        self.info = []         # '#' lines received
+        self.ready = None
+
+    def stderr_text(self):
+        self.err.seek(0)
+        return self.err.read().decode(errors="replace")
+
+    def _fill(self, timeout):
+        r, _, _ = select.select([self.p.stdout], [], [], max(0.0, timeout))
+        if not r:
+            return False
+        data = os.read(self.p.stdout.fileno(), 65536)
+        if not data:
+            raise EOFError("QEMU exited (status %s): %s" % (self.p.poll(), self.stderr_text()))
+        self.buf += data
+        return True
+
+    def readline(self, timeout):
+        """The next line without its end of line, or None at the timeout."""
+        deadline = time.monotonic() + timeout
+        while b"\n" not in self.buf:
+            if not self._fill(deadline - time.monotonic()):
+                return None
+        raw, _, self.buf = self.buf.partition(b"\n")
+        line = raw.decode(errors="replace").rstrip("\r")
+        self.transcript.append(line)
+        if line.startswith("$T"):
+            self.telemetry.append(line)
+        elif line.startswith("#"):
+            self.info.append(line)
+        return line
+
+    def wait_for(self, pred, timeout):
+        """Read until a line satisfies pred; returns it (None at the timeout)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            line = self.readline(deadline - time.monotonic())
+            if line is None or pred(line):
+                return line
+
+    def wait_ready(self, timeout=20):
+        self.ready = self.wait_for(lambda l: l.startswith("wsp-plant ready"), timeout)
+        return self.ready
+
+    def send(self, text):
+        self.p.stdin.write(text.encode() + b"\r")
+
+    def cmd(self, text, timeout=20):
+        """Send a command; returns (reply line, other reply lines before it). Telemetry and
+        information lines arriving meanwhile are collected, not returned."""
+        self.send(text)
+        body = []
+        deadline = time.monotonic() + timeout
+        while True:
+            line = self.readline(deadline - time.monotonic())
+            if line is None:
+                return None, body
+            if line.startswith("OK") or line.startswith("ERR"):
+                return line, body
+            if not line.startswith("$T") and not line.startswith("#"):
+                body.append(line)
+
+    def wait_finished(self, timeout):
+        """Wait for the telemetry line whose status says the run ended."""
+        def done(line):
+            t = parse_telemetry(line)
+            return t is not None and t[2] & TLM_FINISHED
+        return self.wait_for(done, timeout)
+
+    def close(self):
+        if self.p.poll() is None:
+            self.p.kill()
+        self.p.wait()
+        for f in (self.p.stdin, self.p.stdout):
+            try:
+                f.close()
+            except OSError:
+                pass
+        self.err.close()
+
+
+def kv(reply):
+    """'OK cpu a=1 b=2' -> {'a': '1', 'b': '2'}"""
+    return dict(w.split("=", 1) for w in reply.split() if "=" in w)
+
+
+def scenario_lines(path):
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if line and not line.startswith("#"):
+                yield line
+
+
+def run_scenario(elf, scenario, qemu=QEMU, icount=True, extra_sets=(), stream="1",
+                 timeout=900):
+    """Boot the image, send the scenario and extra `set` lines, run to the end. Returns
+    (cpu key/values, link) with the link closed; raises RuntimeError on any refusal."""
+    link = FwLink(elf, qemu=qemu, icount=icount)
+    try:
+        if not link.wait_ready():
+            raise RuntimeError("no ready line: " + link.stderr_text())
+        for line in list(scenario_lines(scenario)) + list(extra_sets) + ["stream " + stream]:
+            reply, _ = link.cmd(line)
+            if not reply or not reply.startswith("OK"):
+                raise RuntimeError("%s: %s" % (line, reply))
+        reply, _ = link.cmd("run")
+        if reply != "OK run":
+            raise RuntimeError("run: %s" % reply)
+        if not link.wait_finished(timeout):
+            raise RuntimeError("the run did not finish within %d s" % timeout)
+        reply, _ = link.cmd("cpu")
+        if not reply or not reply.startswith("OK cpu"):
+            raise RuntimeError("cpu: %s" % reply)
+        return kv(reply), link
+    finally:
+        link.close()
+
+
+def image_sizes(elf, size_tool="arm-none-eabi-size"):
+    """(flash_bytes, ram_bytes) as hal_size_report counts them (hal/stm32f4/cross.mk)."""
+    out = subprocess.run([size_tool, "-A", "-d", elf], capture_output=True, text=True,
+                         check=True).stdout
+    flash = ram = 0
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) < 2 or not parts[1].isdigit():
+            continue
+        name, size = parts[0], int(parts[1])
+        if name.startswith((".vectors", ".text", ".rodata", ".ARM.ex", ".preinit_array",
+                            ".init_array", ".fini_array")):
+            flash += size
+        elif name == ".data":
+            flash += size
+            ram += size
+        elif name in (".bss", ".noinit"):
+            ram += size
+    return flash, ram
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--qemu", default=QEMU)
+    ap.add_argument("--fw-elf", default="build/qemu/wsp-plant.elf")
+    ap.add_argument("--board-elf", default="build/fw/wsp-plant.elf")
+    ap.add_argument("--scenario", default="host-sim/scenarios/c_emergency_low_adhesion_wsp.wsp")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="extra parameter after the scenario's (e.g. sim.t_end=3)")
+    ap.add_argument("--runs", type=int, default=1)
+    a = ap.parse_args()
+    sets = ["set %s %s" % tuple(s.split("=", 1)) for s in a.set]
+    results = []
+    t0 = time.monotonic()
+    for _ in range(a.runs):
+        cpu, _ = run_scenario(a.fw_elf, a.scenario, qemu=a.qemu, extra_sets=sets)
+        results.append(cpu)
+    host_s = (time.monotonic() - t0) / a.runs
+    r = results[0]
+    mean, peak = float(r["mean"]), int(r["max"])
+    flash, ram = image_sizes(a.board_elf)
+    print("fw_instr_per_step=%.2f" % mean)
+    print("fw_instr_per_step_max=%d" % peak)
+    print("fw_cpu_at_10khz_pct=%.2f" % (peak * 10000 / 168e6 * 100))
+    print("flash_bytes=%d" % flash)
+    print("ram_bytes=%d" % ram)
+    print("fw_steps=%s" % r["steps"])
+    print("fw_instr_max_at_step=%s" % r["max_step"])
+    print("fw_tlm_handover_instr=%s" % r["tlm_mean"])
+    print("fw_bench_host_s=%.1f" % host_s)
+    if a.runs > 1:
+        same = all((x["steps"], x["sum"], x["max"], x["max_step"]) ==
+                   (r["steps"], r["sum"], r["max"], r["max_step"]) for x in results)
+        print("fw_repeatable=%d" % same)
+        return 0 if same else 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,604 @@
+#!/usr/bin/env python3
+"""wsp_client: host side of the wsp-plant serial link (command language + telemetry).
+
+Connections (one of):
+  --port DEV [--baud N]   a serial device or a pseudo-terminal (host-sim --serve pty);
+                          ptys and, when python3-serial is missing, serial devices are
+                          opened with termios (stdlib); serial devices use pyserial if present
+  --tcp HOST:PORT         host-sim --serve tcp:127.0.0.1:PORT
+
+Modes:
+  wsp_client.py CONN --cmd "get train.v0" [--cmd ...]
+      send each command, print its reply (body lines and the OK line); stop at the first
+      ERR (printed on stderr, exit 1)
+  wsp_client.py CONN [--scenario FILE] [--set NAME=VALUE ...] [--rate HZ] [--csv FILE]
+                     [--plot FILE.png] [--timeout S]
+      stop any run, send the scenario's immediate lines (then the --set values), `stream
+      RATE`, `run`; record telemetry until a line has TLM_FINISHED (or the timeout) into
+      a CSV with host-sim --csv's columns and units; every line's CRC and sequence number is
+      checked. The scenario's `at T COMMAND` lines are sent during the run when a telemetry
+      line with t >= T arrives, so they take effect one sample period plus the link's round
+      trip late at most (for exact timing give the scenario to host-sim --serve instead).
+      Prints `lines=N lost=N corrupt=N`, then the run's end state and the server's
+      overrun / drop counters.
+  wsp_client.py plot IN.csv OUT.png [--title TEXT]
+      plot any host-sim --csv (or wsp_client) CSV with gnuplot: speeds, cylinder
+      pressures, valve states against time (tools/plot.gnuplot)
+  wsp_client.py check FILE
+      verify a recorded telemetry stream (e.g. host-sim --telemetry FILE) offline and print
+      `lines=N lost=N corrupt=N`
+
+Counting: `lines` = telemetry lines received (good and damaged); `corrupt` = lines with a
+bad CRC, a malformed body, or a sequence number going backwards; `lost` = sequence numbers
+that never arrived, less the damaged lines received in their place (a line whose bytes were
+damaged is corrupt, not lost). Every '$' starts a new line, so two lines that lost the
+CR LF between them are both recovered.
+
+Exit status: 0 done, 1 an ERR reply, 2 usage, 3 timeout, 4 connection error.
+"""
+import argparse
+import collections
+import os
+import select
+import socket
+import subprocess
+import sys
+import time
+
+TLM_RUNNING, TLM_FINISHED, TLM_AT_REST, TLM_OVERRUN = 0x1, 0x2, 0x4, 0x8
+TLM_LINE_FAULT, TLM_WSP_WATCHDOG, TLM_TX_DROP, TLM_FAULT_INJ = 0x10, 0x20, 0x40, 0x80
+AXLES, MAX_CYL = 4, 4
+TLM_FIELDS = 1 + 4 + 4 * AXLES + MAX_CYL + 2  # T, seq..v, axles, cylinders, valves, status
+VALVE_CODE = {"F": 0, "H": 1, "V": 2}
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+class LinkError(Exception):
+    pass
+
+
+class CommandError(Exception):
+    def __init__(self, cmd, reply):
+        super().__init__(f"'{cmd}' -> {reply}")
+        self.cmd, self.reply = cmd, reply
+
+
+# ---- CRC and telemetry parsing ----------------------------------------------------------
+
+def _crc_table():
+    table = []
+    for byte in range(256):
+        crc = byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+        table.append(crc)
+    return table
+
+
+_CRC_TABLE = _crc_table()
+
+
+def crc16(data):
+    """CRC-16/CCITT-FALSE: poly 0x1021, init 0xFFFF, no reflection, no final xor."""
+    crc = 0xFFFF
+    for b in data:
+        crc = ((crc << 8) & 0xFFFF) ^ _CRC_TABLE[(crc >> 8) ^ b]
+    return crc
+
+
+Sample = collections.namedtuple("Sample", "seq t_us x_mm v_mm_s axles p_pa valves status")
+
+
+def parse_tlm(text):
+    """A telemetry line ('$T,...*CRC', CR LF stripped) -> Sample, or None if damaged."""
+    text = text.rstrip("\r\n")
+    star = text.rfind("*")
+    if not text.startswith("$") or star < 0 or len(text) - star - 1 != 4:
+        return None
+    try:
+        crc = int(text[star + 1:], 16)
+    except ValueError:
+        return None
+    body = text[1:star]
+    if crc16(body.encode("latin-1")) != crc:
+        return None
+    f = body.split(",")
+    if len(f) != TLM_FIELDS or f[0] != "T":
+        return None
+    try:
+        nums = [int(x) for x in f[1:-2]]
+        status = int(f[-1], 16)
+    except ValueError:
+        return None
+    valves = f[-2]
+    if len(valves) != MAX_CYL or any(c not in "FHV-" for c in valves) or len(f[-1]) != 4:
+        return None
+    seq, t_us, x_mm, v_mm_s = nums[:4]
+    axles = [tuple(nums[4 + 4 * i:8 + 4 * i]) for i in range(AXLES)]
+    p_pa = nums[4 + 4 * AXLES:4 + 4 * AXLES + MAX_CYL]
+    return Sample(seq, t_us, x_mm, v_mm_s, axles, p_pa, valves, status)
+
+
+class TelemetryChecker:
+    """Counts lines, sequence gaps and damaged lines of one run's stream."""
+
+    def __init__(self):
+        self.lines = self.lost = self.corrupt = 0
+        self.expect = 0
+        self.bad_since_good = 0
+        self.last = None
+
+    def damaged(self):
+        self.lines += 1
+        self.corrupt += 1
+        self.bad_since_good += 1
+
+    def feed(self, text):
+        s = parse_tlm(text)
+        if s is None or s.seq < self.expect:
+            self.damaged()
+            return None
+        self.lines += 1
+        self.lost += max(0, s.seq - self.expect - self.bad_since_good)
+        self.bad_since_good = 0
+        self.expect = s.seq + 1
+        self.last = s
+        return s
+
+    def report(self):
+        return f"lines={self.lines} lost={self.lost} corrupt={self.corrupt}"
+
+
+def split_dollars(line):
+    """Split a received line at every '$': (head before the first '$', ['$...', ...])."""
+    parts = line.split("$")
+    return parts[0], ["$" + p for p in parts[1:]]
+
+
+# ---- CSV: the columns and units of host-sim --csv (host-sim/main.c csv_header/csv_row) ------
+
+def csv_header(n_cyl):
+    cols = ["t_s", "x_m", "v_train_kmh"]
+    for i in range(1, AXLES + 1):
+        cols += [f"axle{i}_v_kmh", f"axle{i}_creep", f"axle{i}_fcreep_kN", f"axle{i}_load_kN"]
+    cols += [f"cyl{k}_kPa" for k in range(1, n_cyl + 1)]
+    cols += [f"valve{k}" for k in range(1, n_cyl + 1)]
+    return ",".join(cols)
+
+
+def csv_row(s, n_cyl):
+    out = ["%.6f" % (s.t_us / 1e6), "%.4f" % (s.x_mm / 1000.0), "%.5f" % (s.v_mm_s * 3.6e-3)]
+    for w, creep, fc, load in s.axles:
+        out += ["%.5f" % (w * 3.6e-3), "%.6f" % (creep / 1e6), "%.5f" % (fc / 1000.0),
+                "%.5f" % (load / 1000.0)]
+    out += ["%.3f" % (p / 1000.0) for p in s.p_pa[:n_cyl]]
+    out += ["%d" % VALVE_CODE[c] for c in s.valves[:n_cyl]]
+    return ",".join(out)
+
+
+# ---- links --------------------------------------------------------------------------------
+
+class FdLink:
+    """A tty (pty or serial device) opened with termios, raw 8N1."""
+
+    def __init__(self, path, baud):
+        import termios
+        try:
+            self.fd = os.open(path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+        except OSError as e:
+            raise LinkError(f"cannot open {path}: {e.strerror}")
+        try:
+            a = termios.tcgetattr(self.fd)
+        except termios.error as e:
+            os.close(self.fd)
+            raise LinkError(f"{path} is not a terminal: {e}")
+        a[0] &= ~(termios.IGNBRK | termios.BRKINT | termios.PARMRK | termios.ISTRIP |
+                  termios.INLCR | termios.IGNCR | termios.ICRNL | termios.IXON)
+        a[1] &= ~termios.OPOST
+        a[2] &= ~(termios.CSIZE | termios.PARENB | termios.CSTOPB)
+        a[2] |= termios.CS8 | termios.CREAD | termios.CLOCAL
+        a[3] &= ~(termios.ECHO | termios.ECHONL | termios.ICANON | termios.ISIG | termios.IEXTEN)
+        speed = getattr(termios, f"B{baud}", None)
+        if speed is None:
+            raise LinkError(f"baud {baud} not supported by termios")
+        a[4] = a[5] = speed
+        termios.tcsetattr(self.fd, termios.TCSANOW, a)
+        termios.tcflush(self.fd, termios.TCIFLUSH)  # nothing stale from before we opened
+
+    def read(self, timeout):
+        r, _, _ = select.select([self.fd], [], [], max(0.0, timeout))
+        if not r:
+            return b""
+        try:
+            data = os.read(self.fd, 65536)
+        except BlockingIOError:
+            return b""
+        except OSError as e:
+            raise LinkError(f"read: {e.strerror}")
+        if not data:
+            raise LinkError("the device closed")
+        return data
+
+    def write(self, data):
+        end = time.monotonic() + 5.0
+        while data:
+            try:
+                n = os.write(self.fd, data)
+                data = data[n:]
+            except BlockingIOError:
+                if time.monotonic() > end:
+                    raise LinkError("write timed out")
+                select.select([], [self.fd], [], 0.1)
+            except OSError as e:
+                raise LinkError(f"write: {e.strerror}")
+
+    def close(self):
+        os.close(self.fd)
+
+
+class SerialLink:
+    """A real serial device through pyserial (python3-serial)."""
+
+    def __init__(self, path, baud, serial):
+        try:
+            self.ser = serial.Serial(path, baud, timeout=0, write_timeout=5)
+        except (serial.SerialException, OSError) as e:
+            raise LinkError(f"cannot open {path}: {e}")
+        self.ser.reset_input_buffer()
+        self.serial = serial
+
+    def read(self, timeout):
+        end = time.monotonic() + timeout
+        while True:
+            try:
+                data = self.ser.read(self.ser.in_waiting or 1)
+            except self.serial.SerialException as e:
+                raise LinkError(f"read: {e}")
+            if data or time.monotonic() >= end:
+                return data
+            time.sleep(0.002)
+
+    def write(self, data):
+        try:
+            self.ser.write(data)
+        except self.serial.SerialException as e:
+            raise LinkError(f"write: {e}")
+
+    def close(self):
+        self.ser.close()
+
+
+class TcpLink:
+    def __init__(self, hostport):
+        host, _, port = hostport.rpartition(":")
+        try:
+            self.sock = socket.create_connection((host or "127.0.0.1", int(port)), timeout=5)
+        except (OSError, ValueError) as e:
+            raise LinkError(f"cannot connect to {hostport}: {e}")
+        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
+    def read(self, timeout):
+        r, _, _ = select.select([self.sock], [], [], max(0.0, timeout))
+        if not r:
+            return b""
+        try:
+            data = self.sock.recv(65536)
+        except OSError as e:
+            raise LinkError(f"recv: {e}")
+        if not data:
+            raise LinkError("the server closed the connection")
+        return data
+
+    def write(self, data):
+        try:
+            self.sock.sendall(data)
+        except OSError as e:
+            raise LinkError(f"send: {e}")
+
+    def close(self):
+        self.sock.close()
+
+
+def open_link(args):
+    if args.tcp:
+        return TcpLink(args.tcp)
+    path = args.port
+    if os.path.realpath(path).startswith("/dev/pts/"):
+        return FdLink(path, args.baud)
+    try:
+        import serial  # python3-serial
+    except ImportError:
+        print("wsp_client: python3-serial not found, opening the device with termios",
+              file=sys.stderr)
+        return FdLink(path, args.baud)
+    return SerialLink(path, args.baud, serial)
+
+
+# ---- session: commands, replies, telemetry ------------------------------------------------
+
+class Session:
+    def __init__(self, link, test_drop=(), test_corrupt=()):
+        self.link = link
+        self.buf = b""
+        self.pending = collections.deque()  # [cmd, body lines] awaiting their OK/ERR
+        self.done = {}                      # id -> (reply, body)
+        self.next_id = 0
+        self.on_sample = None               # called with each good telemetry Sample
+        self.checker = None                 # TelemetryChecker while recording
+        self.raw_log = None
+        self.test_drop, self.test_corrupt = set(test_drop), set(test_corrupt)
+
+    def send(self, cmd):
+        self.link.write((cmd + "\n").encode("ascii"))
+        ident = self.next_id
+        self.next_id += 1
+        self.pending.append([ident, cmd, []])
+        return ident
+
+    def pump(self, timeout):
+        data = self.link.read(timeout)
+        self.buf += data
+        while b"\n" in self.buf:
+            raw, self.buf = self.buf.split(b"\n", 1)
+            self.handle(raw.decode("latin-1").rstrip("\r"))
+        return bool(data)
+
+    def handle(self, line):
+        head, tlm = split_dollars(line)
+        if head.startswith("OK") or head.startswith("ERR"):
+            if self.pending:
+                ident, cmd, body = self.pending.popleft()
+                self.done[ident] = (head, body)
+                if head.startswith("ERR"):
+                    raise CommandError(cmd, head)
+            else:
+                print(f"wsp_client: unexpected reply: {head}", file=sys.stderr)
+        elif head.strip():
+            if self.pending:
+                self.pending[0][2].append(head)
+            elif self.checker:
+                self.checker.damaged()
+        for t in tlm:
+            self.telemetry(t)
+
+    def telemetry(self, text):
+        if self.checker is None:
+            return
+        seq = text.split(",", 2)[1] if text.count(",") >= 2 else ""
+        if seq.isdigit() and int(seq) in self.test_drop:
+            return
+        if seq.isdigit() and int(seq) in self.test_corrupt:
+            k = len(text) // 2
+            text = text[:k] + chr(ord(text[k]) ^ 0x01) + text[k + 1:]
+        if self.raw_log:
+            self.raw_log.write(text + "\r\n")
+        s = self.checker.feed(text)
+        if s is not None and self.on_sample:
+            self.on_sample(s)
+
+    def wait(self, ident, timeout=5.0):
+        end = time.monotonic() + timeout
+        while ident not in self.done:
+            left = end - time.monotonic()
+            if left <= 0:
+                raise LinkError("no reply to '%s' within %.0f s" %
+                                (next((p[1] for p in self.pending if p[0] == ident), "?"), timeout))
+            self.pump(min(left, 0.1))
+        return self.done.pop(ident)
+
+    def request(self, cmd, timeout=5.0):
+        return self.wait(self.send(cmd), timeout)
+
+    def sync(self):
+        """End any partial line on the other side, drop what is in flight, check the link."""
+        self.link.write(b"\r\n")
+        got = b""
+        end = time.monotonic() + 0.2
+        try:
+            while time.monotonic() < end:
+                got += self.link.read(0.05)
+        except LinkError as e:
+            said = [x.strip() for x in got.decode("latin-1").splitlines() if x.strip()]
+            raise LinkError(f"{e}" + (f" ({said[-1]})" if said else ""))
+        self.buf = b""
+        reply, _ = self.request("version", timeout=3.0)
+        return reply
+
+
+def read_scenario(path):
+    """Immediate lines and (t, command) events, as firmware/scenario.c reads a file."""
+    now, events = [], []
+    with open(path) as f:
+        for n, line in enumerate(f, 1):
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            w = line.split(None, 2)
+            if w[0] == "at":
+                if len(w) < 3:
+                    raise ValueError(f"{path}:{n}: at: missing command")
+                events.append((float(w[1]), w[2]))
+            else:
+                now.append(line)
+    events.sort(key=lambda e: e[0])  # stable: file order for equal times
+    return now, events
+
+
+def main_record(sess, args):
+    lines, events = read_scenario(args.scenario) if args.scenario else ([], [])
+    for kv in args.set:
+        name, eq, value = kv.partition("=")
+        if not eq:
+            raise ValueError(f"--set {kv}: expected NAME=VALUE")
+        lines.append(f"set {name} {value}")
+    sess.request("stream off")
+    sess.request("stop")
+    for line in lines:
+        sess.request(line)
+    sess.request(f"stream {args.rate:g}")
+    csv = open(args.csv, "w") if args.csv else None
+    st = {"n_cyl": None, "finished": False}
+
+    def on_sample(s):
+        if st["n_cyl"] is None:
+            st["n_cyl"] = sum(1 for c in s.valves if c != "-")
+            if csv:
+                csv.write(csv_header(st["n_cyl"]) + "\n")
+        if csv:
+            csv.write(csv_row(s, st["n_cyl"]) + "\n")
+        while events and events[0][0] * 1e6 <= s.t_us + 0.5:
+            sess.send(events.pop(0)[1])  # its reply is checked when it arrives
+        if s.status & TLM_FINISHED:
+            st["finished"] = True
+
+    checker = sess.checker = TelemetryChecker()
+    sess.on_sample = on_sample
+    sess.raw_log = open(args.raw, "w") if args.raw else None
+    rc = 0
+    try:
+        run_id = sess.send("run")
+        end = time.monotonic() + args.timeout
+        while not st["finished"]:
+            if time.monotonic() > end:
+                print(f"wsp_client: no end of run within {args.timeout:g} s", file=sys.stderr)
+                rc = 3
+                break
+            sess.pump(0.1)
+        if rc == 0:
+            sess.wait(run_id)
+    finally:
+        if csv:
+            csv.close()
+        if sess.raw_log:
+            sess.raw_log.close()
+        sess.checker = sess.on_sample = sess.raw_log = None
+    print(checker.report())
+    last = checker.last
+    if last is not None:
+        print("run: last_seq=%d t_end_s=%.6f x_end_m=%.3f v_end_kmh=%.3f status=%04X finished=%d" %
+              (last.seq, last.t_us / 1e6, last.x_mm / 1000.0, last.v_mm_s * 3.6e-3, last.status,
+               1 if last.status & TLM_FINISHED else 0))
+    if rc == 0:
+        reply, _ = sess.request("status")
+        fields = dict(w.split("=", 1) for w in reply.split() if "=" in w)
+        print(f"server: overruns={fields.get('overruns', '?')} "
+              f"tx_drops={fields.get('tx_drops', '?')}")
+    if rc == 0 and args.plot:
+        if not args.csv:
+            raise ValueError("--plot needs --csv")
+        plot(args.csv, args.plot, args.title or os.path.basename(args.scenario or "run"))
+    return rc
+
+
+# ---- plot -----------------------------------------------------------------------------------
+
+def plot(csv_path, png_path, title=""):
+    """Render csv_path (host-sim --csv columns) to png_path with tools/plot.gnuplot."""
+    with open(csv_path) as f:
+        header = f.readline().strip().split(",")
+    n_cyl = sum(1 for c in header if c.startswith("cyl") and c.endswith("_kPa"))
+    need = ["t_s", "v_train_kmh"] + [f"axle{i}_v_kmh" for i in range(1, AXLES + 1)]
+    missing = [c for c in need if c not in header]
+    if missing or n_cyl == 0:
+        raise ValueError(f"{csv_path}: not a host-sim CSV (missing {missing or 'cylK_kPa'})")
+
+    def q(s):
+        return "'" + s.replace("\\", "\\\\").replace("'", "''") + "'"
+
+    script = os.path.join(HERE, "plot.gnuplot")
+    cmd = ["gnuplot", "-e", f"infile={q(csv_path)}; outfile={q(png_path)}; ncyl={n_cyl}; "
+                            f"plottitle={q(title)}", script]
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    except FileNotFoundError:
+        raise LinkError("gnuplot not found (Debian: gnuplot-nox)")
+    if p.returncode != 0:
+        raise LinkError(f"gnuplot failed: {p.stderr.strip()}")
+
+
+# ---- command line ---------------------------------------------------------------------------
+
+def check_file(path):
+    c = TelemetryChecker()
+    with open(path, "rb") as f:
+        for raw in f.read().split(b"\n"):
+            line = raw.decode("latin-1").rstrip("\r")
+            head, tlm = split_dollars(line)
+            if head.strip():
+                c.damaged()
+            for t in tlm:
+                c.feed(t)
+    print(c.report())
+    return 0
+
+
+def parse_int_list(text):
+    return [int(x) for x in text.split(",") if x.strip()] if text else []
+
+
+def main(argv):
+    if argv and argv[0] == "plot":
+        ap = argparse.ArgumentParser(prog="wsp_client.py plot")
+        ap.add_argument("csv")
+        ap.add_argument("png")
+        ap.add_argument("--title", default=None)
+        a = ap.parse_args(argv[1:])
+        plot(a.csv, a.png, a.title if a.title is not None else os.path.basename(a.csv))
+        return 0
+    if argv and argv[0] == "check":
+        ap = argparse.ArgumentParser(prog="wsp_client.py check")
+        ap.add_argument("file")
+        return check_file(ap.parse_args(argv[1:]).file)
+    ap = argparse.ArgumentParser(prog="wsp_client.py", description=__doc__.split("\n")[0])
+    conn = ap.add_mutually_exclusive_group(required=True)
+    conn.add_argument("--port", help="serial device or pty path")
+    conn.add_argument("--tcp", metavar="HOST:PORT")
+    ap.add_argument("--baud", type=int, default=115200)
+    ap.add_argument("--cmd", action="append", default=[], help="send a command (repeatable)")
+    ap.add_argument("--scenario", help="scenario file (immediate lines, then `at` events)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--rate", type=float, default=50.0, help="telemetry rate, Hz of run time")
+    ap.add_argument("--csv", help="write the telemetry as CSV (host-sim --csv columns)")
+    ap.add_argument("--plot", metavar="FILE.png", help="plot the CSV when the run ends")
+    ap.add_argument("--title", help="plot title")
+    ap.add_argument("--timeout", type=float, default=300.0, help="wall seconds for the run")
+    ap.add_argument("--raw", help=argparse.SUPPRESS)  # keep the received telemetry lines
+    ap.add_argument("--test-drop", type=parse_int_list, default=[], help=argparse.SUPPRESS)
+    ap.add_argument("--test-corrupt", type=parse_int_list, default=[], help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    if a.plot and not a.csv:
+        ap.error("--plot needs --csv")
+    try:
+        link = open_link(a)
+    except LinkError as e:
+        print(f"wsp_client: {e}", file=sys.stderr)
+        return 4
+    sess = Session(link, a.test_drop, a.test_corrupt)
+    try:
+        sess.sync()
+        if a.cmd:
+            for cmd in a.cmd:
+                reply, body = sess.request(cmd)
+                for b in body:
+                    print(b)
+                print(reply)
+            return 0
+        return main_record(sess, a)
+    except CommandError as e:
+        print(f"wsp_client: command refused: {e}", file=sys.stderr)
+        return 1
+    except LinkError as e:
+        print(f"wsp_client: {e}", file=sys.stderr)
+        return 4
+    except (OSError, ValueError) as e:
+        print(f"wsp_client: {e}", file=sys.stderr)
+        return 2
+    finally:
+        link.close()
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except KeyboardInterrupt:
+        sys.exit(130)
