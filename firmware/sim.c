@@ -74,6 +74,7 @@ int sim_start(struct sim *s, const char **why)
     vdec_default_config(&dc, (uint32_t)c.n_cyl, SIM_TIMER_HZ);
     vdec_init(&s->dec, &dc, 0);
     s->ticks_per_step = ticks;
+    s->end_step = (uint64_t)((double)s->cfg.t_end / (double)p.dt + 0.5);
     s->fault_steps = 0;
     s->n_edges = 0;
     s->stream_every = stream_every(s->stream_hz, p.dt);
@@ -152,7 +153,7 @@ int sim_step(struct sim *s)
         }
         s->in.valve[v] = (enum valve_state)st;
     }
-    if ((s->cfg.stop_at_rest && s->stats.stopped) || sim_time_s(s) >= s->cfg.t_end) {
+    if ((s->cfg.stop_at_rest && s->stats.stopped) || s->state.step >= s->end_step) {
         s->running = 0;
         s->finished = 1;
     }

@@ -27,6 +27,7 @@ struct sim {
     struct tooth_engine tooth;
     struct vdec dec;
     uint64_t ticks_per_step;
+    uint64_t end_step;    /* sim.t_end in steps */
     uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
     int n_edges;
     struct tooth_edge edges[SIM_EDGE_CAP];

@@ -36,6 +36,7 @@ struct sweep {
     bool transition;   /* a fault change is due at the step start */
     bool has_next;
     bool next_is_transition;
+    bool planned;      /* outside its window: located this step (its window is renewed) */
 };
 
 static bool active(const struct tooth_config *c, uint32_t o)
@@ -59,6 +60,12 @@ static void locate(int64_t angle, uint32_t teeth, uint64_t phase, uint32_t *kl, 
     *kl = (q == 0u) ? 2u * teeth - 1u : q - 1u; /* q = 0: B's last half-tooth of the rev */
     *frac = (uint32_t)(u & LOW32);
 }
+
+/* The angles around `angle` that stay inside its half-tooth of output o, conservatively:
+ * R = floor((2^32 - 1) / 2N) under-estimates the raw units per scaled unit, so both ends lie
+ * inside the half-tooth [b_k, b_k+1) and a step ending inside crosses no boundary. Costs one
+ * 32-bit division, paid only on steps that emit edges. */
+static void set_window(struct tooth_engine *e, uint32_t o, int64_t angle);
 
 /* Level of half-tooth kl for an output driven from the angle. */
 static uint8_t angle_level(const struct tooth_fault *f, uint32_t kl, uint32_t teeth)
@@ -171,6 +178,11 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct sweep
             if (!active(&e->cfg, o)) {
                 continue;
             }
+            const struct tooth_output *cur = &e->out[o];
+            if (cur->win_ok && angle[a] >= cur->win_lo && angle[a] <= cur->win_hi) {
+                continue; /* inside its window: no boundary, no transition (see set_window) */
+            }
+            w->planned = true;
             const struct tooth_fault *f = &e->out[o].fault;
             uint32_t frac;
             w->teeth = effective_teeth(e, o);
@@ -196,6 +208,20 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct sweep
         }
     }
     return need;
+}
+
+static void set_window(struct tooth_engine *e, uint32_t o, int64_t angle)
+{
+    uint32_t teeth = effective_teeth(e, o);
+    uint32_t kl, frac;
+    locate(angle, teeth, (o & 1u) ? PHASE_B : 0u, &kl, &frac);
+    uint32_t r = 0xFFFFFFFFu / (2u * teeth);
+    uint64_t down = ((uint64_t)frac * r) >> 32;
+    uint64_t up = ((uint64_t)(uint32_t)(0xFFFFFFFFu - frac) * r) >> 32; /* HALF - 1 - frac */
+    struct tooth_output *out = &e->out[o];
+    out->win_lo = angle - (int64_t)down;
+    out->win_hi = angle + (int64_t)up;
+    out->win_ok = true;
 }
 
 static uint32_t bit_length32(uint32_t x)
@@ -236,6 +262,7 @@ int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int
             uint32_t kl, frac;
             locate(angle[o >> 1], cfg->teeth[o >> 1], (o & 1u) ? PHASE_B : 0u, &kl, &frac);
             out->level = angle_level(&out->fault, kl, cfg->teeth[o >> 1]);
+            set_window(e, o, angle[o >> 1]);
         }
     }
     return 0;
@@ -255,6 +282,7 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
     }
     e->out[output].fault = *f;
     e->out[output].rng = f->jitter_seed != 0u ? f->jitter_seed : SEED_FOR_ZERO;
+    e->out[output].win_ok = false; /* the next step plans in full (transition, new N) */
     return 0;
 }
 
@@ -277,6 +305,26 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     if (tick <= e->tick || tick - e->tick > TOOTH_MAX_STEP_TICKS) {
         return TOOTH_ERR_TIME;
     }
+    /* Fast path, most steps at 10 kHz: every output's new angle inside its window, so no
+     * boundary is crossed and (windows are dropped on fault changes) no transition is due. */
+    bool quiet = true;
+    for (uint32_t o = 0; o < 2u * e->cfg.axles && quiet; o++) {
+        const struct tooth_output *out = &e->out[o];
+        int64_t a = angle[o >> 1];
+        if (active(&e->cfg, o) && (!out->win_ok || a < out->win_lo || a > out->win_hi)) {
+            quiet = false;
+        }
+    }
+    if (quiet) {
+        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+            e->out[o].open = active(&e->cfg, o) && e->out[o].fault.drive == TOOTH_DRIVE_OPEN;
+        }
+        for (uint32_t a = 0; a < e->cfg.axles; a++) {
+            e->angle[a] = angle[a];
+        }
+        e->tick = tick;
+        return 0;
+    }
     int need = plan(e, angle, s);
     if (need < 0) {
         return need;
@@ -286,10 +334,13 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     }
     /* From here on the step cannot fail. */
     if (need == 0) {
-        /* No boundary crossed and no fault transition (most steps at 10 kHz): only the
-         * open-circuit flags and the step's end move. */
+        /* No boundary crossed and no fault transition (the window was stale or just short):
+         * only the open-circuit flags, the windows and the step's end move. */
         for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
             e->out[o].open = active(&e->cfg, o) && e->out[o].fault.drive == TOOTH_DRIVE_OPEN;
+            if (s[o].planned) {
+                set_window(e, o, angle[o >> 1]);
+            }
         }
         for (uint32_t a = 0; a < e->cfg.axles; a++) {
             e->angle[a] = angle[a];
@@ -351,6 +402,11 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
 
     for (uint32_t a = 0; a < e->cfg.axles; a++) {
         e->angle[a] = angle[a];
+    }
+    for (uint32_t o = 0; o < 2u * e->cfg.axles; o++) {
+        if (s[o].planned) {
+            set_window(e, o, angle[o >> 1]);
+        }
     }
     e->tick = tick;
     return n;

@@ -132,6 +132,8 @@ struct tooth_output {
     uint32_t rng;        /* xorshift32 state for jitter */
     uint8_t level;       /* current logical level, 0 or 1 */
     bool open;           /* open circuit applied by the last step: the HAL tri-states the pin */
+    bool win_ok;         /* [win_lo, win_hi] valid: angles of this axle that cross none of */
+    int64_t win_lo, win_hi; /* this output's boundaries (a conservative window, for speed) */
 };
 
 struct tooth_engine {

@@ -392,7 +392,10 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         s->out[i].n_wheel = n;
         s->out[i].brake_force = ws.torque * c->inv_disk_arm;
         s->out[i].v_wheel = r * s->w_ws[i];
-        s->angle[i] += (int64_t)(s->w_ws[i] * h * c->angle_per_rad);
+        /* |w h| stays below half a revolution per step for any physical spin (1570 rad/s at
+         * the largest step), so a 32-bit conversion (one instruction on the M4F, a library
+         * call for 64 bits) is exact here. */
+        s->angle[i] += (int32_t)(s->w_ws[i] * h * c->angle_per_rad);
     }
 
     /* 4. Carbody and bogies: symplectic Euler. */
@@ -415,7 +418,7 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
     for (int i = 0; i < PLANT_AXLES; i++) {
         s->dx_ws[i] += h * (s->v_ws[i] - s->v_body);
     }
-    s->x_pos += (int64_t)(s->v_body * h * c->pos_per_m);
+    s->x_pos += (int32_t)(s->v_body * h * c->pos_per_m); /* < 0.5 m per step: fits */
     s->step++;
 }
 
