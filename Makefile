@@ -82,8 +82,10 @@ integration-test: $(BUILD)/host-sim
 	$(PYTHON) tests/test_scenarios.py
 	$(PYTHON) tests/test_bench.py
 
-bench: $(BUILD)/host-sim
+# Native real-time factor, then the firmware's exact instruction counts under QEMU.
+bench: test-deps $(BUILD)/host-sim
 	@$(PYTHON) tools/bench.py $(BUILD)/host-sim
+	@$(MAKE) --no-print-directory bench-fw
 
 # Fragments add their own test targets to TEST_TARGETS (tests/integration.mk, hal/*/family.mk).
 TEST_TARGETS += unit-test integration-test hal-test qemu-selftest qemu-unit
