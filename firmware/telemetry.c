@@ -28,10 +28,17 @@ static void put_i64(struct tbuf *b, int64_t v)
     char tmp[24];
     int n = 0;
     uint64_t u = v < 0 ? (uint64_t)(-(v + 1)) + 1u : (uint64_t)v;
-    do {
+    /* Digits above 32 bits with 64-bit division (a library call on the M4), the rest with
+     * the 32-bit hardware divide: nearly every field fits in 32 bits. */
+    while (u > 0xFFFFFFFFu) {
         tmp[n++] = (char)('0' + u % 10u);
         u /= 10u;
-    } while (u);
+    }
+    uint32_t u32 = (uint32_t)u;
+    do {
+        tmp[n++] = (char)('0' + u32 % 10u);
+        u32 /= 10u;
+    } while (u32);
     put_c(b, ',');
     if (v < 0) put_c(b, '-');
     while (n) put_c(b, tmp[--n]);
