@@ -123,16 +123,6 @@ static void connector(const struct plant_conn *g, const struct kin *ka, const st
     l->my[b] += mb + g->ax_b * fz;
 }
 
-/* x += dx with the rounding error carried in *err (Kahan): speeds of 100 m/s change by
- * 1e-5 m/s per 10 us step, below a float ulp, so plain float sums drift by per cent. */
-static void add_compensated(float *x, float *err, float dx)
-{
-    float y = dx - *err;
-    float t = *x + y;
-    *err = (t - *x) - y;
-    *x = t;
-}
-
 /* The same for a group whose body b is a wheelset (no pitch, no vertical motion): the terms
  * of b's pitch and height are exact zeros there, so this gives identical results cheaper. */
 static void connector_ws(const struct plant_conn *g, const struct kin *ka, const struct kin *kb,
@@ -150,6 +140,16 @@ static void connector_ws(const struct plant_conn *g, const struct kin *ka, const
     l->my[a] += ma - g->ax_a * fz;
     l->fx[b] -= fx;
     l->fz[b] -= fz;
+}
+
+/* x += dx with the rounding error carried in *err (Kahan): speeds of 100 m/s change by
+ * 1e-5 m/s per 10 us step, below a float ulp, so plain float sums drift by per cent. */
+static void add_compensated(float *x, float *err, float dx)
+{
+    float y = dx - *err;
+    float t = *x + y;
+    *err = (t - *x) - y;
+    *x = t;
 }
 
 static int bogie_of_axle(int i) { return i / 2; }
