@@ -17,6 +17,12 @@ void vascu_default_config(struct vascu_config *c, uint32_t timer_hz, uint32_t te
     c->t_release_max = 4.0f;   /* WSP watchdog */
 }
 
+static float pitch_m(const struct vascu *u)
+{
+    const float PI = 3.14159265f;
+    return PI * u->cfg.diameter / (float)u->cfg.teeth;
+}
+
 void vascu_init(struct vascu *u, const struct vascu_config *c, float v0)
 {
     *u = (struct vascu){0};
@@ -29,6 +35,7 @@ void vascu_init(struct vascu *u, const struct vascu_config *c, float v0)
         u->v_prev[i] = v0;
     }
     u->v_ref = v0;
+    u->pitch_hz = pitch_m(u) * (float)c->timer_hz; /* tooth pitch x timer rate: m/s x ticks */
 }
 
 void vascu_pulse(struct vascu *u, uint32_t axle, uint64_t tick)
@@ -40,24 +47,26 @@ void vascu_pulse(struct vascu *u, uint32_t axle, uint64_t tick)
     u->last_rise[axle] = tick;
 }
 
-static float pitch_m(const struct vascu *u)
+
+/* Tick spans as float through 32 bits (one instruction on the M4F; spans above 51 s at
+ * 84 MHz mean a stopped wheel anyway, where the speed is 0 to float precision). */
+static float span_f(uint64_t ticks)
 {
-    const float PI = 3.14159265f;
-    return PI * u->cfg.diameter / (float)u->cfg.teeth;
+    return (float)(uint32_t)(ticks > 0xFFFFFFFFu ? 0xFFFFFFFFu : ticks);
 }
 
 static void measure(struct vascu *u, uint64_t now)
 {
-    const float hz = (float)u->cfg.timer_hz;
+    const float pitch_hz = u->pitch_hz;
     for (uint32_t i = 0; i < VASCU_AXLES; i++) {
         float v = u->v[i];
         if (u->period[i]) {
-            v = pitch_m(u) * hz / (float)u->period[i];
+            v = pitch_hz / span_f(u->period[i]);
         }
         /* No edge for longer than the last period: the wheel is slower than that period
          * says; bound the speed by one pitch over the time since the last edge. */
         if (u->last_rise[i] && now > u->last_rise[i]) {
-            float bound = pitch_m(u) * hz / (float)(now - u->last_rise[i]);
+            float bound = pitch_hz / span_f(now - u->last_rise[i]);
             if (bound < v) v = bound;
         } else if (!u->last_rise[i] && now > 2 * u->cycle_ticks * 20) {
             v = 0.0f; /* never saw a pulse in 0.2 s: stopped (or open circuit) */

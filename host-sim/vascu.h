@@ -57,6 +57,7 @@ struct vascu {
     uint32_t watchdog_trips;
     uint8_t hold_line[VASCU_VALVES], vent_line[VASCU_VALVES];
     uint64_t line_tick; /* tick of the control cycle that last changed a drive line */
+    float pitch_hz;     /* tooth pitch (m) times the timer rate: speed = pitch_hz / period */
 };
 
 void vascu_default_config(struct vascu_config *c, uint32_t timer_hz, uint32_t teeth,
