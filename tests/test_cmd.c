@@ -7,20 +7,7 @@
 #include "firmware/telemetry.h"
 #include "tests/check.h"
 
-static char outbuf[16384];
-static size_t outlen;
-
-static void capture(void *ctx, const char *text, size_t len)
-{
-    (void)ctx;
-    if (outlen + len < sizeof outbuf) {
-        memcpy(outbuf + outlen, text, len);
-        outlen += len;
-        outbuf[outlen] = '\0';
-    }
-}
-
-static const struct cmd_out out = {capture, NULL};
+#include "tests/capture.h"
 static struct sim s;
 
 static const char *exec(const char *line)

@@ -36,20 +36,7 @@ int hal_nvm_load(void *data, size_t cap, size_t *len)
     return HAL_OK;
 }
 
-static char outbuf[8192];
-static size_t outlen;
-
-static void capture(void *ctx, const char *text, size_t len)
-{
-    (void)ctx;
-    if (outlen + len < sizeof outbuf) {
-        memcpy(outbuf + outlen, text, len);
-        outlen += len;
-        outbuf[outlen] = '\0';
-    }
-}
-
-static const struct cmd_out out = {capture, NULL};
+#include "tests/capture.h"
 static struct sim s;
 static struct shell sh;
 

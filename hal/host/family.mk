@@ -5,7 +5,8 @@ ifndef HAL_HOST_FAMILY_MK
 HAL_HOST_FAMILY_MK := 1
 
 HAL_HOST_SRCS := hal/host/board.c hal/host/time.c hal/host/uart.c hal/host/nvm.c \
-                 hal/host/misc.c hal/common/vpin.c hal/common/crc32.c hal/common/nvmfmt.c
+                 hal/host/misc.c hal/common/vpin.c hal/common/crc32.c hal/common/nvmfmt.c \
+                 hal/common/fault_name.c
 HAL_HOST_CPPFLAGS := -D_POSIX_C_SOURCE=200809L
 HAL_HOST_CC ?= $(CC)
 HAL_HOST_FLAGS := -std=c11 $(HAL_HOST_CPPFLAGS) -O2 -g -Wall -Wextra -Werror -Wconversion \

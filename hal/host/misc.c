@@ -25,16 +25,6 @@ bool hal_fault_last(hal_fault_record_t *rec)
     return false;
 }
 void hal_fault_clear(void) {}
-const char *hal_fault_name(uint32_t vector)
-{
-    switch (vector) {
-    case HAL_FAULT_HARD: return "HardFault";
-    case HAL_FAULT_MEMMANAGE: return "MemManage";
-    case HAL_FAULT_BUS: return "BusFault";
-    case HAL_FAULT_USAGE: return "UsageFault";
-    default: return vector >= 16u ? "IRQ" : "Exception";
-    }
-}
 
 void hal_semihost_write0(const char *text) { fputs(text, stderr); }
 void hal_semihost_exit(int status) { exit(status); }

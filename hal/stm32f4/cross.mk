@@ -25,7 +25,7 @@ LINKER_SCRIPTS := $(wildcard linker/*.ld)
 # Shared chip-level pieces: what both the board and QEMU's STM32F405 model run.
 HAL_CORTEX_SRCS := hal/stm32f4/startup.c hal/stm32f4/clock.c hal/stm32f4/crit.c \
                    hal/stm32f4/step.c hal/stm32f4/fault.c hal/stm32f4/uart.c \
-                   hal/common/crc32.c hal/common/nvmfmt.c
+                   hal/common/crc32.c hal/common/nvmfmt.c hal/common/fault_name.c
 
 # "size" of an image, then a one-line summary against the chip (896 KB flash for code,
 # 128 KB RAM of which the stack takes 8 KB), then the same as key=value lines: flash_bytes

@@ -45,16 +45,6 @@ void hal_fault_clear(void)
     fault_rec.check = 0u;
 }
 
-const char *hal_fault_name(uint32_t vector)
-{
-    switch (vector) {
-    case HAL_FAULT_HARD: return "HardFault";
-    case HAL_FAULT_MEMMANAGE: return "MemManage";
-    case HAL_FAULT_BUS: return "BusFault";
-    case HAL_FAULT_USAGE: return "UsageFault";
-    default: return vector >= 16u ? "IRQ" : "Exception";
-    }
-}
 
 /* Images without pulse outputs (unit tests) have nothing to make safe. */
 __attribute__((weak)) void hal_plat_outputs_safe(void) {}
