@@ -157,11 +157,23 @@ static void advance(struct tooth_output *out, struct sweep *s, uint64_t t0, uint
 
 /* Per-output plan of a step from e->angle to angle[]; returns the edge bound or an error.
  * Reads the engine only. */
+/* A sweep with nothing to emit: the fields the step reads before anything else sets them
+ * (field by field: a whole-struct clear is a library memset, costly in the M4's step). */
+static void idle_sweep(struct sweep *w)
+{
+    w->left = 0u;
+    w->span = 0u;
+    w->inv = 0u;
+    w->transition = false;
+    w->has_next = false;
+    w->planned = false;
+}
+
 static int plan(const struct tooth_engine *e, const int64_t *angle, struct sweep *s)
 {
     int need = 0;
     for (uint32_t o = 2u * e->cfg.axles; o < TOOTH_MAX_OUTPUTS; o++) {
-        s[o] = (struct sweep){0}; /* outputs of absent axles; the others are set below */
+        idle_sweep(&s[o]); /* outputs of absent axles; the others are set below */
     }
     for (uint32_t a = 0; a < e->cfg.axles; a++) {
         /* two's-complement difference: right for any |advance| <= 2^31, even across an
@@ -174,7 +186,7 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct sweep
         }
         for (uint32_t o = 2u * a; o < 2u * a + 2u; o++) {
             struct sweep *w = &s[o];
-            *w = (struct sweep){0};
+            idle_sweep(w);
             if (!active(&e->cfg, o)) {
                 continue;
             }
