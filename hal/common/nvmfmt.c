@@ -1,4 +1,7 @@
 #include "hal/common/nvmfmt.h"
+
+#include <string.h>
+
 #include "hal/common/crc32.h"
 #include "hal/hal_status.h"
 
@@ -26,4 +29,23 @@ int nvmfmt_check_header(const nvmfmt_header_t *h, size_t max_len)
 int nvmfmt_check_data(const nvmfmt_header_t *h, const void *data)
 {
     return hal_crc32(0u, data, h->length) == h->crc ? HAL_OK : HAL_ERR_CRC;
+}
+
+int nvmfmt_load(const uint8_t *image, size_t max_len, void *data, size_t cap, size_t *len)
+{
+    nvmfmt_header_t h;
+    memcpy(&h, image, sizeof h); /* the image need not be word-aligned */
+    int rc = nvmfmt_check_header(&h, max_len);
+    if (rc != HAL_OK) {
+        return rc;
+    }
+    *len = h.length;
+    if (h.length > cap) {
+        return HAL_ERR_SIZE;
+    }
+    if (nvmfmt_check_data(&h, image + NVMFMT_HEADER_SIZE) != HAL_OK) {
+        return HAL_ERR_CRC;
+    }
+    memcpy(data, image + NVMFMT_HEADER_SIZE, h.length);
+    return HAL_OK;
 }

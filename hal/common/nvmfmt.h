@@ -27,4 +27,9 @@ int nvmfmt_check_header(const nvmfmt_header_t *h, size_t max_len);
 /* HAL_OK if data (h->length bytes) matches the header's CRC, else HAL_ERR_CRC. */
 int nvmfmt_check_data(const nvmfmt_header_t *h, const void *data);
 
+/* Read a stored image (header then data, at most max_len data bytes behind it) into data:
+ * what hal_nvm_load() does on every platform. Sets *len to the stored length once the header
+ * is intact; returns HAL_OK, HAL_ERR_EMPTY, HAL_ERR_CRC, or HAL_ERR_SIZE (longer than cap). */
+int nvmfmt_load(const uint8_t *image, size_t max_len, void *data, size_t cap, size_t *len);
+
 #endif

@@ -80,19 +80,5 @@ int hal_nvm_load(void *data, size_t cap, size_t *len)
     if (got < NVMFMT_HEADER_SIZE) {
         return got == 0u ? HAL_ERR_EMPTY : HAL_ERR_CRC;
     }
-    nvmfmt_header_t h;
-    memcpy(&h, image, sizeof h);
-    int rc = nvmfmt_check_header(&h, got - NVMFMT_HEADER_SIZE);
-    if (rc != HAL_OK) {
-        return rc;
-    }
-    *len = h.length;
-    if (h.length > cap) {
-        return HAL_ERR_SIZE;
-    }
-    if (nvmfmt_check_data(&h, image + NVMFMT_HEADER_SIZE) != HAL_OK) {
-        return HAL_ERR_CRC;
-    }
-    memcpy(data, image + NVMFMT_HEADER_SIZE, h.length);
-    return HAL_OK;
+    return nvmfmt_load(image, got - NVMFMT_HEADER_SIZE, data, cap, len);
 }

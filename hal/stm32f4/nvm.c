@@ -117,18 +117,5 @@ int hal_nvm_save(const void *data, size_t len)
 
 int hal_nvm_load(void *data, size_t cap, size_t *len)
 {
-    const nvmfmt_header_t *h = (const nvmfmt_header_t *)(const void *)__nvm_start;
-    int rc = nvmfmt_check_header(h, hal_nvm_capacity());
-    if (rc != HAL_OK) {
-        return rc;
-    }
-    *len = h->length;
-    if (h->length > cap) {
-        return HAL_ERR_SIZE;
-    }
-    if (nvmfmt_check_data(h, __nvm_start + NVMFMT_HEADER_SIZE) != HAL_OK) {
-        return HAL_ERR_CRC;
-    }
-    memcpy(data, __nvm_start + NVMFMT_HEADER_SIZE, h->length);
-    return HAL_OK;
+    return nvmfmt_load(__nvm_start, hal_nvm_capacity(), data, cap, len);
 }
