@@ -292,9 +292,16 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
     if (f->missing_count > n || (f->missing_count != 0u && f->missing_first >= n)) {
         return TOOTH_ERR_ARG;
     }
-    e->out[output].fault = *f;
-    e->out[output].rng = f->jitter_seed != 0u ? f->jitter_seed : SEED_FOR_ZERO;
-    e->out[output].win_ok = false; /* the next step plans in full (transition, new N) */
+    struct tooth_output *out = &e->out[output];
+    const struct tooth_fault *cur = &out->fault;
+    const bool same = f->drive == cur->drive && f->teeth == cur->teeth &&
+                      f->missing_first == cur->missing_first &&
+                      f->missing_count == cur->missing_count && f->jitter_ticks == cur->jitter_ticks;
+    out->fault = *f;
+    out->rng = f->jitter_seed != 0u ? f->jitter_seed : SEED_FOR_ZERO;
+    if (!same) {
+        out->win_ok = false; /* the next step plans in full (transition, new N) */
+    }
     return 0;
 }
 
