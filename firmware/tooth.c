@@ -1,42 +1,88 @@
 /* Tooth engine; conventions and contract in firmware/tooth.h.
  *
- * Arithmetic. Every output works in "2N-scaled" angle units: angle * 2N (N = its effective
+ * Scaled units. Every output works in "2N-scaled" angle units: angle * 2N (N = its effective
  * tooth count). In those units a half-tooth is exactly 2^32 long and channel B's quarter-tooth
- * lag is exactly 2^31, so all boundary positions and distances are exact integers; no rounding
- * happens anywhere except the final tick. Only the fraction of a revolution matters for the
- * level (2N half-teeth per revolution is even), and a step never exceeds half a revolution, so
- * the scaled quantities stay below 2^43 and the whole-revolution count is never multiplied.
+ * lag is exactly 2^31, so all boundary positions and distances are exact integers. Only the
+ * fraction of a revolution matters for the level (2N half-teeth per revolution is even): the
+ * scaled position within the revolution is 2N times the angle's low word, its high word the
+ * half-tooth and its low word the fraction of that half-tooth. A step never exceeds half a
+ * revolution, so its scaled advance D = 2N * |angle advance| fits 64 bits, and the step crosses
+ * as many boundaries as the high word of (start fraction + D), the fraction measured up from
+ * the half-tooth's start forwards and down from its end backwards: one 32x32->64 multiply-
+ * accumulate.
  *
- * Timing. A boundary at scaled distance d from the step-start angle is crossed at
- *     t0 + d * dt / D,   D = 2N * |angle advance|   (linear interpolation in the step).
- * The division is done once per output per step as a fixed-point reciprocal
- * inv = floor(dt * 2^s / D), s = 64 - bitlen(dt), so each edge costs a multiply and shifts:
- * d <= D gives d * inv <= dt * 2^s < 2^64 (no overflow; the rounding is done after a shift by
- * s - 1 so it cannot overflow either), and the truncation of inv costs at most
- * d / 2^s <= D * dt / 2^63 ticks, on top of the 0.5 of rounding to nearest. */
+ * Windows. Most steps at 10 kHz cross nothing. Each output keeps the range of raw angles that
+ * stay inside its current half-tooth (set_window); a step whose new angles all lie inside
+ * their outputs' windows costs a 64-bit subtraction and comparison per output. Only outputs
+ * outside their window are looked at; a fault change empties the window so that the next step
+ * looks at the output.
+ *
+ * Timing. A boundary at scaled distance x from the step-start angle is crossed at
+ *     t0 + x * dt / D   (linear interpolation in the step).
+ * The Cortex-M4F divides 64-bit integers in a library call of a hundred instructions or more
+ * but single-precision floats in one, so this is done in float: k = dt / D once per output and
+ * step, then per edge offset = x * k, rounded by adding 0.5 and truncating. x is the exact
+ * 32-bit distance to the step's first boundary plus a whole number of half-teeth (a multiple
+ * of 2^32, exact in float), so every operand is a rounding of an exact quantity of the same
+ * sign and the error is relative to the offset itself: the bound in tooth.h. Only + - * / and
+ * conversions between float and 32-bit integers appear, which IEEE 754 rounds the same way on
+ * every target (built with -ffp-contract=off): host and MCU emit identical ticks.
+ *
+ * Two ways through a step. In the usual one the outputs that leave their windows are healthy
+ * (no fault in force or being applied) and cross a boundary or two: run_direct() handles them
+ * in a single pass, writing each output's edges in turn, sorting them by insertion (next to
+ * nothing for so few) and updating the outputs once the whole step is known to qualify.
+ * Otherwise (faults, or many edges, where insertion would cost the square of their number)
+ * plan() first bounds the step's edges against the caller's capacity, then run_merged() lets
+ * each output's sweep yield its edges one at a time and takes the earliest pending one next. */
 #include "firmware/tooth.h"
 
-#define LOW32 0xFFFFFFFFu
-#define HALF_TOOTH ((uint64_t)1 << 32) /* one half-tooth, scaled units */
-#define PHASE_B ((uint64_t)1 << 31)    /* channel B lag: a quarter tooth, scaled units */
-#define SEED_FOR_ZERO 0x9E3779B9u      /* xorshift32 must never hold 0 */
+#define PHASE_B 0x80000000u        /* channel B lag: a quarter tooth, scaled units */
+#define HALF_TOOTH_F 4294967296.0f /* one half-tooth, scaled units (2^32, exact in float) */
+#define SEED_FOR_ZERO 0x9E3779B9u  /* xorshift32 must never hold 0 */
+#define DIRECT_MAX 8u              /* most edges a direct step takes (sorted by insertion) */
+#define INDIRECT (-1)              /* run_direct(): the step takes the merged way */
 
-/* One output's progress through the boundaries of the current step. */
+/* An output outside its window in a step that takes the merged way. */
+struct planned {
+    uint32_t mag;   /* |angle advance| of its axle, <= 2^31 */
+    uint32_t d0;    /* the step's boundaries lie at scaled distances d0 + m * 2^32 */
+    uint32_t m;     /*   from the start angle, m counting up from this value */
+    uint32_t left;  /* boundaries crossed that are edges (none under a drive fault) */
+    uint32_t frac1; /* fraction of its half-tooth the step ends at, for the new window */
+    uint8_t o;      /* output */
+    bool back;      /* the axle turns backwards */
+};
+
+/* The outputs a merged step attends to, in output order. */
+struct plan {
+    uint32_t count;
+    struct planned s[TOOTH_MAX_OUTPUTS];
+};
+
+/* What a direct step does to an output, kept until the whole step is known to be direct. */
+struct result {
+    uint64_t next;  /* earliest tick of the output's next edge */
+    uint32_t count; /* edges emitted */
+    uint32_t frac1; /* fraction of its half-tooth the step ends at, for the new window */
+    uint8_t o;      /* output */
+    uint8_t level;  /* after the step */
+    bool back;      /* the axle turns backwards */
+};
+
+/* An output's progress through the step's boundaries when edges are merged one at a time. */
 struct sweep {
-    uint64_t d;        /* scaled distance from the step-start angle to the next boundary */
-    uint64_t span;     /* D, the scaled angle advance of the step */
-    uint64_t inv;      /* ticks per scaled unit, fixed point (0: not computed) */
-    uint64_t next_tick;
-    uint32_t left;     /* boundaries not yet visited this step */
-    uint32_t kl;       /* half-tooth the output is in, 0..2N-1 */
-    uint32_t teeth;    /* effective N */
-    int8_t dir;        /* +1 forwards, -1 backwards */
-    uint8_t level;     /* level of half-tooth kl under the output's settings */
-    uint8_t next_level;
-    bool transition;   /* a fault change is due at the step start */
-    bool has_next;
-    bool next_is_transition;
-    bool planned;      /* outside its window: located this step (its window is renewed) */
+    const struct planned *pl;
+    uint64_t tick;   /* the pending edge */
+    uint64_t next;   /* earliest tick the output's next edge may take */
+    float k;         /* ticks per scaled unit this step, dt / D */
+    uint32_t m;      /* of the next boundary to visit */
+    uint32_t left;   /* boundaries still to visit */
+    uint32_t kl;     /* half-tooth reached (walked for missing teeth only) */
+    uint32_t edges;  /* edges emitted so far, */
+    uint32_t turned; /*   the angle-driven ones */
+    uint8_t level;   /* the output's level once the pending edge is out */
+    bool transition; /* the pending edge is the fault transition at the step start */
 };
 
 static bool active(const struct tooth_config *c, uint32_t o)
@@ -44,28 +90,73 @@ static bool active(const struct tooth_config *c, uint32_t o)
     return o < 2u * c->axles && ((o & 1u) == 0u || c->channel_b);
 }
 
-static uint32_t effective_teeth(const struct tooth_engine *e, uint32_t o)
+static uint32_t phase_of(uint32_t o)
 {
-    uint32_t n = e->out[o].fault.teeth;
-    return n != 0u ? n : e->cfg.teeth[o >> 1];
+    return (o & 1u) ? PHASE_B : 0u;
 }
 
-/* Half-tooth (mod 2N) containing `angle`, and the scaled distance from its start. */
-static void locate(int64_t angle, uint32_t teeth, uint64_t phase, uint32_t *kl, uint32_t *frac)
+/* Half-tooth 0..2N-1 containing an angle, from its fraction of a revolution (the low word). */
+static uint32_t locate(uint32_t rev_frac, uint32_t two_n, uint32_t phase)
 {
-    uint32_t f = (uint32_t)((uint64_t)angle & LOW32); /* fraction of a revolution */
-    /* +1 half-tooth keeps the sum non-negative under B's phase; q = half-tooth index + 1 */
-    uint64_t u = (uint64_t)(2u * teeth) * f + HALF_TOOTH - phase;
-    uint32_t q = (uint32_t)(u >> 32);
-    *kl = (q == 0u) ? 2u * teeth - 1u : q - 1u; /* q = 0: B's last half-tooth of the rev */
-    *frac = (uint32_t)(u & LOW32);
+    /* scaled position within the revolution, less B's lag (which wraps below zero in B's
+     * last half-tooth of the previous revolution: the high word is then all ones) */
+    uint32_t k = (uint32_t)(((uint64_t)two_n * rev_frac - phase) >> 32);
+    return k < two_n ? k : two_n - 1u;
 }
 
-/* The angles around `angle` that stay inside its half-tooth of output o, conservatively:
- * R = floor((2^32 - 1) / 2N) under-estimates the raw units per scaled unit, so both ends lie
- * inside the half-tooth [b_k, b_k+1) and a step ending inside crosses no boundary. Costs one
- * 32-bit division, paid only on steps that emit edges. */
-static void set_window(struct tooth_engine *e, uint32_t o, int64_t angle);
+/* The angles around `angle` (at fraction `frac` of its half-tooth) that stay inside that
+ * half-tooth, conservatively: r = floor((2^32 - 1) / 2N) under-estimates the raw units per
+ * scaled unit, so both ends lie inside the half-tooth [b_k, b_k+1), and a step ending inside
+ * crosses no boundary and (the window being under half a revolution) is within range. */
+static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
+{
+    const uint32_t down = (uint32_t)(((uint64_t)frac * out->r) >> 32);
+    const uint32_t up = (uint32_t)(((uint64_t)(uint32_t)~frac * out->r) >> 32); /* HALF-1-frac */
+    out->win_lo = (uint64_t)angle - down;
+    out->win_len = down + up + 1u;
+}
+
+/* In the window: one modular 64-bit subtraction (right across an int64 wrap too). */
+static bool inside(const struct tooth_output *out, int64_t angle)
+{
+    return (uint64_t)angle - out->win_lo < out->win_len;
+}
+
+/* The two's-complement advance of an angle in a step (right for any |advance| <= 2^31, even
+ * across an int64 wrap, which the level, periodic in 2^32, does not notice) as its magnitude
+ * and direction; false when it moved more than TOOTH_MAX_STEP_ANGLE. Backwards, fractions of
+ * half-teeth are measured down from the top (their complement, flip = all ones), so that
+ * either way the step adds mag * 2N to them. */
+static bool motion(int64_t a0, int64_t a1, uint32_t *mag, uint32_t *flip)
+{
+    const uint64_t adv = (uint64_t)a1 - (uint64_t)a0;
+    *flip = 0u - (uint32_t)(adv >> 63);
+    *mag = ((uint32_t)adv ^ *flip) - *flip;
+    return adv + TOOTH_MAX_STEP_ANGLE <= 2u * TOOTH_MAX_STEP_ANGLE;
+}
+
+/* The boundaries output o crosses in a step from angle a0 by mag (see motion()). */
+struct span {
+    uint32_t cross; /* how many */
+    uint32_t d0;    /* they lie at scaled distances d0 + m * 2^32 from the start angle, */
+    uint32_t m;     /*   m counting up from this value */
+    uint32_t frac1; /* fraction of its half-tooth the step ends at */
+};
+
+static struct span span_of(const struct tooth_output *out, uint32_t o, int64_t a0, uint32_t mag,
+                           uint32_t flip)
+{
+    const uint32_t frac0 = out->two_n * (uint32_t)a0 - phase_of(o); /* low word, scaled */
+    const uint64_t to = (uint64_t)out->two_n * mag + (frac0 ^ flip);
+    struct span s;
+    s.cross = (uint32_t)(to >> 32);
+    s.frac1 = (uint32_t)to ^ flip;
+    /* forwards the first boundary is the next half-tooth's start (2^32 away when the step
+     * starts on one), backwards the start of the step's own half-tooth */
+    s.d0 = flip != 0u ? frac0 : 0u - frac0;
+    s.m = (flip == 0u && frac0 == 0u) ? 1u : 0u;
+    return s;
+}
 
 /* Level of half-tooth kl for an output driven from the angle. */
 static uint8_t angle_level(const struct tooth_fault *f, uint32_t kl, uint32_t teeth)
@@ -97,6 +188,14 @@ static uint8_t target_level(const struct tooth_fault *f, uint32_t kl, uint32_t t
     }
 }
 
+/* A fault change is due to flip output o's level at the start of a step from angle a0. */
+static bool transition_due(const struct tooth_output *out, uint32_t o, uint32_t a0)
+{
+    return out->changed &&
+           target_level(&out->fault, locate(a0, out->two_n, phase_of(o)), out->two_n >> 1) !=
+               out->level;
+}
+
 static uint32_t xorshift32(uint32_t *s)
 {
     uint32_t x = *s;
@@ -107,11 +206,142 @@ static uint32_t xorshift32(uint32_t *s)
     return x;
 }
 
-/* Final tick of an angle-driven edge: jitter, then never before the step start nor on/before
- * the output's previous edge. */
-static uint64_t place(struct tooth_output *out, uint64_t nominal, uint64_t t0)
+/* Nominal tick offset from the step start of boundary d0 + m * 2^32: the crossing rounded to
+ * the nearest tick and, as the crossing itself, not past the step's end. */
+static uint32_t crossing(uint32_t d0, uint32_t m, float k, uint32_t dt)
 {
-    uint64_t lo = out->next_min > t0 ? out->next_min : t0;
+    uint32_t off = (uint32_t)(((float)d0 + (float)m * HALF_TOOTH_F) * k + 0.5f);
+    return off < dt ? off : dt;
+}
+
+/* An output's counters and state after a step that emitted `edges` edges, `turned` of them
+ * angle-driven, ending at `level` with the last edge just before `next`. */
+static void record(struct tooth_output *out, bool back, uint8_t level, uint32_t edges,
+                   uint32_t turned, uint64_t next)
+{
+    out->level = level;
+    out->edges += edges;
+    out->net += back ? -(int64_t)turned : (int64_t)turned;
+    out->next_min = next;
+}
+
+/* A direct step (see above) from e->angle to angle[] ending at `tick`: its edges in edges[]
+ * and their number, or INDIRECT with the engine unchanged. */
+static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
+                      struct tooth_edge *edges, size_t capacity)
+{
+    const uint32_t stride = e->cfg.channel_b ? 1u : 2u; /* the active outputs */
+    const uint64_t t0 = e->tick;
+    const uint32_t dt = (uint32_t)(tick - t0); /* <= TOOTH_MAX_STEP_TICKS, exact in float */
+    const uint32_t room = capacity < DIRECT_MAX ? (uint32_t)capacity : DIRECT_MAX;
+    struct result res[TOOTH_MAX_OUTPUTS];
+    uint32_t nr = 0u, n = 0u;
+    /* most steps end here: every active output inside its window */
+    uint32_t first = 0u;
+    for (const struct tooth_output *out = e->out;; first++, out += 2) {
+        if (first == e->cfg.axles) {
+            return 0;
+        }
+        const int64_t x = angle[first];
+        if (!inside(&out[0], x) || (e->cfg.channel_b && !inside(&out[1], x))) {
+            break;
+        }
+    }
+    for (uint32_t o = 2u * first; o < 2u * e->cfg.axles; o += stride) {
+        const struct tooth_output *out = &e->out[o];
+        const int64_t a1 = angle[o >> 1];
+        if (inside(out, a1)) {
+            continue; /* inside its window: no boundary, no fault change */
+        }
+        const int64_t a0 = e->angle[o >> 1];
+        uint32_t mag, flip;
+        if (!out->plain || out->changed || !motion(a0, a1, &mag, &flip)) {
+            return INDIRECT;
+        }
+        const struct span sp = span_of(out, o, a0, mag, flip);
+        if (sp.cross > room - n) {
+            return INDIRECT;
+        }
+        struct result *r = &res[nr++];
+        uint64_t next = out->next_min;
+        uint8_t level = out->level;
+        if (sp.cross != 0u) {
+            const float k = (float)dt / ((float)out->two_n * (float)mag);
+            next = next > t0 ? next : t0;
+            for (uint32_t j = 0u; j < sp.cross; j++) {
+                uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
+                t = t < next ? next : t;
+                level ^= 1u; /* every boundary of a healthy output is an edge */
+                edges[n].tick = t;
+                edges[n].output = (uint8_t)o;
+                edges[n].level = level;
+                n++;
+                next = t + 1u;
+            }
+        }
+        r->next = next;
+        r->count = sp.cross;
+        r->frac1 = sp.frac1;
+        r->o = (uint8_t)o;
+        r->level = level;
+        r->back = flip != 0u;
+    }
+    for (uint32_t i = 0u; i < nr; i++) {
+        const struct result *r = &res[i];
+        struct tooth_output *out = &e->out[r->o];
+        record(out, r->back, r->level, r->count, r->count, r->next);
+        set_window(out, angle[r->o >> 1], r->frac1);
+    }
+    /* stable: ties stay in output order */
+    for (uint32_t i = 1u; i < n; i++) {
+        const struct tooth_edge x = edges[i];
+        uint32_t j = i;
+        for (; j > 0u && edges[j - 1u].tick > x.tick; j--) {
+            edges[j] = edges[j - 1u];
+        }
+        edges[j] = x;
+    }
+    return (int)n;
+}
+
+/* The outputs outside their windows in a step from e->angle to angle[]; returns the edge
+ * bound or an error. Reads the engine only. */
+static int plan(const struct tooth_engine *e, const int64_t *angle, struct plan *p)
+{
+    const uint32_t stride = e->cfg.channel_b ? 1u : 2u;
+    int need = 0;
+    uint32_t n = 0u;
+    for (uint32_t o = 0u; o < 2u * e->cfg.axles; o += stride) {
+        const struct tooth_output *out = &e->out[o];
+        const int64_t a1 = angle[o >> 1];
+        if (inside(out, a1)) {
+            continue;
+        }
+        const int64_t a0 = e->angle[o >> 1];
+        uint32_t mag, flip;
+        if (!motion(a0, a1, &mag, &flip)) {
+            return TOOTH_ERR_RANGE;
+        }
+        const struct span sp = span_of(out, o, a0, mag, flip);
+        struct planned *pl = &p->s[n++];
+        pl->o = (uint8_t)o;
+        pl->back = flip != 0u;
+        pl->mag = mag;
+        pl->left = out->fault.drive == TOOTH_DRIVE_NORMAL ? sp.cross : 0u;
+        pl->frac1 = sp.frac1;
+        pl->d0 = sp.d0;
+        pl->m = sp.m;
+        need += (int)pl->left + (transition_due(out, o, (uint32_t)a0) ? 1 : 0);
+    }
+    p->count = n;
+    return need;
+}
+
+/* Final tick of an angle-driven edge at or after t0: jitter, then never before the step start
+ * nor on/before the output's previous edge. */
+static uint64_t place(struct tooth_output *out, const struct sweep *w, uint64_t nominal,
+                      uint64_t t0)
+{
     uint64_t t = nominal;
     uint32_t j = out->fault.jitter_ticks;
     if (j != 0u) {
@@ -121,131 +351,104 @@ static uint64_t place(struct tooth_output *out, uint64_t nominal, uint64_t t0)
             t += (uint64_t)(u - j);
         } else {
             uint64_t back = (uint64_t)(j - u);
-            t = t > back ? t - back : 0u;
+            t = t - t0 > back ? t - back : t0;
         }
     }
-    return t < lo ? lo : t;
+    return t < w->next ? w->next : t;
 }
 
-/* Visit boundaries until the next one that changes the level (missing teeth swallow some). */
-static void advance(struct tooth_output *out, struct sweep *s, uint64_t t0, uint32_t shift)
+/* Visits boundaries up to the next one that changes the level (missing teeth swallow some)
+ * and times its edge; false when the step has no more. */
+static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint32_t dt)
 {
-    s->has_next = false;
-    while (s->left != 0u) {
-        uint64_t d = s->d;
-        s->d += HALF_TOOTH;
-        s->left--;
-        if (s->dir > 0) {
-            s->kl = (s->kl + 1u == 2u * s->teeth) ? 0u : s->kl + 1u;
+    for (;;) {
+        if (w->left == 0u) {
+            return false;
+        }
+        w->left--;
+        w->m++;
+        if (out->fault.missing_count == 0u) {
+            w->level ^= 1u; /* every boundary flips the level */
+            break;
+        }
+        const uint32_t two_n = out->two_n;
+        if (!w->pl->back) {
+            w->kl = (w->kl + 1u == two_n) ? 0u : w->kl + 1u;
         } else {
-            s->kl = (s->kl == 0u) ? 2u * s->teeth - 1u : s->kl - 1u;
+            w->kl = (w->kl == 0u ? two_n : w->kl) - 1u;
         }
-        uint8_t lv = angle_level(&out->fault, s->kl, s->teeth);
-        if (lv == s->level) {
-            continue;
+        uint8_t lv = angle_level(&out->fault, w->kl, two_n >> 1);
+        if (lv != w->level) {
+            w->level = lv;
+            break;
         }
-        s->level = lv;
-        /* round to nearest: floor(x / 2^(s-1)) then halve with carry == floor(x/2^s + 1/2) */
-        uint64_t nominal = t0 + ((((d * s->inv) >> (shift - 1u)) + 1u) >> 1);
-        s->next_tick = place(out, nominal, t0);
-        s->next_level = lv;
-        s->next_is_transition = false;
-        s->has_next = true;
-        return;
     }
-}
-
-/* Per-output plan of a step from e->angle to angle[]; returns the edge bound or an error.
- * Reads the engine only. */
-/* A sweep with nothing to emit: the fields the step reads before anything else sets them
- * (field by field: a whole-struct clear is a library memset, costly in the M4's step). */
-static void idle_sweep(struct sweep *w)
-{
-    w->left = 0u;
-    w->span = 0u;
-    w->inv = 0u;
     w->transition = false;
-    w->has_next = false;
-    w->planned = false;
+    w->tick = place(out, w, t0 + crossing(w->pl->d0, w->m - 1u, w->k, dt), t0);
+    return true;
 }
 
-static int plan(const struct tooth_engine *e, const int64_t *angle, struct sweep *s)
+/* A merged step (see above): each output's fault change applied, its sweep
+ * started, then the earliest pending edge taken next, the lower output on a tie. */
+static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
+                      const struct plan *p, struct tooth_edge *edges)
 {
-    int need = 0;
-    for (uint32_t o = 2u * e->cfg.axles; o < TOOTH_MAX_OUTPUTS; o++) {
-        idle_sweep(&s[o]); /* outputs of absent axles; the others are set below */
-    }
-    for (uint32_t a = 0; a < e->cfg.axles; a++) {
-        /* two's-complement difference: right for any |advance| <= 2^31, even across an
-         * int64 wrap, which the level (periodic in 2^32) does not notice */
-        uint64_t adv = (uint64_t)angle[a] - (uint64_t)e->angle[a];
-        bool back = adv > ((uint64_t)1 << 63);
-        uint64_t mag = back ? (uint64_t)0 - adv : adv;
-        if (mag > TOOTH_MAX_STEP_ANGLE) {
-            return TOOTH_ERR_RANGE;
+    const uint64_t t0 = e->tick;
+    const uint32_t dt = (uint32_t)(tick - t0);
+    struct sweep ws[TOOTH_MAX_OUTPUTS];
+    struct sweep *pend[TOOTH_MAX_OUTPUTS]; /* the sweeps with an edge pending */
+    uint32_t np = 0u;
+    for (uint32_t i = 0u; i < p->count; i++) {
+        const struct planned *pl = &p->s[i];
+        const uint32_t a0 = (uint32_t)e->angle[pl->o >> 1];
+        struct sweep *w = &ws[i];
+        struct tooth_output *out = &e->out[pl->o];
+        w->pl = pl;
+        w->transition = transition_due(out, pl->o, a0);
+        out->changed = false;
+        out->open = out->fault.drive == TOOTH_DRIVE_OPEN;
+        set_window(out, angle[pl->o >> 1], pl->frac1);
+        w->next = out->next_min > t0 ? out->next_min : t0;
+        w->m = pl->m;
+        w->left = pl->left;
+        w->kl = locate(a0, out->two_n, phase_of(pl->o));
+        w->edges = 0u;
+        w->turned = 0u;
+        w->level = out->level ^ (w->transition ? 1u : 0u); /* that of half-tooth kl */
+        if (w->left != 0u) {
+            w->k = (float)dt / ((float)out->two_n * (float)pl->mag);
         }
-        for (uint32_t o = 2u * a; o < 2u * a + 2u; o++) {
-            struct sweep *w = &s[o];
-            idle_sweep(w);
-            if (!active(&e->cfg, o)) {
-                continue;
-            }
-            const struct tooth_output *cur = &e->out[o];
-            if (cur->win_ok && angle[a] >= cur->win_lo && angle[a] <= cur->win_hi) {
-                continue; /* inside its window: no boundary, no transition (see set_window) */
-            }
-            w->planned = true;
-            const struct tooth_fault *f = &e->out[o].fault;
-            uint32_t frac;
-            w->teeth = effective_teeth(e, o);
-            locate(e->angle[a], w->teeth, (o & 1u) ? PHASE_B : 0u, &w->kl, &frac);
-            w->level = target_level(f, w->kl, w->teeth);
-            w->transition = w->level != e->out[o].level;
-            w->inv = 0u;
-            w->span = (uint64_t)(2u * w->teeth) * mag;
-            if (f->drive == TOOTH_DRIVE_NORMAL && mag != 0u) {
-                if (!back) {
-                    /* boundaries (scaled multiples of 2^32) in (x0, x0 + D] */
-                    w->left = (uint32_t)(((uint64_t)frac + w->span) >> 32);
-                    w->d = HALF_TOOTH - frac;
-                    w->dir = 1;
-                } else {
-                    /* boundaries in (x0 - D, x0]: the first is the start of our half-tooth */
-                    w->left = w->span > frac ? (uint32_t)((w->span - frac + LOW32) >> 32) : 0u;
-                    w->d = frac;
-                    w->dir = -1;
-                }
-            }
-            need += (int)w->left + (w->transition ? 1 : 0);
+        if (w->transition) {
+            w->tick = w->next;
+            pend[np++] = w;
+        } else if (advance(out, w, t0, dt)) {
+            pend[np++] = w;
         }
     }
-    return need;
-}
-
-static void set_window(struct tooth_engine *e, uint32_t o, int64_t angle)
-{
-    uint32_t teeth = effective_teeth(e, o);
-    uint32_t kl, frac;
-    locate(angle, teeth, (o & 1u) ? PHASE_B : 0u, &kl, &frac);
-    uint32_t r = 0xFFFFFFFFu / (2u * teeth);
-    uint64_t down = ((uint64_t)frac * r) >> 32;
-    uint64_t up = ((uint64_t)(uint32_t)(0xFFFFFFFFu - frac) * r) >> 32; /* HALF - 1 - frac */
-    struct tooth_output *out = &e->out[o];
-    out->win_lo = angle - (int64_t)down;
-    out->win_hi = angle + (int64_t)up;
-    out->win_ok = true;
-}
-
-static uint32_t bit_length32(uint32_t x)
-{
-    uint32_t n = 0u;
-    for (uint32_t step = 16u; step != 0u; step >>= 1) {
-        if ((x >> step) != 0u) {
-            x >>= step;
-            n += step;
+    int n = 0;
+    while (np != 0u) {
+        uint32_t best = 0u;
+        for (uint32_t j = 1u; j < np; j++) {
+            const struct sweep *c = pend[j], *b = pend[best];
+            if (c->tick < b->tick || (c->tick == b->tick && c->pl->o < b->pl->o)) {
+                best = j;
+            }
+        }
+        struct sweep *w = pend[best];
+        struct tooth_output *out = &e->out[w->pl->o];
+        edges[n].tick = w->tick;
+        edges[n].output = w->pl->o;
+        edges[n].level = w->level;
+        n++;
+        w->edges++;
+        w->turned += w->transition ? 0u : 1u;
+        w->next = w->tick + 1u;
+        if (!advance(out, w, t0, dt)) {
+            record(out, w->pl->back, w->level, w->edges, w->turned, w->next);
+            pend[best] = pend[--np]; /* order in pend[] does not matter */
         }
     }
-    return n + x; /* x is now 0 or 1 */
+    return n;
 }
 
 int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int64_t *angle,
@@ -271,10 +474,13 @@ int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int
         out->rng = SEED_FOR_ZERO;
         out->next_min = tick;
         if (active(cfg, o)) {
-            uint32_t kl, frac;
-            locate(angle[o >> 1], cfg->teeth[o >> 1], (o & 1u) ? PHASE_B : 0u, &kl, &frac);
-            out->level = angle_level(&out->fault, kl, cfg->teeth[o >> 1]);
-            set_window(e, o, angle[o >> 1]);
+            const uint32_t a = (uint32_t)angle[o >> 1];
+            out->two_n = 2u * cfg->teeth[o >> 1];
+            out->r = 0xFFFFFFFFu / out->two_n;
+            out->level = angle_level(&out->fault, locate(a, out->two_n, phase_of(o)),
+                                     cfg->teeth[o >> 1]);
+            out->plain = true;
+            set_window(out, angle[o >> 1], out->two_n * a - phase_of(o));
         }
     }
     return 0;
@@ -299,133 +505,50 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
                       f->missing_count == cur->missing_count && f->jitter_ticks == cur->jitter_ticks;
     out->fault = *f;
     out->rng = f->jitter_seed != 0u ? f->jitter_seed : SEED_FOR_ZERO;
-    if (!same) {
-        out->win_ok = false; /* the next step plans in full (transition, new N) */
+    if (same && !out->changed) {
+        return 0; /* as in force: only the jitter sequence restarts */
     }
+    out->two_n = 2u * n;
+    out->r = 0xFFFFFFFFu / out->two_n;
+    out->plain = f->drive == TOOTH_DRIVE_NORMAL && f->missing_count == 0u && f->jitter_ticks == 0u;
+    out->changed = true;
+    /* an empty window: the next step looks at the output (transition, open flag, new N) */
+    out->win_len = 0u;
     return 0;
 }
 
 int tooth_step_need(const struct tooth_engine *e, const int64_t *angle)
 {
-    struct sweep s[TOOTH_MAX_OUTPUTS];
+    struct plan p;
     if (e == NULL || angle == NULL) {
         return TOOTH_ERR_ARG;
     }
-    return plan(e, angle, s);
+    return plan(e, angle, &p);
 }
 
 int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
                struct tooth_edge *edges, size_t capacity)
 {
-    struct sweep s[TOOTH_MAX_OUTPUTS];
     if (e == NULL || angle == NULL || (edges == NULL && capacity != 0u)) {
         return TOOTH_ERR_ARG;
     }
     if (tick <= e->tick || tick - e->tick > TOOTH_MAX_STEP_TICKS) {
         return TOOTH_ERR_TIME;
     }
-    /* Fast path, most steps at 10 kHz: every output's new angle inside its window, so no
-     * boundary is crossed and (windows are dropped on fault changes) no transition is due. */
-    bool quiet = true;
-    for (uint32_t o = 0; o < 2u * e->cfg.axles && quiet; o++) {
-        const struct tooth_output *out = &e->out[o];
-        int64_t a = angle[o >> 1];
-        if (active(&e->cfg, o) && (!out->win_ok || a < out->win_lo || a > out->win_hi)) {
-            quiet = false;
+    int n = run_direct(e, angle, tick, edges, capacity);
+    if (n == INDIRECT) {
+        struct plan p;
+        n = plan(e, angle, &p);
+        if (n < 0) {
+            return n;
         }
+        if ((size_t)n > capacity) {
+            return TOOTH_ERR_CAPACITY;
+        }
+        n = run_merged(e, angle, tick, &p, edges); /* cannot fail */
     }
-    if (quiet) {
-        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-            e->out[o].open = active(&e->cfg, o) && e->out[o].fault.drive == TOOTH_DRIVE_OPEN;
-        }
-        for (uint32_t a = 0; a < e->cfg.axles; a++) {
-            e->angle[a] = angle[a];
-        }
-        e->tick = tick;
-        return 0;
-    }
-    int need = plan(e, angle, s);
-    if (need < 0) {
-        return need;
-    }
-    if ((size_t)need > capacity) {
-        return TOOTH_ERR_CAPACITY;
-    }
-    /* From here on the step cannot fail. */
-    if (need == 0) {
-        /* No boundary crossed and no fault transition (the window was stale or just short):
-         * only the open-circuit flags, the windows and the step's end move. */
-        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-            e->out[o].open = active(&e->cfg, o) && e->out[o].fault.drive == TOOTH_DRIVE_OPEN;
-            if (s[o].planned) {
-                set_window(e, o, angle[o >> 1]);
-            }
-        }
-        for (uint32_t a = 0; a < e->cfg.axles; a++) {
-            e->angle[a] = angle[a];
-        }
-        e->tick = tick;
-        return 0;
-    }
-    const uint64_t t0 = e->tick;
-    const uint64_t dt = tick - t0;
-    const uint32_t shift = 64u - bit_length32((uint32_t)dt); /* 32..63 */
-
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        struct sweep *w = &s[o];
-        if (!active(&e->cfg, o)) {
-            continue;
-        }
-        e->out[o].open = e->out[o].fault.drive == TOOTH_DRIVE_OPEN;
-        if (w->left != 0u) {
-            /* B shares A's advance; same N means the same reciprocal, saving the division */
-            bool reuse = (o & 1u) && s[o - 1u].inv != 0u && s[o - 1u].span == w->span;
-            w->inv = reuse ? s[o - 1u].inv : (dt << shift) / w->span;
-        }
-        if (w->transition) {
-            w->has_next = true;
-            w->next_is_transition = true;
-            w->next_level = w->level;
-            w->next_tick = e->out[o].next_min > t0 ? e->out[o].next_min : t0;
-        } else {
-            advance(&e->out[o], w, t0, shift);
-        }
-    }
-
-    /* Merge the per-output sequences (each already in tick order) into one. */
-    int n = 0;
-    for (;;) {
-        uint32_t best = TOOTH_MAX_OUTPUTS;
-        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-            if (s[o].has_next && (best == TOOTH_MAX_OUTPUTS || s[o].next_tick < s[best].next_tick)) {
-                best = o;
-            }
-        }
-        if (best == TOOTH_MAX_OUTPUTS) {
-            break;
-        }
-        struct sweep *w = &s[best];
-        struct tooth_output *out = &e->out[best];
-        edges[n].tick = w->next_tick;
-        edges[n].output = (uint8_t)best;
-        edges[n].level = w->next_level;
-        n++;
-        out->level = w->next_level;
-        out->edges++;
-        if (!w->next_is_transition) {
-            out->net += w->dir;
-        }
-        out->next_min = w->next_tick + 1u;
-        advance(out, w, t0, shift);
-    }
-
     for (uint32_t a = 0; a < e->cfg.axles; a++) {
         e->angle[a] = angle[a];
-    }
-    for (uint32_t o = 0; o < 2u * e->cfg.axles; o++) {
-        if (s[o].planned) {
-            set_window(e, o, angle[o >> 1]);
-        }
     }
     e->tick = tick;
     return n;

@@ -32,10 +32,11 @@
  *   Per step every level change of every active output is emitted into the caller's array,
  *   sorted by tick (ties: lower output first; across calls only per output, as jitter may put
  *   an edge up to J ticks after its step's end). Tick = exact interpolated crossing rounded to
- *   the nearest tick; the error is at most 0.5 + 2N*|d_angle|*dt/2^63 ticks, dt = step length
- *   in ticks (the second term is the per-step fixed-point reciprocal: at 41 rev/s with 1 ms
- *   steps at 84 MHz it is 4e-4 tick for N = 120 and 3.2e-3 for N = 1000). Every crossing of a
- *   step lies in [step start, step end].
+ *   the nearest tick, the interpolation done in single precision: the error is at most
+ *   0.5 + dt/2^21 ticks, dt = step length in ticks (the second term is float rounding, relative
+ *   to the crossing's offset in the step: 0.004 tick for 100 us steps at 84 MHz, 0.04 for 1 ms,
+ *   8 for the longest step). Every crossing of a step lies in [step start, step end], and so
+ *   does its nominal tick.
  *   Ticks of one output strictly increase over the whole run: an edge that would land on or
  *   before its output's previous edge is moved to previous + 1 (only happens with jitter, or
  *   if the wheel reverses exactly on a boundary, which gives a one-tick pulse, or at rates no
@@ -62,9 +63,15 @@
  *   therefore returns the output to the exact angle-derived level with at most one edge, and
  *   exact edges from then on. Transition edges count in `edges` but not in `net`.
  *
- * Cost per step on a Cortex-M4F: per axle that crosses a boundary, one 64-bit division (the
- * reciprocal of the angle advance; channel B reuses A's unless its tooth count differs); per
- * edge one 64x64 multiply, a shift and a merge over at most 8 outputs. No floating point. */
+ * Cost per step on a Cortex-M4F, in instructions (QEMU -icount; 4 axles of N = 100, channel A
+ * only, 10 kHz steps of an emergency stop from 100 km/h): no library calls and no 64-bit
+ * division; a step in which no output leaves its window of angles that cross none of its
+ * boundaries, 55 % of them here, costs ~135 (a 64-bit subtraction and comparison per output);
+ * one output crossing a boundary ~365, each further one ~200 (one float division per such
+ * output, a few float operations per edge, edges sorted by insertion). Mean 293, worst 997
+ * (all four axles crossing in one step). Steps in which an output leaving its window has a
+ * fault in force or being applied, or with more than 8 edges, merge the outputs' edges one at
+ * a time: ~620 for one output crossing, ~1630 for four (missing-teeth faults). */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
@@ -77,10 +84,11 @@
 #define TOOTH_MAX_OUTPUTS (2u * TOOTH_MAX_AXLES)
 #define TOOTH_TEETH_MIN 1u
 #define TOOTH_TEETH_MAX 1000u
-/* Per-step limits: half a revolution (5000 rev/s at 100 us steps) and 2^32-1 ticks (51 s at
- * 84 MHz) keep every intermediate product inside 64 bits. */
+/* Per-step limits: half a revolution (5000 rev/s at 100 us steps) keeps the crossing count
+ * below 2N and the advance in 32 bits; 2^24 ticks (0.2 s at 84 MHz) keep the step length
+ * exact in single precision and every tick offset within a step in 32 bits. */
 #define TOOTH_MAX_STEP_ANGLE ((uint64_t)1 << 31)
-#define TOOTH_MAX_STEP_TICKS (((uint64_t)1 << 32) - 1u)
+#define TOOTH_MAX_STEP_TICKS ((uint64_t)1 << 24)
 #define TOOTH_JITTER_MAX ((uint32_t)1 << 24) /* ticks; 0.2 s at 84 MHz */
 
 /* Return codes (negative); a failing call changes nothing. */
@@ -129,11 +137,16 @@ struct tooth_output {
     uint64_t edges;      /* cumulative edges emitted, both directions and fault transitions */
     int64_t net;         /* angle-driven edges, +1 forwards, -1 backwards */
     uint64_t next_min;   /* earliest tick the next edge may take (previous edge + 1) */
+    uint64_t win_lo;     /* angles win_lo .. win_lo + win_len - 1 (mod 2^64) of this axle */
+    uint32_t win_len;    /*   cross none of this output's boundaries (a conservative window,
+                             for speed; empty after a fault change) */
+    uint32_t two_n;      /* 2N, N the effective tooth count (follows the fault's) */
+    uint32_t r;          /* floor((2^32 - 1) / 2N), for the window */
     uint32_t rng;        /* xorshift32 state for jitter */
     uint8_t level;       /* current logical level, 0 or 1 */
+    bool plain;          /* no drive fault, missing teeth or jitter: every boundary an edge */
+    bool changed;        /* fault set since the last step: the next one applies it */
     bool open;           /* open circuit applied by the last step: the HAL tri-states the pin */
-    bool win_ok;         /* [win_lo, win_hi] valid: angles of this axle that cross none of */
-    int64_t win_lo, win_hi; /* this output's boundaries (a conservative window, for speed) */
 };
 
 struct tooth_engine {

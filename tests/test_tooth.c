@@ -21,12 +21,12 @@
 #else
 #define TEST_SCALE 1
 #endif
-/* Per-edge bound documented in tooth.h: 0.5 for rounding to the nearest tick, plus
- * D*dt/2^63 for the per-step reciprocal (D = 2N |d_angle|); the double-precision reference
- * itself is good to ~1e-11 tick (53-bit quotient times dt < 2^17), allowed as 1e-9. */
-static double tick_tol(double span_scaled, double dt)
+/* Per-edge bound documented in tooth.h: 0.5 for rounding to the nearest tick, plus dt/2^21
+ * for the single-precision interpolation; the double-precision reference itself is good to
+ * ~1e-9 tick (53-bit quotient times dt <= 2^24), allowed as 1e-8. */
+static double tick_tol(double dt)
 {
-    return 0.5 + span_scaled * dt / 9223372036854775808.0 + 1e-9;
+    return 0.5 + dt / 2097152.0 + 1e-8;
 }
 
 /* ---------------------------------------------------------------- reference model */
@@ -300,7 +300,7 @@ static int h_step(struct harness *h, const int64_t *angle, uint64_t tick, size_t
             int64_t k0 = ref_k(r, a0), k1 = ref_k(r, a1);
             int64_t two_n = 2 * (int64_t)ref_teeth(r);
             double den = (double)(two_n * (a1 - a0));
-            double tol = tick_tol(fabs(den), dt);
+            double tol = tick_tol(dt);
             int64_t dir = k1 > k0 ? 1 : -1;
             for (int64_t j = (dir > 0 ? k0 + 1 : k0); j != (dir > 0 ? k1 + 1 : k1); j += dir) {
                 /* boundary j = start of half-tooth j; arriving in j forwards or j-1 backwards */
@@ -820,10 +820,23 @@ static void test_capacity_and_errors(void)
     CHECK(memcmp(&saved, &h->e, sizeof saved) == 0);
     /* retry with enough room works and is exact */
     CHECK(h_step(h, ang, h->tick + 8400, (size_t)need) >= 100 && h->mismatches == 0);
-    /* time must advance; at most TOOTH_MAX_STEP_TICKS per step */
+    /* time must advance; at most TOOTH_MAX_STEP_TICKS (2^24, 0.2 s) per step */
     memcpy(&saved, &h->e, sizeof saved);
     CHECK(tooth_step(&h->e, ang, h->tick, small, 8) == TOOTH_ERR_TIME);
     CHECK(tooth_step(&h->e, ang, h->tick + TOOTH_MAX_STEP_TICKS + 1, small, 8) == TOOTH_ERR_TIME);
+    CHECK(memcmp(&saved, &h->e, sizeof saved) == 0);
+    /* steps of exactly the limit, crossing a few boundaries and then many: every edge within
+     * its bound, 0.5 + 2^24/2^21 = 8.5 ticks here (checked per edge). They stay out of the
+     * statistics at the end, which are about steps of at most 1 ms. */
+    const struct err_stats keep = g_err;
+    ang[0] += TOOTH_ONE_REV / 160; /* one half-tooth of N = 80: one boundary on A and on B */
+    ang[1] -= TOOTH_ONE_REV / 160;
+    CHECK(h_step(h, ang, h->tick + TOOTH_MAX_STEP_TICKS, EDGE_BUF) >= 4 && h->mismatches == 0);
+    ang[0] -= TOOTH_ONE_REV / 8;
+    ang[1] += TOOTH_ONE_REV / 3;
+    CHECK(h_step(h, ang, h->tick + TOOTH_MAX_STEP_TICKS, EDGE_BUF) >= 100 && h->mismatches == 0);
+    g_err = keep;
+    memcpy(&saved, &h->e, sizeof saved);
     /* more than half a revolution per step is refused (either direction) */
     int64_t far[2] = {ang[0] + TOOTH_ONE_REV / 2 + 1, ang[1]};
     CHECK(tooth_step(&h->e, far, h->tick + 8400, h->buf, EDGE_BUF) == TOOTH_ERR_RANGE);
@@ -911,7 +924,7 @@ int main(void)
     }
     printf("\n");
     /* the brief's bound, one tick; each edge was already held to its own documented bound
-     * 0.5 + D*dt/2^63 (mismatch otherwise), and the stops' worst case is 0.5 + 4e-4 */
+     * 0.5 + dt/2^21 (mismatch otherwise), for the longest steps here (1 ms) 0.54 */
     CHECK(g_err.max_abs <= 1.0);
     /* and uniformly spread: mean |err| of a uniform rounding error is 0.25, each 0.1 bin
      * holds 20 %, with millions of edges both within a percent; unbiased (mean err ~ 0) */
