@@ -106,14 +106,14 @@ static uint32_t locate(uint32_t rev_frac, uint32_t two_n, uint32_t phase)
 
 /* The angles around `angle` (at fraction `frac` of its half-tooth) that stay inside that
  * half-tooth, conservatively: r = floor((2^32 - 1) / 2N) under-estimates the raw units per
- * scaled unit, so both ends lie inside the half-tooth [b_k, b_k+1), and a step ending inside
- * crosses no boundary and (the window being under half a revolution) is within range. */
+ * scaled unit, so the window down = floor(frac * r / 2^32) below and r - 2 - down above lies
+ * inside the half-tooth [b_k, b_k+1) (r - 2 - down <= floor((2^32 - 1 - frac) * r / 2^32), as
+ * the two floors add up to at least r - 2), and a step ending inside crosses no boundary and
+ * (the window being under half a revolution) is within range. */
 static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
 {
-    const uint32_t down = (uint32_t)(((uint64_t)frac * out->r) >> 32);
-    const uint32_t up = (uint32_t)(((uint64_t)(uint32_t)~frac * out->r) >> 32); /* HALF-1-frac */
-    out->win_lo = (uint64_t)angle - down;
-    out->win_len = down + up + 1u;
+    out->win_lo = (uint64_t)angle - (uint32_t)(((uint64_t)frac * out->r) >> 32);
+    out->win_len = out->r - 1u;
 }
 
 /* In the window: one modular 64-bit subtraction (right across an int64 wrap too). */
@@ -255,7 +255,7 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         }
         const int64_t a0 = e->angle[o >> 1];
         uint32_t mag, flip;
-        if (!out->plain || out->changed || !motion(a0, a1, &mag, &flip)) {
+        if (!out->plain || !motion(a0, a1, &mag, &flip)) {
             return INDIRECT;
         }
         const struct span sp = span_of(out, o, a0, mag, flip);
@@ -263,11 +263,10 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
             return INDIRECT;
         }
         struct result *r = &res[nr++];
-        uint64_t next = out->next_min;
+        uint64_t next = out->next_min; /* edges are at or after t0 anyway */
         uint8_t level = out->level;
         if (sp.cross != 0u) {
             const float k = (float)dt / ((float)out->two_n * (float)mag);
-            next = next > t0 ? next : t0;
             for (uint32_t j = 0u; j < sp.cross; j++) {
                 uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
                 t = t < next ? next : t;
@@ -388,8 +387,8 @@ static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint
     return true;
 }
 
-/* A merged step (see above): each output's fault change applied, its sweep
- * started, then the earliest pending edge taken next, the lower output on a tie. */
+/* A merged step (see above), planned and within capacity: each output's fault change applied,
+ * its sweep started, then the earliest pending edge taken next, the lower output on a tie. */
 static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
                       const struct plan *p, struct tooth_edge *edges)
 {
@@ -405,8 +404,13 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         struct tooth_output *out = &e->out[pl->o];
         w->pl = pl;
         w->transition = transition_due(out, pl->o, a0);
-        out->changed = false;
-        out->open = out->fault.drive == TOOTH_DRIVE_OPEN;
+        if (out->changed) {
+            const struct tooth_fault *f = &out->fault;
+            out->changed = false;
+            out->open = f->drive == TOOTH_DRIVE_OPEN;
+            out->plain = f->drive == TOOTH_DRIVE_NORMAL && f->missing_count == 0u &&
+                         f->jitter_ticks == 0u;
+        }
         set_window(out, angle[pl->o >> 1], pl->frac1);
         w->next = out->next_min > t0 ? out->next_min : t0;
         w->m = pl->m;
@@ -510,7 +514,7 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
     }
     out->two_n = 2u * n;
     out->r = 0xFFFFFFFFu / out->two_n;
-    out->plain = f->drive == TOOTH_DRIVE_NORMAL && f->missing_count == 0u && f->jitter_ticks == 0u;
+    out->plain = false; /* until the change is applied */
     out->changed = true;
     /* an empty window: the next step looks at the output (transition, open flag, new N) */
     out->win_len = 0u;

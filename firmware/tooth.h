@@ -67,11 +67,11 @@
  * only, 10 kHz steps of an emergency stop from 100 km/h): no library calls and no 64-bit
  * division; a step in which no output leaves its window of angles that cross none of its
  * boundaries, 55 % of them here, costs ~135 (a 64-bit subtraction and comparison per output);
- * one output crossing a boundary ~365, each further one ~200 (one float division per such
- * output, a few float operations per edge, edges sorted by insertion). Mean 293, worst 997
+ * one output crossing a boundary ~350, each further one ~190 (one float division per such
+ * output, a few float operations per edge, edges sorted by insertion). Mean 281, worst 934
  * (all four axles crossing in one step). Steps in which an output leaving its window has a
  * fault in force or being applied, or with more than 8 edges, merge the outputs' edges one at
- * a time: ~620 for one output crossing, ~1630 for four (missing-teeth faults). */
+ * a time: ~620 for one output crossing, ~1620 for four (missing-teeth faults). */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
@@ -144,7 +144,8 @@ struct tooth_output {
     uint32_t r;          /* floor((2^32 - 1) / 2N), for the window */
     uint32_t rng;        /* xorshift32 state for jitter */
     uint8_t level;       /* current logical level, 0 or 1 */
-    bool plain;          /* no drive fault, missing teeth or jitter: every boundary an edge */
+    bool plain;          /* no drive fault, missing teeth or jitter in force and no change
+                            waiting: every boundary an edge */
     bool changed;        /* fault set since the last step: the next one applies it */
     bool open;           /* open circuit applied by the last step: the HAL tri-states the pin */
 };
