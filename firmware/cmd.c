@@ -205,42 +205,96 @@ static int cmd_fault(struct sim *s, int n, char **tok, const struct cmd_out *out
     return reply_ok(out, "fault", o);
 }
 
-int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
+/* Checks a line and splits it into buf/tok: the token count, or -1 with the error's code and
+ * reason (nothing written). */
+static int split_line(const char *line, char *buf, char **tok, int *code, const char **why)
 {
     size_t len = strlen(line);
+    *code = ERR_SYNTAX;
     if (len > CMD_LINE_MAX) {
-        return cmd_error(out, ERR_SYNTAX, "line too long");
+        *why = "line too long";
+        return -1;
     }
     for (size_t i = 0; i < len; i++) {
         unsigned char ch = (unsigned char)line[i];
         if ((ch < 0x20 && ch != '\t') || ch > 0x7e) {
-            return cmd_error(out, ERR_SYNTAX, "non-printable character");
+            *why = "non-printable character";
+            return -1;
         }
     }
-    char buf[CMD_LINE_MAX + 1];
     memcpy(buf, line, len + 1);
-    char *tok[MAX_TOKENS];
     int n = tokenize(buf, tok);
     if (n < 0) {
-        return cmd_error(out, ERR_SYNTAX, "too many arguments");
+        *why = "too many arguments";
+        return -1;
     }
     if (n == 0) {
-        return cmd_error(out, ERR_SYNTAX, "empty line");
+        *why = "empty line";
+        return -1;
+    }
+    return n;
+}
+
+/* OK NAME VALUE, with the value as `get` shows it. */
+static int reply_set(const struct cmd_out *out, const struct param_desc *d, const char *val)
+{
+    cmd_puts(out, "OK ");
+    cmd_puts(out, d->name);
+    cmd_puts(out, " ");
+    cmd_puts(out, val);
+    cmd_puts(out, "\n");
+    return 0;
+}
+
+int cmd_prepare_set(const char *line, struct cmd_set *p)
+{
+    char buf[CMD_LINE_MAX + 1];
+    char *tok[MAX_TOKENS];
+    int code;
+    const char *why = "";
+    int n = split_line(line, buf, tok, &code, &why);
+    if (n != 3 || strcmp(tok[0], "set") != 0) return -1;
+    const struct param_desc *d = param_find(tok[1]);
+    if (!d || param_parse(d, tok[2], &p->pv, &why) != 0) return -1;
+    /* The reply's value is formatted now: it is a function of the parsed value alone. */
+    struct wsp_config scratch = {0};
+    param_store(&scratch, &p->pv);
+    param_format(&scratch, d, p->text, sizeof p->text);
+    return 0;
+}
+
+int cmd_exec_set(struct sim *s, const struct cmd_set *p, const struct cmd_out *out)
+{
+    const char *why = "";
+    int rc = param_writable(p->pv.d, s->running, &why);
+    if (rc) return cmd_error(out, rc, why);
+    param_store(&s->cfg, &p->pv);
+    return reply_set(out, p->pv.d, p->text);
+}
+
+int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
+{
+    char buf[CMD_LINE_MAX + 1];
+    char *tok[MAX_TOKENS];
+    int code;
+    const char *why = "";
+    int n = split_line(line, buf, tok, &code, &why);
+    if (n < 0) {
+        return cmd_error(out, code, why);
     }
     const char *c = tok[0];
     if (strcmp(c, "set") == 0) {
         if (n != 3) return cmd_error(out, ERR_SYNTAX, "usage: set NAME VALUE");
-        const char *why = "";
-        int rc = param_set(&s->cfg, tok[1], tok[2], s->running, &why);
+        const struct param_desc *d = param_find(tok[1]);
+        if (!d) return cmd_error(out, ERR_UNKNOWN_PARAM, "unknown parameter");
+        struct param_value pv;
+        int rc = param_writable(d, s->running, &why);
+        if (rc == 0) rc = param_parse(d, tok[2], &pv, &why);
         if (rc) return cmd_error(out, rc, why);
+        param_store(&s->cfg, &pv);
         char val[32];
-        param_format(&s->cfg, param_find(tok[1]), val, sizeof val);
-        cmd_puts(out, "OK ");
-        cmd_puts(out, tok[1]);
-        cmd_puts(out, " ");
-        cmd_puts(out, val);
-        cmd_puts(out, "\n");
-        return 0;
+        param_format(&s->cfg, d, val, sizeof val);
+        return reply_set(out, d, val);
     }
     if (strcmp(c, "get") == 0) {
         if (n != 2) return cmd_error(out, ERR_SYNTAX, "usage: get NAME");
@@ -280,7 +334,6 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
     }
     if (strcmp(c, "run") == 0) {
         if (s->running) return cmd_error(out, ERR_STATE, "already running");
-        const char *why = "";
         int rc = sim_start(s, &why);
         if (rc) return cmd_error(out, rc, why);
         cmd_puts(out, "OK run\n");
@@ -293,7 +346,6 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
     }
     if (strcmp(c, "reset") == 0) {
         /* Back to t = 0 at train.v0, not running; the configuration stays. */
-        const char *why = "";
         int rc = sim_start(s, &why);
         if (rc) return cmd_error(out, rc, why);
         sim_stop(s);
@@ -317,7 +369,6 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
     }
     if (strcmp(c, "load") == 0) {
         if (s->running) return cmd_error(out, ERR_BUSY, "cannot load while running: stop first");
-        const char *why = "";
         int rc = config_store_load(&s->cfg, &why);
         if (rc) return cmd_error(out, rc, why);
         cmd_puts(out, "OK load\n");

@@ -371,19 +371,19 @@ size_t format_float(float v, char *buf, size_t cap)
     return put_uint(buf, cap, at, (unsigned long long)e10, 1);
 }
 
-int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
-              const char **why)
+int param_writable(const struct param_desc *d, int running, const char **why)
 {
-    const struct param_desc *d = param_find(name);
-    if (!d) {
-        *why = "unknown parameter";
-        return ERR_UNKNOWN_PARAM;
-    }
     if (running && !(d->flags & PARAM_LIVE)) {
         *why = "cannot change while running: stop first";
         return ERR_BUSY;
     }
-    char *field = (char *)cfg + d->offset;
+    return 0;
+}
+
+int param_parse(const struct param_desc *d, const char *value, struct param_value *pv,
+                const char **why)
+{
+    pv->d = d;
     switch (d->type) {
     case PARAM_FLOAT: {
         float v;
@@ -395,7 +395,7 @@ int param_set(struct wsp_config *cfg, const char *name, const char *value, int r
             *why = "out of range";
             return ERR_RANGE;
         }
-        memcpy(field, &v, sizeof v);
+        pv->f = v;
         return 0;
     }
     case PARAM_INT: {
@@ -408,14 +408,13 @@ int param_set(struct wsp_config *cfg, const char *name, const char *value, int r
             *why = "out of range";
             return ERR_RANGE;
         }
-        int iv = (int)v;
-        memcpy(field, &iv, sizeof iv);
+        pv->i = (int)v;
         return 0;
     }
     case PARAM_ENUM:
         for (int i = 0; d->choices[i]; i++) {
             if (strcmp(d->choices[i], value) == 0) {
-                memcpy(field, &i, sizeof i);
+                pv->i = i;
                 return 0;
             }
         }
@@ -424,6 +423,31 @@ int param_set(struct wsp_config *cfg, const char *name, const char *value, int r
     }
     *why = "internal: bad parameter type";
     return ERR_INVALID;
+}
+
+void param_store(struct wsp_config *cfg, const struct param_value *pv)
+{
+    char *field = (char *)cfg + pv->d->offset;
+    if (pv->d->type == PARAM_FLOAT) {
+        memcpy(field, &pv->f, sizeof pv->f);
+    } else {
+        memcpy(field, &pv->i, sizeof pv->i);
+    }
+}
+
+int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
+              const char **why)
+{
+    const struct param_desc *d = param_find(name);
+    if (!d) {
+        *why = "unknown parameter";
+        return ERR_UNKNOWN_PARAM;
+    }
+    struct param_value pv;
+    int rc = param_writable(d, running, why);
+    if (rc == 0) rc = param_parse(d, value, &pv, why);
+    if (rc == 0) param_store(cfg, &pv);
+    return rc;
 }
 
 size_t param_format(const struct wsp_config *cfg, const struct param_desc *d, char *buf,

@@ -49,6 +49,7 @@ int scenario_line(struct scenario *sc, struct sim *s, const char *line, const st
         }
         sc->ev[k].t = t;
         strcpy(sc->ev[k].cmd, p);
+        sc->ev[k].prepared = cmd_prepare_set(p, &sc->ev[k].set) == 0;
         sc->count++;
         return 0;
     }
@@ -63,7 +64,9 @@ void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out 
 {
     float now = sim_time_s(s);
     while (sc->next < sc->count && sc->ev[sc->next].t <= now) {
-        if (cmd_exec(s, sc->ev[sc->next].cmd, out) != 0) {
+        const struct scenario_event *ev = &sc->ev[sc->next];
+        int rc = ev->prepared ? cmd_exec_set(s, &ev->set, out) : cmd_exec(s, ev->cmd, out);
+        if (rc != 0) {
             sc->errors++;
         }
         sc->next++;

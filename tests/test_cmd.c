@@ -160,5 +160,49 @@ int main(void)
     CHECK(scenario_line(&sc, &s, "at -1 set axle1.mu 0.1", &out) == ERR_BAD_VALUE);
     CHECK(scenario_line(&sc, &s, "at 1", &out) == ERR_SYNTAX);
     CHECK(sc.count == 2 && sc.ev[0].t == 1.0f && sc.ev[1].t == 2.0f && sc.errors == 3);
+
+    /* Timed `set` lines are resolved when loaded; at their time they do exactly what the text
+     * would do then: the same reply and value, the same refusal of a non-live parameter in a
+     * run, and a bad value (not resolvable) still refused by the text path at its time. */
+    static const char *const ev_lines[] = {
+        "set axle1.mu 0.015", "set  brake.mode   service", "set brake.step 3",
+        "set train.v0 80",    /* not live: ERR_BUSY in a run */
+        "set axle1.mu 2",     /* out of range: not prepared */
+        "set axle1.mu",       /* syntax: not prepared */
+        "get axle1.mu",       /* not a set: not prepared */
+    };
+    static const int ev_prepared[] = {1, 1, 1, 1, 0, 0, 0};
+    for (size_t k = 0; k < sizeof ev_lines / sizeof ev_lines[0]; k++) {
+        struct cmd_set cs;
+        int prepared = cmd_prepare_set(ev_lines[k], &cs) == 0;
+        CHECK(prepared == ev_prepared[k]);
+        for (int running = 0; running <= 1 && prepared; running++) {
+            s.running = running;
+            config_defaults(&s.cfg);
+            char want[256];
+            outlen = 0;
+            int rc_text = cmd_exec(&s, ev_lines[k], &out);
+            snprintf(want, sizeof want, "%s", outbuf);
+            struct wsp_config cfg_text = s.cfg;
+            config_defaults(&s.cfg);
+            outlen = 0;
+            outbuf[0] = '\0';
+            int rc_prep = cmd_exec_set(&s, &cs, &out);
+            CHECK(rc_prep == rc_text);
+            CHECK(strcmp(outbuf, want) == 0);
+            CHECK(memcmp(&s.cfg, &cfg_text, sizeof cfg_text) == 0);
+            CHECK(rc_prep == (running && k == 3 ? ERR_BUSY : 0));
+            s.running = 0;
+        }
+    }
+    scenario_init(&sc);
+    config_defaults(&s.cfg);
+    CHECK(scenario_line(&sc, &s, "at 0 set axle1.mu 0.015", &out) == 0);
+    CHECK(scenario_line(&sc, &s, "at 0 set axle1.mu 7", &out) == 0); /* refused at its time */
+    CHECK(sc.ev[0].prepared && !sc.ev[1].prepared);
+    outlen = 0;
+    scenario_dispatch(&sc, &s, &out);
+    CHECK(s.cfg.mu[0] == 0.015f && sc.errors == 1 && sc.next == 2);
+    CHECK(strncmp(outbuf, "OK axle1.mu 0.015\nERR 04 ", 25) == 0);
     return check_report("test_cmd");
 }
