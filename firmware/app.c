@@ -73,10 +73,13 @@ static struct scenario events;     /* `at T COMMAND`: run by the step, at every 
 /* ---- step statistics: written by the step, read by the main loop with interrupts masked -- */
 struct step_stats {
     uint32_t steps;        /* steps measured (running steps of this run) */
-    uint64_t sum;          /* hal_cycles() counts of the step work: events in, model, edges out,
-                              virtual ASCU; telemetry excluded */
+    uint64_t sum;          /* hal_cycles() counts of the step work: drive-line events in,
+                              timed events, model, edges out; the bench and telemetry excluded */
     uint32_t max;
     uint32_t max_step;     /* model step number of the longest one */
+    uint64_t bench_sum;    /* counts of hal_bench_step(): the virtual ASCU under QEMU (on the
+                              board the unit under test is outside the chip: nothing runs) */
+    uint32_t bench_max;
     uint32_t tlm_lines;    /* telemetry lines formatted */
     uint64_t tlm_sum;      /* counts spent formatting and queueing them */
     uint32_t tlm_max;
@@ -228,9 +231,12 @@ void app_step_irq(void)
     for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
         open_want[o] = tooth_is_open(&s->tooth, o);
     }
-    hal_bench_step(sim_tick(s));
     uint32_t c1 = hal_cycles();
+    hal_bench_step(sim_tick(s));
+    uint32_t c2 = hal_cycles();
     uint32_t d = c1 - c0;
+    stats.bench_sum += c2 - c1;
+    stats.bench_max = c2 - c1 > stats.bench_max ? c2 - c1 : stats.bench_max;
     stats.steps++;
     stats.sum += d;
     if (d > stats.max) {
@@ -241,7 +247,7 @@ void app_step_irq(void)
      * what the step spends handing the line over, not the formatting. */
     if (s->stream_every && (sim_stream_due(s) || !s->running)) {
         telemetry(s);
-        uint32_t dt = hal_cycles() - c1;
+        uint32_t dt = hal_cycles() - c2;
         stats.tlm_lines++;
         stats.tlm_sum += dt;
         stats.tlm_max = dt > stats.tlm_max ? dt : stats.tlm_max;
@@ -419,6 +425,8 @@ static void cmd_cpu(void)
     put_kv(&l, " period=", period);
     put_ratio(&l, " load_mean_pct=", st.sum * 100u, (uint64_t)st.steps * period);
     put_ratio(&l, " load_max_pct=", (uint64_t)st.max * 100u, period);
+    put_ratio(&l, " bench_mean=", st.bench_sum, st.steps);
+    put_kv(&l, " bench_max=", st.bench_max);
     put_kv(&l, " tlm_lines=", st.tlm_lines);
     put_ratio(&l, " tlm_mean=", st.tlm_sum, st.tlm_lines);
     put_kv(&l, " tlm_max=", st.tlm_max);

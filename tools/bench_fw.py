@@ -11,9 +11,11 @@ become the firmware's timed events, run by the step itself, so the run does not 
 link's timing), streams telemetry at 1 Hz only to see the run end, then reads the firmware's
 `cpu` statistics: the instructions of each step from the first to the last instruction of the
 step work in app_step_irq() (drive-line events in, timed events, sim_step: car, contacts,
-brake, tooth engine, valve decoder; pulse edges out, open-circuit states, the virtual ASCU),
-without the exception entry/exit and without telemetry (the step only copies a snapshot for
-the main loop, which formats the line: that copy is counted apart, fw_tlm_handover_instr). Nothing
+brake, tooth engine, valve decoder; pulse edges out, open-circuit states), without the
+exception entry/exit and without telemetry (the step only copies a snapshot for the main loop,
+which formats the line: that copy is counted apart, fw_tlm_handover_instr). The virtual ASCU
+that closes the loop under QEMU (hal_bench_step) is counted apart too, fw_bench_instr_*: on the
+board the unit under test is a separate box on the pins and nothing of it runs in the step. Nothing
 else can run inside a step: the host sends nothing during the run, and QEMU has no other
 interrupt source. Prints one key=value per line:
 
@@ -22,6 +24,8 @@ interrupt source. Prints one key=value per line:
   fw_cpu_at_10khz_pct    fw_instr_per_step_max * 10000 / 168e6 * 100: the share of a 168 MHz
                          Cortex-M4 at 10 kHz if every instruction took one cycle (a lower
                          bound: loads, divisions and flash wait states take more)
+  fw_bench_instr_per_step, fw_bench_instr_per_step_max
+                         the virtual ASCU's share under QEMU, mean and worst (not in the above)
   flash_bytes, ram_bytes the board image: flash = code, constants and .data's load image;
                          RAM = .data + .bss + .noinit (the 8 KB stack comes on top)
 With --runs 2 or more it also checks that every run gives the same counts (exit 1 if not).
@@ -251,6 +255,8 @@ def main():
     print("fw_steps=%s" % r["steps"])
     print("fw_instr_max_at_step=%s" % r["max_step"])
     print("fw_tlm_handover_instr=%s" % r["tlm_mean"])
+    print("fw_bench_instr_per_step=%s" % r["bench_mean"])
+    print("fw_bench_instr_per_step_max=%s" % r["bench_max"])
     print("fw_bench_host_s=%.1f" % host_s)
     if a.runs > 1:
         same = all((x["steps"], x["sum"], x["max"], x["max_step"]) ==
