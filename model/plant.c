@@ -70,12 +70,10 @@
 
 enum { BODY_CAR = 0, BODY_BOGIE0 = 1, BODY_WS0 = 3 };
 
-struct kin {
-    float x, z, th, vx, vz, om;
-};
-
-struct loads {
-    float fx[PLANT_BODIES], fz[PLANT_BODIES], my[PLANT_BODIES];
+/* Forces of one connector group: fx, fz on body a (body b gets the opposite) and the pitch
+ * moments ma on a and mb on b of its longitudinal elements. */
+struct group_force {
+    float fx, fz, ma, mb;
 };
 
 /* Add one longitudinal element (stiffness k, damping c) at heights az_a / az_b below the
@@ -97,49 +95,42 @@ static void group_add_x(struct plant_conn *g, float k, float cdamp, float az_a, 
     g->cbb += cdamp * az_b * az_b;
 }
 
-/* Forces of a connector group on its two bodies. For its longitudinal elements i,
+/* A secondary group, carbody (a) to bogie j (b). For its longitudinal elements i,
  *   dx_i = (x_a + az_a,i th_a) - (x_b + az_b,i th_b),  f_i = -(k_i dx_i + c_i dx_i')
- * summed: F_a = sum f_i, M_a = sum az_a,i f_i, M_b = -sum az_b,i f_i (M = az Fx - ax Fz);
- * its vertical element acts between (ax_a, .) and (ax_b, .). */
-static void connector(const struct plant_conn *g, const struct kin *ka, const struct kin *kb,
-                      struct loads *l)
+ * summed: F_a = sum f_i, M_a = sum az_a,i f_i, M_b = -sum az_b,i f_i (M = az Fx - ax Fz); its
+ * vertical element acts between (ax_a, .) on the carbody and the bogie's centre. Longitudinal
+ * positions are relative to the carbody, whose own is therefore 0. */
+static struct group_force secondary(const struct plant_conn *g, const struct plant_state *s,
+                                    int j)
 {
-    float d = ka->x - kb->x, dv = ka->vx - kb->vx;
-    float fx = -(g->k0 * d + g->ka * ka->th - g->kb * kb->th) -
-               (g->c0 * dv + g->ca * ka->om - g->cb * kb->om);
-    float ma = -(g->ka * d + g->kaa * ka->th - g->kab * kb->th) -
-               (g->ca * dv + g->caa * ka->om - g->cab * kb->om);
-    float mb = (g->kb * d + g->kab * ka->th - g->kbb * kb->th) +
-               (g->cb * dv + g->cab * ka->om - g->cbb * kb->om);
-    float dz = (ka->z - g->ax_a * ka->th) - (kb->z - g->ax_b * kb->th);
-    float dvz = (ka->vz - g->ax_a * ka->om) - (kb->vz - g->ax_b * kb->om);
-    float fz = -(g->kz * dz + g->cz * dvz);
-    int a = g->a, b = g->b;
-    l->fx[a] += fx;
-    l->fz[a] += fz;
-    l->my[a] += ma - g->ax_a * fz;
-    l->fx[b] -= fx;
-    l->fz[b] -= fz;
-    l->my[b] += mb + g->ax_b * fz;
+    float d = 0.0f - s->dx_bogie[j], dv = s->v_body - s->v_bogie[j];
+    float tha = s->th_body, oma = s->om_body, thb = s->th_bogie[j], omb = s->om_bogie[j];
+    struct group_force r;
+    r.fx = -(g->k0 * d + g->ka * tha - g->kb * thb) - (g->c0 * dv + g->ca * oma - g->cb * omb);
+    r.ma = -(g->ka * d + g->kaa * tha - g->kab * thb) - (g->ca * dv + g->caa * oma - g->cab * omb);
+    r.mb = (g->kb * d + g->kab * tha - g->kbb * thb) + (g->cb * dv + g->cab * oma - g->cbb * omb);
+    float dz = (s->z_body - g->ax_a * tha) - s->z_bogie[j];
+    float dvz = (s->vz_body - g->ax_a * oma) - s->vz_bogie[j];
+    r.fz = -(g->kz * dz + g->cz * dvz);
+    return r;
 }
 
-/* The same for a group whose body b is a wheelset (no pitch, no vertical motion): the terms
- * of b's pitch and height are exact zeros there, so this gives identical results cheaper. */
-static void connector_ws(const struct plant_conn *g, const struct kin *ka, const struct kin *kb,
-                         struct loads *l)
+/* A primary group, bogie (a) to wheelset i (b): the same with b's pitch and height zero (a
+ * wheelset follows the rail and does not pitch), so those terms are left out. */
+static struct group_force primary(const struct plant_conn *g, const struct plant_state *s,
+                                  int i)
 {
-    float d = ka->x - kb->x, dv = ka->vx - kb->vx;
-    float fx = -(g->k0 * d + g->ka * ka->th) - (g->c0 * dv + g->ca * ka->om);
-    float ma = -(g->ka * d + g->kaa * ka->th) - (g->ca * dv + g->caa * ka->om);
-    float dz = ka->z - g->ax_a * ka->th;
-    float dvz = ka->vz - g->ax_a * ka->om;
-    float fz = -(g->kz * dz + g->cz * dvz);
-    int a = g->a, b = g->b;
-    l->fx[a] += fx;
-    l->fz[a] += fz;
-    l->my[a] += ma - g->ax_a * fz;
-    l->fx[b] -= fx;
-    l->fz[b] -= fz;
+    int j = i / 2;
+    float d = s->dx_bogie[j] - s->dx_ws[i], dv = s->v_bogie[j] - s->v_ws[i];
+    float tha = s->th_bogie[j], oma = s->om_bogie[j];
+    struct group_force r;
+    r.fx = -(g->k0 * d + g->ka * tha) - (g->c0 * dv + g->ca * oma);
+    r.ma = -(g->ka * d + g->kaa * tha) - (g->ca * dv + g->caa * oma);
+    r.mb = 0.0f;
+    float dz = s->z_bogie[j] - g->ax_a * tha;
+    float dvz = s->vz_bogie[j] - g->ax_a * oma;
+    r.fz = -(g->kz * dz + g->cz * dvz);
+    return r;
 }
 
 /* x += dx with the rounding error carried in *err (Kahan): speeds of 100 m/s change by
@@ -191,26 +182,20 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     for (int j = 0; j < PLANT_BOGIES; j++) {
         struct plant_conn *g = &c->conn[j];
         *g = (struct plant_conn){0};
-        g->a = BODY_CAR;
-        g->b = (uint8_t)(BODY_BOGIE0 + j);
         group_add_x(g, 2.0f * p->kx_as, 2.0f * p->cx_as, p->h_body - p->h_as, p->h_bogie - p->h_as);
         group_add_x(g, 0.0f, 2.0f * p->cx_yd, p->h_body - p->h_yd, p->h_bogie - p->h_yd);
         group_add_x(g, p->kx_tl, 0.0f, p->h_body - p->h_tl, p->h_bogie - p->h_tl);
         g->kz = 2.0f * p->kz_as;
         g->cz = 2.0f * p->cz_as;
         g->ax_a = (j == 0 ? 1.0f : -1.0f) * p->l1;
-        g->ax_b = 0.0f;
     }
     for (int i = 0; i < PLANT_AXLES; i++) {
         struct plant_conn *g = &c->conn[PLANT_BOGIES + i];
         *g = (struct plant_conn){0};
-        g->a = (uint8_t)(BODY_BOGIE0 + bogie_of_axle(i));
-        g->b = (uint8_t)(BODY_WS0 + i);
         group_add_x(g, 2.0f * p->kx_ps, 2.0f * p->cx_ps, p->h_bogie - p->r_wheel[i], 0.0f);
         g->kz = 2.0f * p->kz_ps;
         g->cz = 2.0f * p->cz_ps;
         g->ax_a = lead_sign(i) * p->l2;
-        g->ax_b = 0.0f;
     }
     c->inv_h = 1.0f / p->dt;
     c->inv_r_disk = 1.0f / p->brake.r_disk;
@@ -317,35 +302,38 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
     /* 1. Pneumatics. */
     brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
 
-    /* 2. Connector forces. */
-    struct kin k[PLANT_BODIES];
-    k[BODY_CAR] = (struct kin){0.0f, s->z_body, s->th_body, s->v_body, s->vz_body, s->om_body};
+    /* 2. Connector forces, summed per body (x forward, z down, pitch moment). */
+    struct group_force sec[PLANT_BOGIES], pri[PLANT_AXLES];
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        k[BODY_BOGIE0 + j] = (struct kin){s->dx_bogie[j], s->z_bogie[j], s->th_bogie[j],
-                                          s->v_bogie[j], s->vz_bogie[j], s->om_bogie[j]};
+        sec[j] = secondary(&c->conn[j], s, j);
     }
     for (int i = 0; i < PLANT_AXLES; i++) {
-        k[BODY_WS0 + i] = (struct kin){s->dx_ws[i], 0.0f, 0.0f, s->v_ws[i], 0.0f, 0.0f};
+        pri[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
     }
-    struct loads l = {{0.0f}, {0.0f}, {0.0f}};
-    for (int g = 0; g < PLANT_BOGIES; g++) {
-        connector(&c->conn[g], &k[c->conn[g].a], &k[c->conn[g].b], &l);
-    }
-    for (int g = PLANT_BOGIES; g < PLANT_CONNS; g++) {
-        connector_ws(&c->conn[g], &k[c->conn[g].a], &k[c->conn[g].b], &l);
+    float fx_body = sec[0].fx + sec[1].fx, fz_body = sec[0].fz + sec[1].fz;
+    float my_body = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) +
+                    (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
+    float fx_bogie[PLANT_BOGIES], fz_bogie[PLANT_BOGIES], my_bogie[PLANT_BOGIES];
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        const struct group_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
+        const struct plant_conn *g0 = &c->conn[PLANT_BOGIES + 2 * j], *g1 = g0 + 1;
+        fx_bogie[j] = (p0->fx - sec[j].fx) + p1->fx;
+        fz_bogie[j] = (p0->fz - sec[j].fz) + p1->fz;
+        my_bogie[j] = (sec[j].mb + (p0->ma - g0->ax_a * p0->fz)) + (p1->ma - g1->ax_a * p1->fz);
     }
 
     /* Brake vertical reaction on the wheel load (seed), from the last step's transmitted
      * torque: the load it changes moves far slower than a step. */
     const float r_disk = p->brake.r_disk;
+    float fz_ws[PLANT_AXLES];
     for (int i = 0; i < PLANT_AXLES; i++) {
-        l.fz[BODY_WS0 + i] += lead_sign(i) * s->brake_torque[i] * c->inv_r_disk;
+        fz_ws[i] = lead_sign(i) * s->brake_torque[i] * c->inv_r_disk - pri[i].fz;
     }
 
     /* 3. Wheelsets: contact and brake, implicit. */
     for (int i = 0; i < PLANT_AXLES; i++) {
         const float r = p->r_wheel[i];
-        float n = c->n_static[i] + 0.5f * l.fz[BODY_WS0 + i];
+        float n = c->n_static[i] + 0.5f * fz_ws[i];
         if (n < 0.0f) {
             n = 0.0f;
         }
@@ -374,7 +362,7 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         int cyl = plant_cylinder_of_axle(c, i);
         float f_disk = s->brake.p_cyl[cyl] * c->brake.force_per_pa;
         float t_max = (float)p->brake.n_disk * r_disk * f_disk;
-        struct ws_solve ws = solve_wheelset(p->m_ws, p->i_ws, r, h, c->inv_h, l.fx[BODY_WS0 + i],
+        struct ws_solve ws = solve_wheelset(p->m_ws, p->i_ws, r, h, c->inv_h, -pri[i].fx,
                                             f2, fv, fw, w, t_max, s->stuck[i]);
         add_compensated(&s->v_ws[i], &s->err_v_ws[i], ws.dv);
         if (ws.stuck) {
@@ -399,16 +387,15 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
     }
 
     /* 4. Carbody and bogies: symplectic Euler. */
-    add_compensated(&s->v_body, &s->err_v_body, l.fx[BODY_CAR] * c->h_m_body);
-    s->vz_body += l.fz[BODY_CAR] * c->h_m_body;
-    s->om_body += l.my[BODY_CAR] * c->h_i_body;
+    add_compensated(&s->v_body, &s->err_v_body, fx_body * c->h_m_body);
+    s->vz_body += fz_body * c->h_m_body;
+    s->om_body += my_body * c->h_i_body;
     s->z_body += h * s->vz_body;
     s->th_body += h * s->om_body;
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        int b = BODY_BOGIE0 + j;
-        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], l.fx[b] * c->h_m_bogie);
-        s->vz_bogie[j] += l.fz[b] * c->h_m_bogie;
-        s->om_bogie[j] += l.my[b] * c->h_i_bogie;
+        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], fx_bogie[j] * c->h_m_bogie);
+        s->vz_bogie[j] += fz_bogie[j] * c->h_m_bogie;
+        s->om_bogie[j] += my_bogie[j] * c->h_i_bogie;
         s->z_bogie[j] += h * s->vz_bogie[j];
         s->th_bogie[j] += h * s->om_bogie[j];
     }

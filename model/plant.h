@@ -55,10 +55,9 @@ struct plant_params {
 
 /* A connector group: the suspension elements between two bodies (model/plant.c). */
 struct plant_conn {
-    uint8_t a, b;                     /* body indices */
     float k0, ka, kb, kaa, kab, kbb;  /* longitudinal stiffness: sum and moments over heights */
     float c0, ca, cb, caa, cab, cbb;  /* longitudinal damping, likewise */
-    float kz, cz, ax_a, ax_b;         /* vertical element and its longitudinal positions */
+    float kz, cz, ax_a;               /* vertical element, at ax_a on body a (b: its centre) */
 };
 
 /* Constants derived once from the parameters: a plant_step never recomputes them. */
