@@ -268,7 +268,7 @@ int cmd_exec_set(struct sim *s, const struct cmd_set *p, const struct cmd_out *o
     const char *why = "";
     int rc = param_writable(p->pv.d, s->running, &why);
     if (rc) return cmd_error(out, rc, why);
-    param_store(&s->cfg, &p->pv);
+    sim_set_param(s, &p->pv);
     return reply_set(out, p->pv.d, p->text);
 }
 
@@ -291,7 +291,7 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
         int rc = param_writable(d, s->running, &why);
         if (rc == 0) rc = param_parse(d, tok[2], &pv, &why);
         if (rc) return cmd_error(out, rc, why);
-        param_store(&s->cfg, &pv);
+        sim_set_param(s, &pv);
         char val[32];
         param_format(&s->cfg, d, val, sizeof val);
         return reply_set(out, d, val);

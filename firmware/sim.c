@@ -90,6 +90,14 @@ int sim_start(struct sim *s, const char **why)
 
 void sim_stop(struct sim *s) { s->running = 0; }
 
+void sim_set_param(struct sim *s, const struct param_value *pv)
+{
+    param_store(&s->cfg, pv);
+    if (s->started) {
+        update_inputs(s);   /* consts are valid from sim_start on */
+    }
+}
+
 uint64_t sim_tick(const struct sim *s) { return s->state.step * s->ticks_per_step; }
 
 float sim_time_s(const struct sim *s) { return plant_time_s(&s->consts, &s->state); }
@@ -131,7 +139,6 @@ int sim_step(struct sim *s)
     if (!s->running) {
         return 0;
     }
-    update_inputs(s);
     plant_step(&s->consts, &s->state, &s->in);
     stats_update(&s->stats, &s->consts, &s->state, s->in.valve, s->cfg.v_stop_kmh / 3.6f);
     uint64_t now = sim_tick(s);

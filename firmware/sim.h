@@ -2,10 +2,12 @@
  * and statistics. Board firmware, QEMU image and host-sim all run through this one struct;
  * they differ only in how the pulse edges leave and the drive-line edges arrive.
  *
- * Per step (sim_step): live parameters -> model inputs, plant step, tooth engine (the edges
+ * Per step (sim_step): plant step, tooth engine (the edges
  * of this step are in s->edges[0 .. n_edges), in model ticks of the 84 MHz timer clock),
  * valve decoder evaluated at the step's end tick -> valve states used by the next step.
- * Drive-line edges are handed in with sim_drive_edge() between steps. */
+ * Drive-line edges are handed in with sim_drive_edge() between steps. The model inputs that
+ * come from the configuration (adhesion, brake demand) are derived when a run starts and
+ * whenever a parameter is set through sim_set_param(), not in every step. */
 #ifndef WSP_FIRMWARE_SIM_H
 #define WSP_FIRMWARE_SIM_H
 
@@ -47,6 +49,10 @@ void sim_init(struct sim *s);
  * parameters do not make a physical car or a valid signal chain (nothing changes then). */
 int sim_start(struct sim *s, const char **why);
 void sim_stop(struct sim *s);
+/* Store a parsed parameter value (config.h) into s->cfg; during a run (live parameters) the
+ * model inputs follow at once, from the next step on. Every change of s->cfg while a run is
+ * prepared must come through here. */
+void sim_set_param(struct sim *s, const struct param_value *pv);
 /* One model step of the running sim. Returns 0, or -1 if the tooth engine refused the step
  * (the run stops; cannot happen within the checked configuration). */
 int sim_step(struct sim *s);

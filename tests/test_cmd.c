@@ -195,6 +195,21 @@ int main(void)
             s.running = 0;
         }
     }
+    /* Live sets during a run reach the model inputs at once (sim_step does not re-read the
+     * configuration), by either path. */
+    config_defaults(&s.cfg);
+    CHECK(strcmp(exec("set brake.mode service"), "OK brake.mode service\n") == 0);
+    CHECK(strcmp(exec("run"), "OK run\n") == 0);
+    float p_service = s.in.p_demand;
+    CHECK(strcmp(exec("set axle2.mu 0.05"), "OK axle2.mu 0.05\n") == 0);
+    CHECK(s.in.mu[1] == 0.05f);
+    CHECK(strcmp(exec("set brake.mode emergency"), "OK brake.mode emergency\n") == 0);
+    CHECK(s.in.p_demand > p_service && s.in.p_demand == config_brake_demand(&s.cfg, &s.consts));
+    struct cmd_set live;
+    CHECK(cmd_prepare_set("set axle3.mu 0.07", &live) == 0);
+    CHECK(cmd_exec_set(&s, &live, &out) == 0 && s.in.mu[2] == 0.07f);
+    CHECK(strcmp(exec("stop"), "OK stop\n") == 0);
+
     scenario_init(&sc);
     config_defaults(&s.cfg);
     CHECK(scenario_line(&sc, &s, "at 0 set axle1.mu 0.015", &out) == 0);
