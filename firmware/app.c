@@ -153,42 +153,23 @@ static void telemetry(struct sim *s)
     }
 }
 
-/* Replies of timed events (in the step): OK dropped, an ERR reported as one '#' line. */
-static struct {
-    char buf[2u * CMD_LINE_MAX];
-    size_t len;
-} ev_reply;
-
+/* Replies of timed events (in the step): OK dropped, an ERR reported as one '#' line (an
+ * error reply is always one write starting with ERR: cmd.h). */
 static void event_write(void *ctx, const char *text, size_t n)
 {
+    static const char prefix[] = "# at: ";
     (void)ctx;
-    for (size_t i = 0; i < n && ev_reply.len < sizeof ev_reply.buf; i++) {
-        ev_reply.buf[ev_reply.len++] = text[i];
+    if (n < 3u || memcmp(text, "ERR", 3u) != 0) {
+        return;
     }
+    char line[sizeof prefix + CMD_LINE_MAX];
+    n = n < CMD_LINE_MAX ? n : CMD_LINE_MAX;
+    memcpy(line, prefix, sizeof prefix - 1u);
+    memcpy(line + sizeof prefix - 1u, text, n);
+    (void)hal_uart_write(line, sizeof prefix - 1u + n);   /* one write: stays whole */
 }
 
 static const struct cmd_out event_out = {event_write, NULL};
-
-static void dispatch_events(struct sim *s)
-{
-    static const char prefix[] = "# at: ";
-    ev_reply.len = 0u;
-    scenario_dispatch(&events, s, &event_out);
-    size_t start = 0u;
-    for (size_t i = 0; i < ev_reply.len; i++) {
-        if (ev_reply.buf[i] != '\n') {
-            continue;
-        }
-        size_t n = i + 1u - start;
-        if (n > 3u && memcmp(ev_reply.buf + start, "ERR", 3u) == 0) {
-            char line[sizeof prefix + sizeof ev_reply.buf];
-            memcpy(line, prefix, sizeof prefix - 1u);
-            memcpy(line + sizeof prefix - 1u, ev_reply.buf + start, n);
-            (void)hal_uart_write(line, sizeof prefix - 1u + n);   /* one write: stays whole */
-        }
-        start = i + 1u;
-    }
-}
 
 void app_step_irq(void)
 {
@@ -219,7 +200,7 @@ void app_step_irq(void)
         stats.capture_events++;
     }
     if (events.next < events.count) {
-        dispatch_events(s);               /* as host-sim: due events, then the step */
+        scenario_dispatch(&events, s, &event_out);  /* as host-sim: due events, then the step */
     }
     (void)sim_step(s);                    /* a refused step stops the run (sim.h) */
     for (int k = 0; k < s->n_edges; k++) {

@@ -35,7 +35,8 @@ int cmd_prepare_set(const char *line, struct cmd_set *p);
  * while running, else store and reply OK NAME VALUE. */
 int cmd_exec_set(struct sim *s, const struct cmd_set *p, const struct cmd_out *out);
 
-/* Write text / an error reply through out. */
+/* Write text / an error reply through out. An error reply is always one write of its whole
+ * line, starting with "ERR", so a sink can pick errors out by their first three bytes. */
 void cmd_puts(const struct cmd_out *out, const char *text);
 int cmd_error(const struct cmd_out *out, int code, const char *reason);
 
