@@ -3,7 +3,9 @@
  * Each line's filter is advanced lazily over intervals of constant raw level: at every edge
  * (up to the edge's tick, with the old level) and at every vdec_update() (up to now). Splitting
  * an interval anywhere gives the same result, so the outcome does not depend on how edges and
- * updates interleave, and transition ticks are exact (not rounded to the update times). */
+ * updates interleave, and transition ticks are exact (not rounded to the update times).
+ * The same property lets vdec_update() skip the evaluation while no edge has come and no
+ * filter can reach a transition yet (next_due): most steps, as drive lines switch rarely. */
 #include "firmware/valve.h"
 
 static void line_advance(struct vdec_line *l, const struct vdec_config *c, uint64_t t)
@@ -35,6 +37,17 @@ static void line_advance(struct vdec_line *l, const struct vdec_config *c, uint6
         }
     }
     l->since = t;
+}
+
+/* Earliest tick at which this line's filter changes if no edge comes: energising after the
+ * missing high time, or the end of t_off quiet (de-energising, or forgetting a partial
+ * accumulation); never for a quiet, de-energised low line. */
+static uint64_t line_due(const struct vdec_line *l, const struct vdec_config *c)
+{
+    if (l->raw != 0u) {
+        return l->energised ? UINT64_MAX : l->since + (c->t_on_ticks - l->high_acc);
+    }
+    return (l->energised || l->high_acc != 0u) ? l->low_since + c->t_off_ticks : UINT64_MAX;
 }
 
 static enum vdec_state combine(bool hold, bool vent)
@@ -73,6 +86,8 @@ int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick)
         d->valve[v].state = VDEC_FILL;
         d->valve[v].changed_at = tick;
     }
+    d->updated = tick;
+    d->next_due = UINT64_MAX;
     return 0;
 }
 
@@ -82,10 +97,14 @@ int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level)
         return VDEC_ERR_ARG;
     }
     struct vdec_line *l = &d->line[line];
-    if (tick < l->since) {
-        tick = l->since; /* the past already reported cannot change: take it as now */
+    /* What is evaluated: up to the line's last edge or the last update (a skipped update
+     * evaluated nothing, but what it would have found is fixed all the same). */
+    uint64_t done = l->since > d->updated ? l->since : d->updated;
+    if (tick < done) {
+        tick = done; /* the past already reported cannot change: take it as now */
         l->late++;
     }
+    d->edged = true;
     line_advance(l, &d->cfg, tick);
     uint8_t lv = level != 0u ? 1u : 0u;
     if (lv != l->raw) {
@@ -114,8 +133,18 @@ void vdec_update(struct vdec *d, uint64_t now)
     if (d == NULL) {
         return;
     }
+    if (now > d->updated) {
+        d->updated = now;
+    }
+    if (!d->edged && now < d->next_due) {
+        return; /* no filter changes before next_due: the states stand */
+    }
+    d->edged = false;
+    d->next_due = UINT64_MAX;
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
         line_advance(&d->line[i], &d->cfg, now);
+        uint64_t due = line_due(&d->line[i], &d->cfg);
+        d->next_due = due < d->next_due ? due : d->next_due;
     }
     for (uint32_t v = 0; v < d->cfg.valves; v++) {
         const struct vdec_line *hold = &d->line[VDEC_LINE_HOLD(v)];

@@ -86,6 +86,9 @@ struct vdec {
     struct vdec_config cfg;
     struct vdec_line line[VDEC_MAX_LINES];
     struct vdec_valve valve[VDEC_MAX_VALVES];
+    uint64_t updated;  /* `now` of the last vdec_update() */
+    uint64_t next_due; /* no filter can change before this tick unless an edge comes */
+    bool edged;        /* an edge came since the last evaluation */
 };
 
 struct vdec_edge {

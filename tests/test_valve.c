@@ -135,6 +135,7 @@ struct log {
 };
 
 static struct log g_log, g_log2;
+static bool g_force_eval; /* run(): make every vdec_update evaluate (no quiet skip) */
 
 static void init(struct vdec *d, uint32_t valves)
 {
@@ -160,6 +161,9 @@ static void run(struct vdec *d, const struct wave *w, uint64_t end, uint64_t ste
         }
         if (batch) {
             vdec_edges_in(d, &w->e[first], i - first);
+        }
+        if (g_force_eval) {
+            d->edged = true;
         }
         vdec_update(d, now);
         for (uint32_t v = 0; v < d->cfg.valves; v++) {
@@ -411,6 +415,14 @@ static void test_sequence(void)
         }
         CHECK(same);
     }
+
+    /* vdec_update skips the evaluation while no edge came and no filter can change: forcing
+     * it in every step gives the same changes, at the same ticks, seen in the same steps */
+    init(&d, 1);
+    g_force_eval = true;
+    run(&d, w, hold_off + MS(10), STEP, false, &g_log2);
+    g_force_eval = false;
+    CHECK(memcmp(&g_log, &g_log2, sizeof g_log) == 0);
 }
 
 static void test_four_valves(void)
