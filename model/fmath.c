@@ -89,17 +89,3 @@ float fm_cbrtf(float x)
     }
     return y;
 }
-
-float fm_cbrtf_near(float x, float guess)
-{
-    if (!(x > 0.0f) || !(guess > 0.0f)) {
-        return fm_cbrtf(x);
-    }
-    float g3 = guess * guess * guess;
-    float diff = g3 - x;
-    if (fm_absf(diff) >= 6e-4f * x) {
-        return fm_cbrtf(x);
-    }
-    /* Relative error of the guess below 2e-4: Newton squares it (4e-8) plus rounding. */
-    return guess - diff / (3.0f * guess * guess);
-}

@@ -199,7 +199,8 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     }
     c->inv_h = 1.0f / p->dt;
     c->inv_r_disk = 1.0f / p->brake.r_disk;
-    c->inv_disk_arm = p->brake.n_disk > 0 ? 1.0f / ((float)p->brake.n_disk * p->brake.r_disk) : 0.0f;
+    c->disk_arm = (float)p->brake.n_disk * p->brake.r_disk;
+    c->inv_disk_arm = p->brake.n_disk > 0 ? 1.0f / c->disk_arm : 0.0f;
     c->h_m_body = p->dt / p->m_body;
     c->h_i_body = p->dt / p->i_body;
     c->h_m_bogie = p->dt / p->m_bogie;
@@ -324,7 +325,6 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
 
     /* Brake vertical reaction on the wheel load (seed), from the last step's transmitted
      * torque: the load it changes moves far slower than a step. */
-    const float r_disk = p->brake.r_disk;
     float fz_ws[PLANT_AXLES];
     for (int i = 0; i < PLANT_AXLES; i++) {
         fz_ws[i] = lead_sign(i) * s->brake_torque[i] * c->inv_r_disk - pri[i].fz;
@@ -361,7 +361,7 @@ void plant_step(const struct plant_consts *c, struct plant_state *s, const struc
         }
         int cyl = plant_cylinder_of_axle(c, i);
         float f_disk = s->brake.p_cyl[cyl] * c->brake.force_per_pa;
-        float t_max = (float)p->brake.n_disk * r_disk * f_disk;
+        float t_max = c->disk_arm * f_disk;
         struct ws_solve ws = solve_wheelset(p->m_ws, p->i_ws, r, h, c->inv_h, -pri[i].fx,
                                             f2, fv, fw, w, t_max, s->stuck[i]);
         add_compensated(&s->v_ws[i], &s->err_v_ws[i], ws.dv);

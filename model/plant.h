@@ -69,7 +69,8 @@ struct plant_consts {
     float mass_total;             /* all bodies, kg */
     struct plant_conn conn[PLANT_CONNS];
     float h_m_body, h_i_body, h_m_bogie, h_i_bogie; /* step over mass / inertia */
-    float inv_h, inv_r_disk, inv_disk_arm;          /* 1/h, 1/r_disk, 1/(n_disk r_disk) */
+    float inv_h, inv_r_disk;      /* 1/h, 1/r_disk */
+    float disk_arm, inv_disk_arm; /* n_disk r_disk (brake torque per disk force), its inverse */
     float angle_per_rad;          /* wheel angle units per radian turned */
     float pos_per_m;              /* position units per metre */
     struct brake_consts brake;
