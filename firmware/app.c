@@ -95,8 +95,8 @@ static uint32_t overrun_streak;
 static volatile bool guard_stopped;
 static volatile bool prime;       /* next step is a run's first: set the pins' start levels */
 static bool stepping;             /* main loop: the step interrupt is started */
-static bool open_want[TOOTH_MAX_OUTPUTS]; /* open-circuit state computed by the last step */
-static bool open_now[TOOTH_MAX_OUTPUTS];  /* as applied to the pins */
+static uint32_t open_want; /* open-circuit state computed by the last step, bit per output */
+static uint32_t open_now;  /* as applied to the pins */
 static char tlm_buf[TLM_LINE_MAX];
 /* The telemetry snapshot: struct sim without its edge buffer (tlm_format() does not read the
  * edges), handed from the step to the main loop. */
@@ -118,12 +118,13 @@ static unsigned pulse_out(uint32_t o)
 
 static void apply_open_states(void)
 {
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        if (open_want[o] != open_now[o]) {
-            hal_pulse_set_open(pulse_out(o), open_want[o]);
-            open_now[o] = open_want[o];
+    uint32_t change = open_want ^ open_now;
+    for (uint32_t o = 0; change != 0u; o++, change >>= 1) {
+        if (change & 1u) {
+            hal_pulse_set_open(pulse_out(o), (open_want >> o) & 1u);
         }
     }
+    open_now = open_want;
 }
 
 /* A run's first step: the pins were reset low; drive each to the tooth engine's level at
@@ -209,9 +210,7 @@ void app_step_irq(void)
             stats.pulse_refused++;
         }
     }
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        open_want[o] = tooth_is_open(&s->tooth, o);
-    }
+    open_want = tooth_open_mask(&s->tooth);
     uint32_t c1 = hal_cycles();
     hal_bench_step(sim_tick(s));
     uint32_t c2 = hal_cycles();
@@ -456,8 +455,8 @@ static void stop_stepping(void)
 static bool start_run(uint32_t rate)
 {
     hal_pulse_reset();
-    memset(open_want, 0, sizeof open_want);
-    memset(open_now, 0, sizeof open_now);
+    open_want = 0u;
+    open_now = 0u;
     if (sim.cfg.wsp == WSP_REF) {
         /* The unit assumes the nominal diameter, as host-sim's (host-sim/bench.c). */
         hal_bench_config_t bc = {(uint32_t)sim.cfg.teeth, 2.0f * sim.cfg.wheel_radius,

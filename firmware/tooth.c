@@ -408,6 +408,7 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
             const struct tooth_fault *f = &out->fault;
             out->changed = false;
             out->open = f->drive == TOOTH_DRIVE_OPEN;
+            e->open_mask = out->open ? e->open_mask | (1u << pl->o) : e->open_mask & ~(1u << pl->o);
             out->plain = f->drive == TOOTH_DRIVE_NORMAL && f->missing_count == 0u &&
                          f->jitter_ticks == 0u;
         }
@@ -574,6 +575,8 @@ uint8_t tooth_level(const struct tooth_engine *e, uint32_t output)
 {
     return (e != NULL && output < TOOTH_MAX_OUTPUTS) ? e->out[output].level : 0u;
 }
+
+uint32_t tooth_open_mask(const struct tooth_engine *e) { return e != NULL ? e->open_mask : 0u; }
 
 bool tooth_is_open(const struct tooth_engine *e, uint32_t output)
 {

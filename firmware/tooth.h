@@ -155,6 +155,7 @@ struct tooth_engine {
     int64_t angle[TOOTH_MAX_AXLES]; /* angles at the end of the last accepted step */
     uint64_t tick;                  /* end tick of the last accepted step */
     struct tooth_output out[TOOTH_MAX_OUTPUTS];
+    uint32_t open_mask;             /* bit o: output o's open flag */
 };
 
 struct tooth_edge {
@@ -190,6 +191,8 @@ uint32_t tooth_edges_bound(uint32_t teeth, uint32_t outputs, uint64_t max_step_a
 /* Telemetry; an out-of-range or inactive output reads as level 0, not open, 0 edges. */
 uint8_t tooth_level(const struct tooth_engine *e, uint32_t output);
 bool tooth_is_open(const struct tooth_engine *e, uint32_t output);
+/* Every output's tooth_is_open() as bit o (one read per step for the glue). */
+uint32_t tooth_open_mask(const struct tooth_engine *e);
 uint64_t tooth_edge_count(const struct tooth_engine *e, uint32_t output);
 int64_t tooth_net_count(const struct tooth_engine *e, uint32_t output);
 bool tooth_output_active(const struct tooth_engine *e, uint32_t output);

@@ -326,7 +326,8 @@ static int h_step(struct harness *h, const int64_t *angle, uint64_t tick, size_t
         if (tooth_level(&h->e, o) != r->level) {
             mismatch(h, "level after step", o, tooth_level(&h->e, o), r->level);
         }
-        if (tooth_is_open(&h->e, o) != (r->f.drive == TOOTH_DRIVE_OPEN)) {
+        if (tooth_is_open(&h->e, o) != (r->f.drive == TOOTH_DRIVE_OPEN) ||
+            ((tooth_open_mask(&h->e) >> o) & 1u) != (r->f.drive == TOOTH_DRIVE_OPEN)) {
             mismatch(h, "open flag", o, tooth_is_open(&h->e, o), 0);
         }
         if (tooth_edge_count(&h->e, o) != r->edges || tooth_net_count(&h->e, o) != r->net) {
