@@ -26,26 +26,10 @@ float contact_kalker_factor(const struct contact_params *p, float r0)
     return g_shear * q * q * p->c11;
 }
 
-struct contact_result contact_force(const struct contact_params *p, float f_lin, float s,
-                                    float w_slip, float n, float mu)
+struct contact_result contact_force_polach(const struct contact_params *p, float f_lin, float s,
+                                           float w_slip, float n, float mu)
 {
-    struct contact_result r = {0.0f, 0.0f};
-    if (!(n > 0.0f) || !(mu > 0.0f)) {
-        return r; /* wheel lifted or no friction: no tangential force */
-    }
-    if (p->model == CONTACT_KALKER) {
-        float f = f_lin * s;
-        float lim = mu * n;
-        if (f > lim) {
-            r.force = lim;
-        } else if (f < -lim) {
-            r.force = -lim;
-        } else {
-            r.force = f;
-            r.dfds = f_lin;
-        }
-        return r;
-    }
+    struct contact_result r;
     /* Polach: the friction coefficient falls with slip velocity. */
     float mu_w = mu * ((1.0f - p->a_inf) * fm_expf(-p->b_decay * fm_absf(w_slip)) + p->a_inf);
     const float PI = 3.14159265f;

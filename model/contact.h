@@ -40,9 +40,34 @@ struct contact_result {
 /* Constant factor of the Kalker coefficient: f = kalker_k * N^(2/3). */
 float contact_kalker_factor(const struct contact_params *p, float r0);
 
+/* Polach's law for n > 0 and mu > 0 (contact_force's second half). */
+struct contact_result contact_force_polach(const struct contact_params *p, float f_lin, float s,
+                                           float w_slip, float n, float mu);
+
 /* Creep force at creepage s, slip velocity w_slip (m/s), wheel load n (N), friction mu, with
- * f_lin the Kalker coefficient G ab C11 for this load (kalker_k * n^(2/3)). */
-struct contact_result contact_force(const struct contact_params *p, float f_lin, float s,
-                                    float w_slip, float n, float mu);
+ * f_lin the Kalker coefficient G ab C11 for this load (kalker_k * n^(2/3)). Inline: the plant
+ * calls it per wheelset per step and Kalker's law is a handful of operations. */
+static inline struct contact_result contact_force(const struct contact_params *p, float f_lin,
+                                                  float s, float w_slip, float n, float mu)
+{
+    struct contact_result r = {0.0f, 0.0f};
+    if (!(n > 0.0f) || !(mu > 0.0f)) {
+        return r; /* wheel lifted or no friction: no tangential force */
+    }
+    if (p->model != CONTACT_KALKER) {
+        return contact_force_polach(p, f_lin, s, w_slip, n, mu);
+    }
+    float f = f_lin * s;
+    float lim = mu * n;
+    if (f > lim) {
+        r.force = lim;
+    } else if (f < -lim) {
+        r.force = -lim;
+    } else {
+        r.force = f;
+        r.dfds = f_lin;
+    }
+    return r;
+}
 
 #endif
