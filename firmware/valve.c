@@ -4,8 +4,9 @@
  * (up to the edge's tick, with the old level) and at every vdec_update() (up to now). Splitting
  * an interval anywhere gives the same result, so the outcome does not depend on how edges and
  * updates interleave, and transition ticks are exact (not rounded to the update times).
- * The same property lets vdec_update() skip the evaluation while no edge has come and no
- * filter can reach a transition yet (next_due): most steps, as drive lines switch rarely. */
+ * The same property lets vdec_update() evaluate only the lines that had an edge or whose filter
+ * can reach a transition by now (its `due`), and skip the update altogether while there are
+ * none: most steps, as drive lines switch rarely. */
 #include "firmware/valve.h"
 
 static void line_advance(struct vdec_line *l, const struct vdec_config *c, uint64_t t)
@@ -81,6 +82,7 @@ int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick)
         d->line[i].since = tick;
         d->line[i].low_since = tick;
         d->line[i].changed_at = tick;
+        d->line[i].due = UINT64_MAX;
     }
     for (uint32_t v = 0; v < VDEC_MAX_VALVES; v++) {
         d->valve[v].state = VDEC_FILL;
@@ -104,7 +106,7 @@ int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level)
         tick = done; /* the past already reported cannot change: take it as now */
         l->late++;
     }
-    d->edged = true;
+    d->edged |= 1u << line;
     line_advance(l, &d->cfg, tick);
     uint8_t lv = level != 0u ? 1u : 0u;
     if (lv != l->raw) {
@@ -136,17 +138,26 @@ void vdec_update(struct vdec *d, uint64_t now)
     if (now > d->updated) {
         d->updated = now;
     }
-    if (!d->edged && now < d->next_due) {
+    if (d->edged == 0u && now < d->next_due) {
         return; /* no filter changes before next_due: the states stand */
     }
-    d->edged = false;
-    d->next_due = UINT64_MAX;
+    uint32_t done = d->edged; /* lines evaluated now, bit per line */
+    d->edged = 0u;
+    uint64_t next = UINT64_MAX;
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
-        line_advance(&d->line[i], &d->cfg, now);
-        uint64_t due = line_due(&d->line[i], &d->cfg);
-        d->next_due = due < d->next_due ? due : d->next_due;
+        struct vdec_line *l = &d->line[i];
+        if (((done >> i) & 1u) != 0u || l->due <= now) {
+            line_advance(l, &d->cfg, now);
+            l->due = line_due(l, &d->cfg);
+            done |= 1u << i;
+        }
+        next = l->due < next ? l->due : next;
     }
+    d->next_due = next;
     for (uint32_t v = 0; v < d->cfg.valves; v++) {
+        if (((done >> VDEC_LINE_HOLD(v)) & 3u) == 0u) {
+            continue; /* neither line evaluated: neither changed */
+        }
         const struct vdec_line *hold = &d->line[VDEC_LINE_HOLD(v)];
         const struct vdec_line *vent = &d->line[VDEC_LINE_VENT(v)];
         enum vdec_state s = combine(hold->energised, vent->energised);

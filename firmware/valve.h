@@ -69,6 +69,7 @@ struct vdec_line {
     uint64_t low_since;  /* tick of the last falling edge (or init) */
     uint64_t high_acc;   /* high time accumulated towards t_on while de-energised */
     uint64_t changed_at; /* tick of the last filtered transition */
+    uint64_t due;        /* the filter cannot change before this tick unless an edge comes */
     uint32_t edges;      /* edges received */
     uint32_t late;       /* edges older than `since`, taken as arriving at `since` */
     uint8_t raw;         /* last level received */
@@ -87,8 +88,8 @@ struct vdec {
     struct vdec_line line[VDEC_MAX_LINES];
     struct vdec_valve valve[VDEC_MAX_VALVES];
     uint64_t updated;  /* `now` of the last vdec_update() */
-    uint64_t next_due; /* no filter can change before this tick unless an edge comes */
-    bool edged;        /* an edge came since the last evaluation */
+    uint64_t next_due; /* the earliest line's `due` */
+    uint32_t edged;    /* lines with an edge since the last vdec_update(), bit per line */
 };
 
 struct vdec_edge {

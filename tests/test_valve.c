@@ -163,7 +163,7 @@ static void run(struct vdec *d, const struct wave *w, uint64_t end, uint64_t ste
             vdec_edges_in(d, &w->e[first], i - first);
         }
         if (g_force_eval) {
-            d->edged = true;
+            d->edged = (1u << VDEC_LINE_HOLD(d->cfg.valves)) - 1u; /* every line */
         }
         vdec_update(d, now);
         for (uint32_t v = 0; v < d->cfg.valves; v++) {
@@ -416,8 +416,9 @@ static void test_sequence(void)
         CHECK(same);
     }
 
-    /* vdec_update skips the evaluation while no edge came and no filter can change: forcing
-     * it in every step gives the same changes, at the same ticks, seen in the same steps */
+    /* vdec_update evaluates only lines with an edge or a change due, and skips the update when
+     * there are none: evaluating every line in every step gives the same changes, at the same
+     * ticks, seen in the same steps */
     init(&d, 1);
     g_force_eval = true;
     run(&d, w, hold_off + MS(10), STEP, false, &g_log2);
@@ -453,6 +454,12 @@ static void test_four_valves(void)
     CHECK(g_log.n[2] == 2 && g_log.c[2][0].s == VDEC_FAULT && g_log.c[2][0].at == c + T_ON &&
           g_log.c[2][1].s == VDEC_FILL && g_log.c[2][1].at == c + MS(7) + T_OFF);
     CHECK(g_log.n[3] == 0 && vdec_state_of(&d, 3) == VDEC_FILL);
+    /* evaluating every line in every step changes nothing (lines are evaluated selectively) */
+    init(&d, 4);
+    g_force_eval = true;
+    run(&d, w, T0 + MS(100), STEP, false, &g_log2);
+    g_force_eval = false;
+    CHECK(memcmp(&g_log, &g_log2, sizeof g_log) == 0);
     /* the 2-valve default decoder has no lines 4..7 */
     init(&d, 2);
     CHECK(vdec_edge_in(&d, VDEC_LINE_HOLD(2), T0 + 1, 1) == VDEC_ERR_ARG);
