@@ -64,7 +64,8 @@
  *   exact edges from then on. Transition edges count in `edges` but not in `net`.
  *
  * Cost per step on a Cortex-M4F, in instructions (QEMU -icount; 4 axles of N = 100, channel A
- * only, 10 kHz steps of an emergency stop from 100 km/h): no library calls and no 64-bit
+ * only, 10 kHz steps of an emergency stop from 100 km/h; figures at -O2, the cross builds'
+ * -O3 -fno-schedule-insns give mean 262, worst 905): no library calls and no 64-bit
  * division; a step in which no output leaves its window of angles that cross none of its
  * boundaries, 55 % of them here, costs ~135 (a 64-bit subtraction and comparison per output);
  * one output crossing a boundary ~350, each further one ~190 (one float division per such
