@@ -1,5 +1,6 @@
 /* Valve drive-line decoder tests: latencies to the tick, contact bounce, chopped (PWM) holding
- * drives, the vent-without-hold FAULT, state sequences, valve independence, long silences.
+ * drives, the vent-without-hold FAULT, state sequences, valve independence, long silences, and
+ * random edge trains against a reference filter written from the contract.
  * Drive waveforms are generated here as capture edges and fed per 100 us model step unless a
  * test says otherwise; the timer runs at 84 MHz. */
 #include <stdint.h>
@@ -137,6 +138,11 @@ struct log {
 static struct log g_log, g_log2;
 static bool g_force_eval; /* run(): make every vdec_update evaluate (no quiet skip) */
 
+static void force_eval(struct vdec *d)
+{
+    d->edged = (1u << VDEC_LINE_HOLD(d->cfg.valves)) - 1u; /* every line */
+}
+
 static void init(struct vdec *d, uint32_t valves)
 {
     struct vdec_config cfg;
@@ -163,7 +169,7 @@ static void run(struct vdec *d, const struct wave *w, uint64_t end, uint64_t ste
             vdec_edges_in(d, &w->e[first], i - first);
         }
         if (g_force_eval) {
-            d->edged = (1u << VDEC_LINE_HOLD(d->cfg.valves)) - 1u; /* every line */
+            force_eval(d);
         }
         vdec_update(d, now);
         for (uint32_t v = 0; v < d->cfg.valves; v++) {
@@ -177,6 +183,210 @@ static void run(struct vdec *d, const struct wave *w, uint64_t end, uint64_t ste
             }
         }
     }
+}
+
+/* ---------------------------------------------------------------- reference filter */
+
+/* The filter of valve.h evaluated tick by tick, written straight from the contract: the level
+ * between ticks r and r + 1 is the one set by the last edge at or before r; high ticks count
+ * towards t_on while de-energised, low ticks count the continuous low time (any high level,
+ * even one undone at the same tick, breaks it). `r` is the tick whose transitions have been
+ * applied; edges at r may still come. */
+struct ref_line {
+    uint64_t r, acc, low_run, changed_at, since;
+    uint32_t edges, late;
+    uint8_t level;
+    bool on;
+};
+
+struct ref {
+    uint64_t t_on, t_off, updated;
+    uint32_t valves;
+    struct ref_line line[VDEC_MAX_LINES];
+    struct vdec_valve valve[VDEC_MAX_VALVES];
+};
+
+static void ref_init(struct ref *f, uint32_t valves, uint64_t t_on, uint64_t t_off, uint64_t t0)
+{
+    memset(f, 0, sizeof *f);
+    f->t_on = t_on;
+    f->t_off = t_off;
+    f->updated = t0;
+    f->valves = valves;
+    for (uint32_t i = 0; i < VDEC_MAX_LINES; i++) {
+        f->line[i].r = t0;
+        f->line[i].changed_at = t0;
+        f->line[i].since = t0;
+    }
+    for (uint32_t v = 0; v < VDEC_MAX_VALVES; v++) {
+        f->valve[v].changed_at = t0;
+    }
+}
+
+/* Apply the transitions due at tick l->r. */
+static void ref_transitions(const struct ref *f, struct ref_line *l)
+{
+    if (l->on && l->low_run >= f->t_off) {
+        l->on = false;
+        l->changed_at = l->r;
+    }
+    if (!l->on && l->acc >= f->t_on) {
+        l->on = true;
+        l->changed_at = l->r;
+        l->acc = 0;
+    }
+    if (l->low_run >= f->t_off) {
+        l->acc = 0; /* inactive: a partial accumulation is forgotten */
+    }
+}
+
+static void ref_goto(const struct ref *f, struct ref_line *l, uint64_t t)
+{
+    while (l->r < t) {
+        /* spend the ticks up to t, or up to the first at which a counter reaches its filter
+         * time (the same as tick by tick, as nothing else can happen in between) */
+        uint64_t span = t - l->r;
+        if (l->level) {
+            if (!l->on) {
+                span = span < f->t_on - l->acc ? span : f->t_on - l->acc;
+                l->acc += span;
+            }
+            l->low_run = 0;
+        } else {
+            if (l->on || l->acc != 0u) {
+                span = span < f->t_off - l->low_run ? span : f->t_off - l->low_run;
+            }
+            l->low_run += span;
+        }
+        l->r += span;
+        ref_transitions(f, l);
+    }
+}
+
+static void ref_edge(struct ref *f, uint32_t line, uint64_t tick, uint8_t level)
+{
+    struct ref_line *l = &f->line[line];
+    uint64_t done = l->since > f->updated ? l->since : f->updated;
+    if (tick < done) {
+        tick = done;
+        l->late++;
+    }
+    l->since = tick;
+    l->edges++;
+    ref_goto(f, l, tick);
+    l->level = level != 0u;
+    if (l->level) {
+        l->low_run = 0;
+    }
+}
+
+/* The valves from the lines' filters as far as they are known (now, or a later edge). */
+static void ref_update(struct ref *f, uint64_t now)
+{
+    f->updated = now > f->updated ? now : f->updated;
+    for (uint32_t i = 0; i < 2u * f->valves; i++) {
+        ref_goto(f, &f->line[i], now);
+    }
+    for (uint32_t v = 0; v < f->valves; v++) {
+        const struct ref_line *hold = &f->line[VDEC_LINE_HOLD(v)];
+        const struct ref_line *vent = &f->line[VDEC_LINE_VENT(v)];
+        enum vdec_state s = vent->on ? (hold->on ? VDEC_VENT : VDEC_FAULT)
+                                     : (hold->on ? VDEC_HOLD : VDEC_FILL);
+        struct vdec_valve *out = &f->valve[v];
+        if (s != out->state) {
+            out->state = s;
+            out->changed_at = hold->changed_at > vent->changed_at ? hold->changed_at
+                                                                  : vent->changed_at;
+            out->changes++;
+            out->faults += s == VDEC_FAULT;
+        }
+    }
+}
+
+static bool same_as_ref(const struct vdec *d, const struct ref *f)
+{
+    bool same = true;
+    for (uint32_t i = 0; i < VDEC_MAX_LINES; i++) {
+        same = same && vdec_line_energised(d, i) == f->line[i].on &&
+               d->line[i].late == f->line[i].late && d->line[i].edges == f->line[i].edges;
+    }
+    for (uint32_t v = 0; v < VDEC_MAX_VALVES; v++) {
+        same = same && vdec_state_of(d, v) == f->valve[v].state &&
+               vdec_changed_at(d, v) == f->valve[v].changed_at &&
+               vdec_change_count(d, v) == f->valve[v].changes &&
+               vdec_fault_count(d, v) == f->valve[v].faults;
+    }
+    return same;
+}
+
+/* Random edge trains on every line (bursts, glitches, repeated levels, edges delivered late,
+ * several per step, long silences), random filter times and update spacing, some updates going
+ * back in time: the decoder agrees with the reference after every edge and every update. */
+static void test_reference(void)
+{
+    static struct vdec d;
+    static struct ref f;
+    int runs = 0, bad = 0, edges = 0, late = 0, changes = 0;
+    for (int run_no = 0; run_no < 120; run_no++) {
+        uint32_t valves = rnd(1, VDEC_MAX_VALVES);
+        struct vdec_config cfg = {valves, rnd(1, 12), rnd(1, 30)};
+        if (run_no % 8 == 0) {
+            cfg.t_on_ticks = VDEC_MAX_FILTER_TICKS; /* the bounds of the filter times */
+            cfg.t_off_ticks = run_no % 16 == 0 ? 1u : VDEC_MAX_FILTER_TICKS;
+        }
+        CHECK(vdec_init(&d, &cfg, T0) == 0);
+        ref_init(&f, valves, cfg.t_on_ticks, cfg.t_off_ticks, T0);
+        uint64_t now = T0;
+        bool ok = true;
+        for (int step = 0; step < 400 && ok; step++) {
+            uint64_t prev = now;
+            uint32_t gap = rnd(0, 99);
+            now += gap < 2 ? (uint64_t)rnd(1, 1000000) << rnd(0, 16) : rnd(1, 12);
+            uint32_t activity = rnd(0, 3); /* quiet spells between busy ones */
+            for (uint32_t k = 0; activity != 0u && k < 2u * valves; k++) {
+                uint32_t i = (k + (uint32_t)step) % (2u * valves); /* lines interleave */
+                uint64_t t = now - rnd(0, (uint32_t)(now - prev < 6u ? now - prev : 6u));
+                for (uint32_t n = rnd(0, 3); n > 0; n--) {
+                    if (rnd(0, 9) == 0) {
+                        t -= rnd(0, 3); /* late: older than the last update or edge */
+                    }
+                    uint8_t lv = rnd(0, 4) == 0 ? f.line[i].level : (uint8_t)!f.line[i].level;
+                    ok = ok && vdec_edge_in(&d, i, t, lv) == 0;
+                    ref_edge(&f, i, t, lv);
+                    ok = ok && vdec_line_energised(&d, i) == f.line[i].on;
+                    edges++;
+                    t += rnd(0, 2);
+                    t = t > now ? now : t;
+                }
+            }
+            if (rnd(0, 29) == 0) {
+                uint64_t back = now - rnd(0, 20);
+                if (g_force_eval) {
+                    force_eval(&d);
+                }
+                vdec_update(&d, back); /* earlier than the last update: changes nothing */
+                ref_update(&f, back);
+                ok = ok && same_as_ref(&d, &f);
+            }
+            if (g_force_eval) {
+                force_eval(&d);
+            }
+            vdec_update(&d, now);
+            ref_update(&f, now);
+            ok = ok && same_as_ref(&d, &f);
+        }
+        for (uint32_t i = 0; i < VDEC_MAX_LINES; i++) {
+            late += (int)f.line[i].late;
+        }
+        for (uint32_t v = 0; v < VDEC_MAX_VALVES; v++) {
+            changes += (int)f.valve[v].changes;
+        }
+        runs++;
+        bad += !ok;
+    }
+    printf("reference%s: %d random runs, %d edges (%d late), %d valve changes, %d disagreeing\n",
+           g_force_eval ? " (forced evaluation)" : "", runs, edges, late, changes, bad);
+    CHECK(runs == 120 && bad == 0 && late > 0 && changes > 1000);
 }
 
 /* ---------------------------------------------------------------- tests */
@@ -504,6 +714,10 @@ int main(void)
     test_sequence();
     test_four_valves();
     test_long_silence_and_late_edges();
+    test_reference();
+    g_force_eval = true;
+    test_reference();
+    g_force_eval = false;
     /* every generated waveform fitted its buffer (none was silently cut short) */
     CHECK(!g_wave_overflow);
     return check_report("test_valve");
