@@ -1,62 +1,39 @@
 /* Valve drive-line decoder; filter and conventions in firmware/valve.h.
  *
- * Each line's filter is advanced lazily over intervals of constant raw level: at every edge
- * (up to the edge's tick, with the old level) and at every vdec_update() (up to now). Splitting
- * an interval anywhere gives the same result, so the outcome does not depend on how edges and
- * updates interleave, and transition ticks are exact (not rounded to the update times).
- * The same property lets vdec_update() evaluate only the lines that had an edge or whose filter
- * can reach a transition by now (its `due`), and skip the update altogether while there are
- * none: most steps, as drive lines switch rarely. */
+ * A line's filter only changes at an edge or at the tick `at` its current level reaches a filter
+ * time, so that tick is what is kept: a rising edge sets it to the energise tick (the edge plus
+ * the high time still missing, `need`), a falling edge to the end of t_off quiet (de-energising,
+ * or forgetting a partial accumulation, whose `need` it keeps), and it is reached ("fired") by
+ * the first edge or update at or after it. Transition ticks are therefore exact, not rounded to
+ * the update times, and how edges and updates interleave does not matter. vdec_update() has
+ * nothing to do before the earliest `at` (`next_due`) unless an edge fired a change that is
+ * still to be reported (it clears `next_due`): most steps, as drive lines switch rarely. Valves
+ * are recombined only when one of their lines' filtered levels differs from what was last
+ * reported. */
 #include "firmware/valve.h"
 
-static void line_advance(struct vdec_line *l, const struct vdec_config *c, uint64_t t)
+/* The line's filter reaches l->at with the level of its last edge. */
+static void line_fire(struct vdec *d, struct vdec_line *l, uint32_t bit)
 {
-    if (t <= l->since) {
-        return;
-    }
     if (l->raw != 0u) {
-        if (!l->energised) {
-            uint64_t missing = c->t_on_ticks - l->high_acc; /* > 0 while de-energised */
-            uint64_t span = t - l->since;
-            if (span >= missing) {
-                l->energised = true;
-                l->changed_at = l->since + missing;
-                l->high_acc = 0u;
-            } else {
-                l->high_acc += span;
-            }
-        }
+        d->energised |= bit; /* t_on of high time gathered */
+        l->changed_at = l->at;
     } else {
-        /* quiet for t_off ends both an energised period and a partial accumulation */
-        uint64_t quiet_at = l->low_since + c->t_off_ticks;
-        if (t >= quiet_at) {
-            if (l->energised) {
-                l->energised = false;
-                l->changed_at = quiet_at;
-            }
-            l->high_acc = 0u;
+        /* t_off of quiet ends both an energised period and a partial accumulation */
+        if ((d->energised & bit) != 0u) {
+            d->energised &= ~bit;
+            l->changed_at = l->at;
         }
+        l->need = d->cfg.t_on_ticks;
     }
-    l->since = t;
+    l->at = UINT64_MAX;
 }
 
-/* Earliest tick at which this line's filter changes if no edge comes: energising after the
- * missing high time, or the end of t_off quiet (de-energising, or forgetting a partial
- * accumulation); never for a quiet, de-energised low line. */
-static uint64_t line_due(const struct vdec_line *l, const struct vdec_config *c)
+/* Valve state from its hold (bit 0) and vent (bit 1) lines' filtered levels: FILL, HOLD, FAULT,
+ * VENT for 0..3 is the Gray code of the pair. */
+static enum vdec_state combine(uint32_t pair)
 {
-    if (l->raw != 0u) {
-        return l->energised ? UINT64_MAX : l->since + (c->t_on_ticks - l->high_acc);
-    }
-    return (l->energised || l->high_acc != 0u) ? l->low_since + c->t_off_ticks : UINT64_MAX;
-}
-
-static enum vdec_state combine(bool hold, bool vent)
-{
-    if (vent) {
-        return hold ? VDEC_VENT : VDEC_FAULT;
-    }
-    return hold ? VDEC_HOLD : VDEC_FILL;
+    return (enum vdec_state)(pair ^ (pair >> 1));
 }
 
 void vdec_default_config(struct vdec_config *cfg, uint32_t valves, uint32_t timer_hz)
@@ -80,9 +57,9 @@ int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick)
     d->cfg = *cfg;
     for (uint32_t i = 0; i < VDEC_MAX_LINES; i++) {
         d->line[i].since = tick;
-        d->line[i].low_since = tick;
+        d->line[i].at = UINT64_MAX;
+        d->line[i].need = cfg->t_on_ticks;
         d->line[i].changed_at = tick;
-        d->line[i].due = UINT64_MAX;
     }
     for (uint32_t v = 0; v < VDEC_MAX_VALVES; v++) {
         d->valve[v].state = VDEC_FILL;
@@ -106,16 +83,32 @@ int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level)
         tick = done; /* the past already reported cannot change: take it as now */
         l->late++;
     }
-    d->edged |= 1u << line;
-    line_advance(l, &d->cfg, tick);
-    uint8_t lv = level != 0u ? 1u : 0u;
-    if (lv != l->raw) {
-        l->raw = lv;
-        if (lv == 0u) {
-            l->low_since = tick;
-        }
-    }
+    l->since = tick;
     l->edges++;
+    uint32_t bit = 1u << line;
+    if (tick >= l->at) {
+        line_fire(d, l, bit);
+        d->next_due = 0u; /* the next update reports it */
+    }
+    uint8_t lv = level != 0u ? 1u : 0u;
+    if (lv == l->raw) {
+        return 0;
+    }
+    l->raw = lv;
+    bool on = (d->energised & bit) != 0u;
+    if (lv != 0u) {
+        /* energised: a pending release is off; otherwise gather the missing high time */
+        l->at = on ? UINT64_MAX : tick + l->need;
+    } else {
+        if (!on) {
+            l->need = l->at - tick; /* the energise tick was still ahead: > 0 */
+        }
+        /* quiet for t_off ends an energised period or a partial accumulation, if any */
+        l->at = (on || l->need != d->cfg.t_on_ticks) ? tick + d->cfg.t_off_ticks : UINT64_MAX;
+    }
+    if (l->at < d->next_due) {
+        d->next_due = l->at;
+    }
     return 0;
 }
 
@@ -138,39 +131,35 @@ void vdec_update(struct vdec *d, uint64_t now)
     if (now > d->updated) {
         d->updated = now;
     }
-    if (d->edged == 0u && now < d->next_due) {
-        return; /* no filter changes before next_due: the states stand */
+    if (now < d->next_due) {
+        return; /* no filter changes before next_due and none to report: the states stand */
     }
-    uint32_t done = d->edged; /* lines evaluated now, bit per line */
-    d->edged = 0u;
     uint64_t next = UINT64_MAX;
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
         struct vdec_line *l = &d->line[i];
-        if (((done >> i) & 1u) != 0u || l->due <= now) {
-            line_advance(l, &d->cfg, now);
-            l->due = line_due(l, &d->cfg);
-            done |= 1u << i;
+        if (l->at <= now) {
+            line_fire(d, l, 1u << i);
         }
-        next = l->due < next ? l->due : next;
+        next = l->at < next ? l->at : next;
     }
     d->next_due = next;
-    for (uint32_t v = 0; v < d->cfg.valves; v++) {
-        if (((done >> VDEC_LINE_HOLD(v)) & 3u) == 0u) {
-            continue; /* neither line evaluated: neither changed */
+    uint32_t diff = d->energised ^ d->reported;
+    d->reported = d->energised;
+    for (uint32_t v = 0; diff != 0u; v++, diff >>= 2) {
+        if ((diff & 3u) == 0u) {
+            continue; /* neither line changed */
         }
+        /* a pair differing from the last reported one is a new state: combine() is one-to-one */
         const struct vdec_line *hold = &d->line[VDEC_LINE_HOLD(v)];
         const struct vdec_line *vent = &d->line[VDEC_LINE_VENT(v)];
-        enum vdec_state s = combine(hold->energised, vent->energised);
         struct vdec_valve *out = &d->valve[v];
-        if (s != out->state) {
-            out->state = s;
-            /* the current combination began at the later of the two lines' last changes */
-            out->changed_at = hold->changed_at > vent->changed_at ? hold->changed_at
-                                                                  : vent->changed_at;
-            out->changes++;
-            if (s == VDEC_FAULT) {
-                out->faults++;
-            }
+        out->state = combine((d->energised >> VDEC_LINE_HOLD(v)) & 3u);
+        /* the current combination began at the later of the two lines' last changes */
+        out->changed_at = hold->changed_at > vent->changed_at ? hold->changed_at
+                                                              : vent->changed_at;
+        out->changes++;
+        if (out->state == VDEC_FAULT) {
+            out->faults++;
         }
     }
 }
@@ -197,5 +186,5 @@ uint32_t vdec_fault_count(const struct vdec *d, uint32_t valve)
 
 bool vdec_line_energised(const struct vdec *d, uint32_t line)
 {
-    return d != NULL && line < VDEC_MAX_LINES && d->line[line].energised;
+    return d != NULL && line < VDEC_MAX_LINES && ((d->energised >> line) & 1u) != 0u;
 }

@@ -64,16 +64,16 @@ struct vdec_config {
     uint64_t t_off_ticks; /* continuous low time to de-energise, 1..VDEC_MAX_FILTER_TICKS */
 };
 
+/* A line's filter is kept as the tick of its next change: edges move it, and it only has to be
+ * looked at again when it is reached. */
 struct vdec_line {
-    uint64_t since;      /* the filter has been evaluated up to this tick */
-    uint64_t low_since;  /* tick of the last falling edge (or init) */
-    uint64_t high_acc;   /* high time accumulated towards t_on while de-energised */
+    uint64_t since;      /* tick of the last edge (or init) */
+    uint64_t at;         /* tick of the filter's next change if no edge comes; UINT64_MAX: none */
+    uint64_t need;       /* high time still missing to energise (t_on: nothing gathered yet) */
     uint64_t changed_at; /* tick of the last filtered transition */
-    uint64_t due;        /* the filter cannot change before this tick unless an edge comes */
     uint32_t edges;      /* edges received */
-    uint32_t late;       /* edges older than `since`, taken as arriving at `since` */
+    uint32_t late;       /* edges older than `since` or the last update, taken as arriving then */
     uint8_t raw;         /* last level received */
-    bool energised;      /* filtered level */
 };
 
 struct vdec_valve {
@@ -87,9 +87,10 @@ struct vdec {
     struct vdec_config cfg;
     struct vdec_line line[VDEC_MAX_LINES];
     struct vdec_valve valve[VDEC_MAX_VALVES];
-    uint64_t updated;  /* `now` of the last vdec_update() */
-    uint64_t next_due; /* the earliest line's `due` */
-    uint32_t edged;    /* lines with an edge since the last vdec_update(), bit per line */
+    uint64_t updated;    /* `now` of the last vdec_update() */
+    uint64_t next_due;   /* vdec_update() has nothing to do before this tick */
+    uint32_t energised;  /* filtered level, bit per line */
+    uint32_t reported;   /* `energised` as the valve states were last derived from it */
 };
 
 struct vdec_edge {

@@ -140,7 +140,7 @@ static bool g_force_eval; /* run(): make every vdec_update evaluate (no quiet sk
 
 static void force_eval(struct vdec *d)
 {
-    d->edged = (1u << VDEC_LINE_HOLD(d->cfg.valves)) - 1u; /* every line */
+    d->next_due = 0u; /* as if a line could change: every line is looked at, valves recombined */
 }
 
 static void init(struct vdec *d, uint32_t valves)
