@@ -13,18 +13,18 @@
 #include "firmware/valve.h"
 
 /* The line's filter reaches l->at with the level of its last edge. */
-static void line_fire(struct vdec *d, struct vdec_line *l, uint32_t bit)
+static void line_fire(struct vdec *d, struct vdec_line *l, uint32_t line)
 {
-    if (l->raw != 0u) {
-        d->energised |= bit; /* t_on of high time gathered */
-        l->changed_at = l->at;
-    } else {
-        /* t_off of quiet ends both an energised period and a partial accumulation */
-        if ((d->energised & bit) != 0u) {
-            d->energised &= ~bit;
-            l->changed_at = l->at;
-        }
-        l->need = d->cfg.t_on_ticks;
+    uint32_t bit = 1u << line;
+    bool high = (d->raw & bit) != 0u;
+    /* high: t_on of high time gathered (`at` is only set while de-energised); low: t_off of
+     * quiet, which ends an energised period, if any */
+    if (high || (d->energised & bit) != 0u) {
+        d->energised ^= bit;
+        d->changed_at[line] = l->at;
+    }
+    if (!high) {
+        l->need = d->cfg.t_on_ticks; /* and forgets a partial accumulation */
     }
     l->at = UINT64_MAX;
 }
@@ -59,7 +59,7 @@ int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick)
         d->line[i].since = tick;
         d->line[i].at = UINT64_MAX;
         d->line[i].need = cfg->t_on_ticks;
-        d->line[i].changed_at = tick;
+        d->changed_at[i] = tick;
     }
     for (uint32_t v = 0; v < VDEC_MAX_VALVES; v++) {
         d->valve[v].state = VDEC_FILL;
@@ -78,25 +78,23 @@ int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level)
     struct vdec_line *l = &d->line[line];
     /* What is evaluated: up to the line's last edge or the last update (a skipped update
      * evaluated nothing, but what it would have found is fixed all the same). */
-    uint64_t done = l->since > d->updated ? l->since : d->updated;
-    if (tick < done) {
-        tick = done; /* the past already reported cannot change: take it as now */
-        l->late++;
+    if (tick < l->since || tick < d->updated) {
+        tick = l->since > d->updated ? l->since : d->updated; /* the past already reported */
+        l->late++;                                            /* cannot change: take it as now */
     }
     l->since = tick;
     l->edges++;
-    uint32_t bit = 1u << line;
     if (tick >= l->at) {
-        line_fire(d, l, bit);
+        line_fire(d, l, line);
         d->next_due = 0u; /* the next update reports it */
     }
-    uint8_t lv = level != 0u ? 1u : 0u;
-    if (lv == l->raw) {
-        return 0;
+    uint32_t bit = 1u << line;
+    if (((d->raw ^ (level != 0u ? bit : 0u)) & bit) == 0u) {
+        return 0; /* a repeated level */
     }
-    l->raw = lv;
+    d->raw ^= bit;
     bool on = (d->energised & bit) != 0u;
-    if (lv != 0u) {
+    if (level != 0u) {
         /* energised: a pending release is off; otherwise gather the missing high time */
         l->at = on ? UINT64_MAX : tick + l->need;
     } else {
@@ -138,7 +136,7 @@ void vdec_update(struct vdec *d, uint64_t now)
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
         struct vdec_line *l = &d->line[i];
         if (l->at <= now) {
-            line_fire(d, l, 1u << i);
+            line_fire(d, l, i);
         }
         next = l->at < next ? l->at : next;
     }
@@ -149,14 +147,12 @@ void vdec_update(struct vdec *d, uint64_t now)
         if ((diff & 3u) == 0u) {
             continue; /* neither line changed */
         }
-        /* a pair differing from the last reported one is a new state: combine() is one-to-one */
-        const struct vdec_line *hold = &d->line[VDEC_LINE_HOLD(v)];
-        const struct vdec_line *vent = &d->line[VDEC_LINE_VENT(v)];
+        /* a pair differing from the last reported one is a new state: combine() is one-to-one;
+         * it began at the later of the two lines' last changes */
         struct vdec_valve *out = &d->valve[v];
+        uint64_t hold = d->changed_at[VDEC_LINE_HOLD(v)], vent = d->changed_at[VDEC_LINE_VENT(v)];
         out->state = combine((d->energised >> VDEC_LINE_HOLD(v)) & 3u);
-        /* the current combination began at the later of the two lines' last changes */
-        out->changed_at = hold->changed_at > vent->changed_at ? hold->changed_at
-                                                              : vent->changed_at;
+        out->changed_at = hold > vent ? hold : vent;
         out->changes++;
         if (out->state == VDEC_FAULT) {
             out->faults++;

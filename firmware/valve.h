@@ -65,15 +65,14 @@ struct vdec_config {
 };
 
 /* A line's filter is kept as the tick of its next change: edges move it, and it only has to be
- * looked at again when it is reached. */
+ * looked at again when it is reached. 32 bytes (levels and transition ticks are kept apart): a
+ * line's address is one shift from its index. */
 struct vdec_line {
-    uint64_t since;      /* tick of the last edge (or init) */
-    uint64_t at;         /* tick of the filter's next change if no edge comes; UINT64_MAX: none */
-    uint64_t need;       /* high time still missing to energise (t_on: nothing gathered yet) */
-    uint64_t changed_at; /* tick of the last filtered transition */
-    uint32_t edges;      /* edges received */
-    uint32_t late;       /* edges older than `since` or the last update, taken as arriving then */
-    uint8_t raw;         /* last level received */
+    uint64_t since; /* tick of the last edge (or init) */
+    uint64_t at;    /* tick of the filter's next change if no edge comes; UINT64_MAX: none */
+    uint64_t need;  /* high time still missing to energise (t_on: nothing gathered yet) */
+    uint32_t edges; /* edges received */
+    uint32_t late;  /* edges older than `since` or the last update, taken as arriving then */
 };
 
 struct vdec_valve {
@@ -87,10 +86,12 @@ struct vdec {
     struct vdec_config cfg;
     struct vdec_line line[VDEC_MAX_LINES];
     struct vdec_valve valve[VDEC_MAX_VALVES];
-    uint64_t updated;    /* `now` of the last vdec_update() */
-    uint64_t next_due;   /* vdec_update() has nothing to do before this tick */
-    uint32_t energised;  /* filtered level, bit per line */
-    uint32_t reported;   /* `energised` as the valve states were last derived from it */
+    uint64_t updated;                    /* `now` of the last vdec_update() */
+    uint64_t next_due;                   /* vdec_update() has nothing to do before this tick */
+    uint64_t changed_at[VDEC_MAX_LINES]; /* tick of each line's last filtered transition */
+    uint32_t raw;                        /* last level received, bit per line */
+    uint32_t energised;                  /* filtered level, bit per line */
+    uint32_t reported;                   /* `energised` as the valve states last showed it */
 };
 
 struct vdec_edge {

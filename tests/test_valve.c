@@ -413,7 +413,7 @@ static void test_defaults(void)
     /* a batch reports how many edges it had to refuse, and takes the rest */
     const struct vdec_edge batch[3] = {{T0 + 2, 0, 1}, {T0 + 3, 9, 1}, {T0 + 4, 2, 1}};
     CHECK(vdec_edges_in(&d, batch, 3) == 1);
-    CHECK(d.line[0].raw == 1 && d.line[2].raw == 1);
+    CHECK(d.raw == 0xdu); /* lines 0, 2 and 3 high */
 }
 
 static void test_clean_latency(void)
