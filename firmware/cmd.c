@@ -253,13 +253,14 @@ int cmd_prepare_set(const char *line, struct cmd_set *p)
     int code;
     const char *why = "";
     int n = split_line(line, buf, tok, &code, &why);
-    if (n != 3 || strcmp(tok[0], "set") != 0) return -1;
-    const struct param_desc *d = param_find(tok[1]);
-    if (!d || param_parse(d, tok[2], &p->pv, &why) != 0) return -1;
+    /* not running: the live check is made when the event runs (cmd_exec_set) */
+    if (n != 3 || strcmp(tok[0], "set") != 0 || param_resolve(tok[1], tok[2], 0, &p->pv, &why)) {
+        return -1;
+    }
     /* The reply's value is formatted now: it is a function of the parsed value alone. */
     struct wsp_config scratch = {0};
     param_store(&scratch, &p->pv);
-    param_format(&scratch, d, p->text, sizeof p->text);
+    param_format(&scratch, p->pv.d, p->text, sizeof p->text);
     return 0;
 }
 
@@ -285,16 +286,13 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
     const char *c = tok[0];
     if (strcmp(c, "set") == 0) {
         if (n != 3) return cmd_error(out, ERR_SYNTAX, "usage: set NAME VALUE");
-        const struct param_desc *d = param_find(tok[1]);
-        if (!d) return cmd_error(out, ERR_UNKNOWN_PARAM, "unknown parameter");
         struct param_value pv;
-        int rc = param_writable(d, s->running, &why);
-        if (rc == 0) rc = param_parse(d, tok[2], &pv, &why);
+        int rc = param_resolve(tok[1], tok[2], s->running, &pv, &why);
         if (rc) return cmd_error(out, rc, why);
         sim_set_param(s, &pv);
         char val[32];
-        param_format(&s->cfg, d, val, sizeof val);
-        return reply_set(out, d, val);
+        param_format(&s->cfg, pv.d, val, sizeof val);
+        return reply_set(out, pv.d, val);
     }
     if (strcmp(c, "get") == 0) {
         if (n != 2) return cmd_error(out, ERR_SYNTAX, "usage: get NAME");

@@ -435,17 +435,23 @@ void param_store(struct wsp_config *cfg, const struct param_value *pv)
     }
 }
 
-int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
-              const char **why)
+int param_resolve(const char *name, const char *value, int running, struct param_value *pv,
+                  const char **why)
 {
     const struct param_desc *d = param_find(name);
     if (!d) {
         *why = "unknown parameter";
         return ERR_UNKNOWN_PARAM;
     }
-    struct param_value pv;
     int rc = param_writable(d, running, why);
-    if (rc == 0) rc = param_parse(d, value, &pv, why);
+    return rc ? rc : param_parse(d, value, pv, why);
+}
+
+int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
+              const char **why)
+{
+    struct param_value pv;
+    int rc = param_resolve(name, value, running, &pv, why);
     if (rc == 0) param_store(cfg, &pv);
     return rc;
 }

@@ -76,10 +76,11 @@ const struct param_desc *param_find(const char *name);
 int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
               const char **why);
 
-/* param_set in its three parts, for a value parsed once and stored later (timed events):
- * param_writable refuses (ERR_BUSY) a parameter without PARAM_LIVE while running;
- * param_parse checks the text against d's type and range into *pv (0 or an enum wsp_err
- * with *why); param_store writes a parsed value, which cannot fail. */
+/* param_set in its parts, for a value parsed once and stored later (timed events) or stored
+ * through the sim (sim_set_param): param_writable refuses (ERR_BUSY) a parameter without
+ * PARAM_LIVE while running; param_parse checks the text against d's type and range into *pv
+ * (0 or an enum wsp_err with *why); param_resolve is the name lookup and both checks, in
+ * param_set's order; param_store writes a parsed value, which cannot fail. */
 struct param_value {
     const struct param_desc *d;
     float f; /* PARAM_FLOAT */
@@ -88,6 +89,8 @@ struct param_value {
 int param_writable(const struct param_desc *d, int running, const char **why);
 int param_parse(const struct param_desc *d, const char *value, struct param_value *pv,
                 const char **why);
+int param_resolve(const char *name, const char *value, int running, struct param_value *pv,
+                  const char **why);
 void param_store(struct wsp_config *cfg, const struct param_value *pv);
 /* Format the current value (as param_set accepts it) into buf; returns its length. */
 size_t param_format(const struct wsp_config *cfg, const struct param_desc *d, char *buf,
