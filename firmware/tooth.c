@@ -220,8 +220,13 @@ static void record(struct tooth_output *out, bool back, uint8_t level, uint32_t 
                    uint32_t turned, uint64_t next)
 {
     out->level = level;
-    out->edges += edges;
-    out->net += back ? -(int64_t)turned : (int64_t)turned;
+    if (back) {
+        out->down += 2u * (uint64_t)turned;
+    } else {
+        out->up += 2u * (uint64_t)turned;
+    }
+    out->up += edges - turned;
+    out->down += edges - turned;
     out->next_min = next;
 }
 
@@ -585,12 +590,21 @@ bool tooth_is_open(const struct tooth_engine *e, uint32_t output)
 
 uint64_t tooth_edge_count(const struct tooth_engine *e, uint32_t output)
 {
-    return (e != NULL && output < TOOTH_MAX_OUTPUTS) ? e->out[output].edges : 0u;
+    if (e == NULL || output >= TOOTH_MAX_OUTPUTS) {
+        return 0u;
+    }
+    const struct tooth_output *out = &e->out[output];
+    /* (up + down) / 2 without overflow: up and down have the parity of the transitions */
+    return (out->up >> 1) + (out->down >> 1) + (out->up & 1u);
 }
 
 int64_t tooth_net_count(const struct tooth_engine *e, uint32_t output)
 {
-    return (e != NULL && output < TOOTH_MAX_OUTPUTS) ? e->out[output].net : 0;
+    if (e == NULL || output >= TOOTH_MAX_OUTPUTS) {
+        return 0;
+    }
+    const struct tooth_output *out = &e->out[output];
+    return (int64_t)(out->up >> 1) - (int64_t)(out->down >> 1); /* (up - down) / 2 */
 }
 
 bool tooth_output_active(const struct tooth_engine *e, uint32_t output)

@@ -42,9 +42,9 @@
  *   if the wheel reverses exactly on a boundary, which gives a one-tick pulse, or at rates no
  *   wheel reaches: consecutive boundaries less than a tick apart).
  *   Edge counts (invariant, tested): with no fault, the edges an output emits in a step equal
- *   the number of its half-tooth boundaries crossed, |k(a1) - k(a0)|; the cumulative `edges`
- *   counts both directions, `net` is signed (+1 forwards, -1 backwards) and always equals
- *   k(now) - k(at init) for an output that has never had a fault.
+ *   the number of its half-tooth boundaries crossed, |k(a1) - k(a0)|; the cumulative
+ *   tooth_edge_count() counts both directions, tooth_net_count() is signed (+1 forwards, -1
+ *   backwards) and always equals k(now) - k(at init) for an output that has never had a fault.
  *
  * Capacity policy: all or nothing. Before changing anything tooth_step() computes the number
  *   of edges this step can emit (tooth_step_need(): crossings plus one possible fault
@@ -61,7 +61,7 @@
  *   instant) differs from its current level, exactly one transition edge is emitted at that
  *   tick (or previous edge + 1). This covers setting and clearing alike: clearing any fault
  *   therefore returns the output to the exact angle-derived level with at most one edge, and
- *   exact edges from then on. Transition edges count in `edges` but not in `net`.
+ *   exact edges from then on. Transition edges count in tooth_edge_count(), not in the net.
  *
  * Cost per step on a Cortex-M4F, in instructions (QEMU -icount; 4 axles of N = 100, channel A
  * only, 10 kHz steps of an emergency stop from 100 km/h; figures at -O2, the cross builds'
@@ -135,8 +135,9 @@ struct tooth_fault {
 
 struct tooth_output {
     struct tooth_fault fault;
-    uint64_t edges;      /* cumulative edges emitted, both directions and fault transitions */
-    int64_t net;         /* angle-driven edges, +1 forwards, -1 backwards */
+    uint64_t up;         /* edges + net: 2 per edge emitted turning forwards, 1 per transition */
+    uint64_t down;       /* edges - net: 2 per edge turning backwards, 1 per fault transition
+                            (one addition per edge; exact up to 2^63 edges each way) */
     uint64_t next_min;   /* earliest tick the next edge may take (previous edge + 1) */
     uint64_t win_lo;     /* angles win_lo .. win_lo + win_len - 1 (mod 2^64) of this axle */
     uint32_t win_len;    /*   cross none of this output's boundaries (a conservative window,
