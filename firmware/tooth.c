@@ -15,7 +15,9 @@
  * stay inside its current half-tooth (set_window); a step whose new angles all lie inside
  * their outputs' windows costs a 64-bit subtraction and comparison per output. Only outputs
  * outside their window are looked at; a fault change empties the window so that the next step
- * looks at the output.
+ * looks at the output. Around a healthy output's window lies its reach (set_plain): a step
+ * from the window's angle to one within reach crosses one boundary at most, and the same
+ * subtraction tells, for the cost of an addition and a comparison, whether it ends there.
  *
  * Timing. A boundary at scaled distance x from the step-start angle is crossed at
  *     t0 + x * dt / D   (linear interpolation in the step).
@@ -28,13 +30,17 @@
  * conversions between float and 32-bit integers appear, which IEEE 754 rounds the same way on
  * every target (built with -ffp-contract=off): host and MCU emit identical ticks.
  *
- * Two ways through a step. In the usual one the outputs that leave their windows are healthy
- * (no fault in force or being applied) and cross a boundary or two: run_direct() handles them
- * in a single pass, writing each output's edges in turn, sorting them by insertion (next to
- * nothing for so few) and updating the outputs once the whole step is known to qualify.
- * Otherwise (faults, or many edges, where insertion would cost the square of their number)
- * plan() first bounds the step's edges against the caller's capacity, then run_merged() lets
- * each output's sweep yield its edges one at a time and takes the earliest pending one next. */
+ * Three ways through a step, the same edges and output states whichever is taken. The near
+ * way, the usual one: every output that leaves its window is healthy (no fault in force or
+ * being applied) and ends within reach, and the caller has room for an edge per output.
+ * near_step() then takes each such output once, updating it in place and inserting its edge,
+ * if any, among the step's others (sorted by insertion: next to nothing for so few). Else
+ * the direct way, when those outputs are healthy and cross up to DIRECT_MAX boundaries in
+ * all: run_direct() checks that first, changing nothing, then does the same with an output's
+ * edges in turn. Else (faults, or many edges, where insertion would cost the square of their
+ * number) plan() bounds the step's edges against the caller's capacity, then run_merged()
+ * lets each output's sweep yield its edges one at a time and takes the earliest pending one
+ * next. */
 #include "firmware/tooth.h"
 
 #define PHASE_B 0x80000000u        /* channel B lag: a quarter tooth, scaled units */
@@ -42,6 +48,16 @@
 #define SEED_FOR_ZERO 0x9E3779B9u  /* xorshift32 must never hold 0 */
 #define DIRECT_MAX 8u              /* most edges a direct step takes (sorted by insertion) */
 #define INDIRECT (-1)              /* run_direct(): the step takes the merged way */
+#define LEAVE_FAR 0x80000000u      /* tooth_step(): not the near way (bits 0..7: outputs), */
+#define LEAVE_FAULT 0x40000000u    /*   nor the direct way (an unhealthy output) */
+
+/* The steps with edges run in functions of their own, so that the common step without any
+ * keeps its few registers (a code-generation hint only: C11 does not need it). */
+#if defined(__GNUC__)
+#define NOINLINE __attribute__((noinline))
+#else
+#define NOINLINE
+#endif
 
 /* An output outside its window in a step that takes the merged way. */
 struct planned {
@@ -58,16 +74,6 @@ struct planned {
 struct plan {
     uint32_t count;
     struct planned s[TOOTH_MAX_OUTPUTS];
-};
-
-/* What a direct step does to an output, kept until the whole step is known to be direct. */
-struct result {
-    uint64_t next;  /* earliest tick of the output's next edge */
-    uint32_t count; /* edges emitted */
-    uint32_t frac1; /* fraction of its half-tooth the step ends at, for the new window */
-    uint8_t o;      /* output */
-    uint8_t level;  /* after the step */
-    bool back;      /* the axle turns backwards */
 };
 
 /* An output's progress through the step's boundaries when edges are merged one at a time. */
@@ -104,22 +110,60 @@ static uint32_t locate(uint32_t rev_frac, uint32_t two_n, uint32_t phase)
     return k < two_n ? k : two_n - 1u;
 }
 
+/* Effective tooth count n: 2N and r = floor((2^32 - 1) / 2N) for the windows (set_plain()
+ * must follow: the reach depends on r). */
+static void set_teeth(struct tooth_output *out, uint32_t n)
+{
+    out->two_n = 2u * n;
+    out->r = 0xFFFFFFFFu / out->two_n;
+}
+
 /* The angles around `angle` (at fraction `frac` of its half-tooth) that stay inside that
- * half-tooth, conservatively: r = floor((2^32 - 1) / 2N) under-estimates the raw units per
- * scaled unit, so the window down = floor(frac * r / 2^32) below and r - 2 - down above lies
- * inside the half-tooth [b_k, b_k+1) (r - 2 - down <= floor((2^32 - 1 - frac) * r / 2^32), as
- * the two floors add up to at least r - 2), and a step ending inside crosses no boundary and
- * (the window being under half a revolution) is within range. */
+ * half-tooth, conservatively: r under-estimates the raw units per scaled unit, so the window
+ * down = floor(frac * r / 2^32) below and r - 2 - down above lies inside the half-tooth
+ * [b_k, b_k+1) (r - 2 - down <= floor((2^32 - 1 - frac) * r / 2^32), as the two floors add up
+ * to at least r - 2), and a step ending inside crosses no boundary and (the window being under
+ * half a revolution) is within range. The angle itself is at most r - 1 above win_lo. */
+static uint64_t window_lo(const struct tooth_output *out, int64_t angle, uint32_t frac)
+{
+    return (uint64_t)angle - (uint32_t)(((uint64_t)frac * out->r) >> 32);
+}
+
 static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
 {
-    out->win_lo = (uint64_t)angle - (uint32_t)(((uint64_t)frac * out->r) >> 32);
+    out->win_lo = window_lo(out, angle, frac);
     out->win_len = out->r - 1u;
+}
+
+/* Whether every boundary of the output is an edge, and with it the reach of its windows:
+ * the angles less than r below win_lo or less than 2r - 1 above it. From the angle a window
+ * was made for (win_lo .. win_lo + r - 1, in half-tooth k) a step to one of them moves less
+ * than 2r (< TOOTH_MAX_STEP_ANGLE once 2N >= 4) and stays in half-teeth k-1 .. k+1 (r is less
+ * than a half-tooth), so it crosses one boundary at most. 0: none (not plain, or N = 1). */
+static void set_plain(struct tooth_output *out, bool plain)
+{
+    out->plain = plain;
+    out->reach = plain && out->two_n >= 4u ? 3u * out->r - 1u : 0u;
 }
 
 /* In the window: one modular 64-bit subtraction (right across an int64 wrap too). */
 static bool inside(const struct tooth_output *out, int64_t angle)
 {
     return (uint64_t)angle - out->win_lo < out->win_len;
+}
+
+/* inside() for tooth_step's scan: outside the window, `bit` is set in *leave, and LEAVE_FAR
+ * too unless the angle is within the window's reach (below win_lo wraps to just under 2^64:
+ * adding r brings the whole reach to 0 .. 3r - 2); LEAVE_FAULT as well if unhealthy. */
+static void outside(const struct tooth_output *out, int64_t angle, uint32_t bit, uint32_t *leave)
+{
+    const uint64_t d = (uint64_t)angle - out->win_lo;
+    if (d >= out->win_len) {
+        *leave |= bit;
+        if (d + out->r >= out->reach) {
+            *leave |= out->plain ? LEAVE_FAR : LEAVE_FAR | LEAVE_FAULT;
+        }
+    }
 }
 
 /* The two's-complement advance of an angle in a step (right for any |advance| <= 2^31, even
@@ -206,12 +250,19 @@ static uint32_t xorshift32(uint32_t *s)
     return x;
 }
 
-/* Nominal tick offset from the step start of boundary d0 + m * 2^32: the crossing rounded to
- * the nearest tick and, as the crossing itself, not past the step's end. */
+/* Nominal tick offset from the step start of the boundary at scaled distance x (as a float):
+ * the crossing rounded to the nearest tick and, as the crossing itself, not past the step's
+ * end. */
+static uint32_t crossing_at(float x, float k, uint32_t dt)
+{
+    uint32_t off = (uint32_t)(x * k + 0.5f);
+    return off < dt ? off : dt;
+}
+
+/* The same for boundary d0 + m * 2^32 (the product exact in float). */
 static uint32_t crossing(uint32_t d0, uint32_t m, float k, uint32_t dt)
 {
-    uint32_t off = (uint32_t)(((float)d0 + (float)m * HALF_TOOTH_F) * k + 0.5f);
-    return off < dt ? off : dt;
+    return crossing_at((float)d0 + (float)m * HALF_TOOTH_F, k, dt);
 }
 
 /* An output's counters and state after a step that emitted `edges` edges, `turned` of them
@@ -230,80 +281,130 @@ static void record(struct tooth_output *out, bool back, uint8_t level, uint32_t 
     out->next_min = next;
 }
 
-/* A direct step (see above) from e->angle to angle[] ending at `tick`: its edges in edges[]
- * and their number, or INDIRECT with the engine unchanged. */
-static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
-                      struct tooth_edge *edges, size_t capacity)
+/* Edge (t, o, level) into the n sorted edges[], after those not later (stable: ties stay in
+ * output order, as the outputs come in order); the new number of edges. */
+static uint32_t insert(struct tooth_edge *edges, uint32_t n, uint64_t t, uint32_t o,
+                       uint8_t level)
 {
-    const uint32_t stride = e->cfg.channel_b ? 1u : 2u; /* the active outputs */
-    const uint64_t t0 = e->tick;
-    const uint32_t dt = (uint32_t)(tick - t0); /* <= TOOTH_MAX_STEP_TICKS, exact in float */
-    const uint32_t room = capacity < DIRECT_MAX ? (uint32_t)capacity : DIRECT_MAX;
-    struct result res[TOOTH_MAX_OUTPUTS];
-    uint32_t nr = 0u, n = 0u;
-    /* most steps end here: every active output inside its window */
-    uint32_t first = 0u;
-    for (const struct tooth_output *out = e->out;; first++, out += 2) {
-        if (first == e->cfg.axles) {
-            return 0;
-        }
-        const int64_t x = angle[first];
-        if (!inside(&out[0], x) || (e->cfg.channel_b && !inside(&out[1], x))) {
-            break;
-        }
+    struct tooth_edge *p = edges + n;
+    for (; p != edges && p[-1].tick > t; p--) {
+        p[0] = p[-1];
     }
-    for (uint32_t o = 2u * first; o < 2u * e->cfg.axles; o += stride) {
-        const struct tooth_output *out = &e->out[o];
-        const int64_t a1 = angle[o >> 1];
-        if (inside(out, a1)) {
-            continue; /* inside its window: no boundary, no fault change */
-        }
-        const int64_t a0 = e->angle[o >> 1];
-        uint32_t mag, flip;
-        if (!out->plain || !motion(a0, a1, &mag, &flip)) {
-            return INDIRECT;
-        }
-        const struct span sp = span_of(out, o, a0, mag, flip);
-        if (sp.cross > room - n) {
-            return INDIRECT;
-        }
-        struct result *r = &res[nr++];
-        uint64_t next = out->next_min; /* edges are at or after t0 anyway */
-        uint8_t level = out->level;
-        if (sp.cross != 0u) {
-            const float k = (float)dt / ((float)out->two_n * (float)mag);
-            for (uint32_t j = 0u; j < sp.cross; j++) {
-                uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
-                t = t < next ? next : t;
-                level ^= 1u; /* every boundary of a healthy output is an edge */
-                edges[n].tick = t;
-                edges[n].output = (uint8_t)o;
-                edges[n].level = level;
-                n++;
-                next = t + 1u;
+    p->tick = t;
+    p->output = (uint8_t)o;
+    p->level = level;
+    return n + 1u;
+}
+
+/* Output o of a near step (see near_step()) from a0 to a1: its new window and, if it crosses
+ * its one boundary, its edge inserted among the n edges[] and its counters; their number. */
+static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t a0, int64_t a1,
+                                   uint64_t t0, uint32_t dt, float dtf, struct tooth_edge *edges,
+                                   uint32_t n)
+{
+    uint32_t mag, flip;
+    (void)motion(a0, a1, &mag, &flip); /* in range: within reach */
+    const struct span sp = span_of(out, o, a0, mag, flip);
+    out->win_lo = window_lo(out, a1, sp.frac1); /* a healthy output's win_len is r - 1 */
+    if (sp.cross == 0u) {
+        return n;
+    }
+    if (flip != 0u) {
+        out->down += 2u;
+    } else {
+        out->up += 2u;
+    }
+    const float k = dtf / ((float)out->two_n * (float)mag);
+    /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 */
+    const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
+    uint64_t t = t0 + crossing_at(x, k, dt);
+    t = t < out->next_min ? out->next_min : t; /* edges are at or after t0 anyway */
+    out->level ^= 1u; /* every boundary of a healthy output is an edge */
+    out->next_min = t + 1u;
+    return insert(edges, n, t, o, out->level);
+}
+
+/* A near step (see above) from e->angle to angle[], dt ticks long, the outputs outside their
+ * windows bit o of `leave` (all healthy, within reach, room for one edge each): its edges in
+ * edges[] and their number. */
+static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
+                              struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+{
+    const uint64_t t0 = e->tick;
+    const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
+    uint32_t n = 0u;
+    if (!e->cfg.channel_b) {
+        /* channel A only: an axle per output */
+        const int64_t *a0 = e->angle, *a1 = angle;
+        struct tooth_output *out = e->out;
+        for (uint32_t o = 0u; leave != 0u; o += 2u, leave >>= 2, a0++, a1++, out += 2) {
+            if ((leave & 1u) != 0u) {
+                n = near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n);
             }
         }
-        r->next = next;
-        r->count = sp.cross;
-        r->frac1 = sp.frac1;
-        r->o = (uint8_t)o;
-        r->level = level;
-        r->back = flip != 0u;
+        return (int)n;
     }
-    for (uint32_t i = 0u; i < nr; i++) {
-        const struct result *r = &res[i];
-        struct tooth_output *out = &e->out[r->o];
-        record(out, r->back, r->level, r->count, r->count, r->next);
-        set_window(out, angle[r->o >> 1], r->frac1);
-    }
-    /* stable: ties stay in output order */
-    for (uint32_t i = 1u; i < n; i++) {
-        const struct tooth_edge x = edges[i];
-        uint32_t j = i;
-        for (; j > 0u && edges[j - 1u].tick > x.tick; j--) {
-            edges[j] = edges[j - 1u];
+    for (uint32_t o = 0u; leave != 0u; o++, leave >>= 1) {
+        if ((leave & 1u) != 0u) {
+            n = near_output(&e->out[o], o, e->angle[o >> 1], angle[o >> 1], t0, dt, dtf, edges,
+                            n);
         }
-        edges[j] = x;
+    }
+    return (int)n;
+}
+
+/* A direct step (see above) from e->angle to angle[] ending at `tick`, the outputs outside
+ * their windows bit o of `leave`: its edges in edges[] and their number, or INDIRECT with the
+ * engine unchanged. */
+static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
+                      struct tooth_edge *edges, size_t capacity, uint32_t leave)
+{
+    /* first, changing nothing: are they healthy, in range, within room? */
+    const uint32_t room = capacity < DIRECT_MAX ? (uint32_t)capacity : DIRECT_MAX;
+    uint32_t need = 0u;
+    for (uint32_t o = 0u; o < TOOTH_MAX_OUTPUTS; o++) {
+        if ((leave & (1u << o)) == 0u) {
+            continue;
+        }
+        const struct tooth_output *out = &e->out[o];
+        const int64_t a0 = e->angle[o >> 1];
+        uint32_t mag, flip;
+        if (!out->plain || !motion(a0, angle[o >> 1], &mag, &flip)) {
+            return INDIRECT;
+        }
+        need += span_of(out, o, a0, mag, flip).cross;
+    }
+    if (need > room) {
+        return INDIRECT;
+    }
+    /* then each output in turn, its edges inserted among the others' */
+    const uint64_t t0 = e->tick;
+    const uint32_t dt = (uint32_t)(tick - t0); /* <= TOOTH_MAX_STEP_TICKS, exact in float */
+    uint32_t n = 0u;
+    for (uint32_t o = 0u; o < TOOTH_MAX_OUTPUTS; o++) {
+        if ((leave & (1u << o)) == 0u) {
+            continue;
+        }
+        struct tooth_output *out = &e->out[o];
+        const int64_t a0 = e->angle[o >> 1], a1 = angle[o >> 1];
+        uint32_t mag, flip;
+        (void)motion(a0, a1, &mag, &flip);
+        const struct span sp = span_of(out, o, a0, mag, flip);
+        out->win_lo = window_lo(out, a1, sp.frac1); /* a healthy output's win_len is r - 1 */
+        if (sp.cross == 0u) {
+            continue;
+        }
+        const float k = (float)dt / ((float)out->two_n * (float)mag);
+        uint64_t next = out->next_min; /* edges are at or after t0 anyway */
+        uint8_t level = out->level;
+        for (uint32_t j = 0u; j < sp.cross; j++) {
+            uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
+            t = t < next ? next : t;
+            next = t + 1u;
+            level ^= 1u; /* every boundary of a healthy output is an edge */
+            n = insert(edges, n, t, o, level);
+        }
+        record(out, flip != 0u, level, sp.cross, sp.cross, next);
     }
     return (int)n;
 }
@@ -414,8 +515,8 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
             out->changed = false;
             out->open = f->drive == TOOTH_DRIVE_OPEN;
             e->open_mask = out->open ? e->open_mask | (1u << pl->o) : e->open_mask & ~(1u << pl->o);
-            out->plain = f->drive == TOOTH_DRIVE_NORMAL && f->missing_count == 0u &&
-                         f->jitter_ticks == 0u;
+            set_plain(out, f->drive == TOOTH_DRIVE_NORMAL && f->missing_count == 0u &&
+                               f->jitter_ticks == 0u);
         }
         set_window(out, angle[pl->o >> 1], pl->frac1);
         w->next = out->next_min > t0 ? out->next_min : t0;
@@ -485,11 +586,10 @@ int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int
         out->next_min = tick;
         if (active(cfg, o)) {
             const uint32_t a = (uint32_t)angle[o >> 1];
-            out->two_n = 2u * cfg->teeth[o >> 1];
-            out->r = 0xFFFFFFFFu / out->two_n;
+            set_teeth(out, cfg->teeth[o >> 1]);
             out->level = angle_level(&out->fault, locate(a, out->two_n, phase_of(o)),
                                      cfg->teeth[o >> 1]);
-            out->plain = true;
+            set_plain(out, true);
             set_window(out, angle[o >> 1], out->two_n * a - phase_of(o));
         }
     }
@@ -518,9 +618,8 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
     if (same && !out->changed) {
         return 0; /* as in force: only the jitter sequence restarts */
     }
-    out->two_n = 2u * n;
-    out->r = 0xFFFFFFFFu / out->two_n;
-    out->plain = false; /* until the change is applied */
+    set_teeth(out, n);
+    set_plain(out, false); /* until the change is applied */
     out->changed = true;
     /* an empty window: the next step looks at the output (transition, open flag, new N) */
     out->win_len = 0u;
@@ -536,16 +635,13 @@ int tooth_step_need(const struct tooth_engine *e, const int64_t *angle)
     return plan(e, angle, &p);
 }
 
-int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
-               struct tooth_edge *edges, size_t capacity)
+/* A step that does not take the near way: direct if it can, else merged (leave: see
+ * tooth_step()). */
+static NOINLINE int step_general(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
+                                 struct tooth_edge *edges, size_t capacity, uint32_t leave)
 {
-    if (e == NULL || angle == NULL || (edges == NULL && capacity != 0u)) {
-        return TOOTH_ERR_ARG;
-    }
-    if (tick <= e->tick || tick - e->tick > TOOTH_MAX_STEP_TICKS) {
-        return TOOTH_ERR_TIME;
-    }
-    int n = run_direct(e, angle, tick, edges, capacity);
+    int n = (leave & LEAVE_FAULT) == 0u ? run_direct(e, angle, tick, edges, capacity, leave)
+                                        : INDIRECT;
     if (n == INDIRECT) {
         struct plan p;
         n = plan(e, angle, &p);
@@ -556,6 +652,41 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
             return TOOTH_ERR_CAPACITY;
         }
         n = run_merged(e, angle, tick, &p, edges); /* cannot fail */
+    }
+    return n;
+}
+
+int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
+               struct tooth_edge *edges, size_t capacity)
+{
+    if (e == NULL || angle == NULL || (edges == NULL && capacity != 0u)) {
+        return TOOTH_ERR_ARG;
+    }
+    if (tick - e->tick - 1u >= TOOTH_MAX_STEP_TICKS) { /* not after e->tick (wraps) or too long */
+        return TOOTH_ERR_TIME;
+    }
+    const bool both = e->cfg.channel_b;
+    const struct tooth_output *out = e->out;
+    /* bit o: output o outside its window; LEAVE_FAR: one of them not within reach (and
+     * LEAVE_FAULT: not healthy) */
+    uint32_t leave = 0u;
+    for (uint32_t a = 0u; a < e->cfg.axles; a++, out += 2) {
+        const int64_t x = angle[a];
+        outside(&out[0], x, 1u << (2u * a), &leave);
+        if (both) {
+            outside(&out[1], x, 2u << (2u * a), &leave);
+        }
+    }
+    int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
+    if (leave != 0u) {
+        if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) { /* room for an edge per output */
+            n = near_step(e, angle, edges, leave, (uint32_t)(tick - e->tick));
+        } else {
+            n = step_general(e, angle, tick, edges, capacity, leave);
+            if (n < 0) {
+                return n;
+            }
+        }
     }
     for (uint32_t a = 0; a < e->cfg.axles; a++) {
         e->angle[a] = angle[a];

@@ -63,16 +63,17 @@
  *   therefore returns the output to the exact angle-derived level with at most one edge, and
  *   exact edges from then on. Transition edges count in tooth_edge_count(), not in the net.
  *
- * Cost per step on a Cortex-M4F, in instructions (QEMU -icount; 4 axles of N = 100, channel A
- * only, 10 kHz steps of an emergency stop from 100 km/h; figures at -O2, the cross builds'
- * -O3 -fno-schedule-insns give mean 262, worst 905): no library calls and no 64-bit
- * division; a step in which no output leaves its window of angles that cross none of its
- * boundaries, 55 % of them here, costs ~135 (a 64-bit subtraction and comparison per output);
- * one output crossing a boundary ~350, each further one ~190 (one float division per such
- * output, a few float operations per edge, edges sorted by insertion). Mean 281, worst 934
- * (all four axles crossing in one step). Steps in which an output leaving its window has a
- * fault in force or being applied, or with more than 8 edges, merge the outputs' edges one at
- * a time: ~620 for one output crossing, ~1620 for four (missing-teeth faults). */
+ * Cost per step on a Cortex-M4F, in instructions (QEMU -icount, the cross builds' -O3
+ * -fno-schedule-insns; 4 axles of N = 100, channel A only, 10 kHz steps of a 1.3 m/s^2 stop
+ * from 100 km/h): no library calls and no 64-bit division. A step in which no output leaves
+ * its window of angles that cross none of its boundaries, 72 % of them here, costs ~125 (a
+ * 64-bit subtraction and comparison per output); one output crossing a boundary ~265, each
+ * further one ~105 (one float division per such output, a few float operations per edge, edges
+ * sorted by insertion). Mean 179, worst 590 (all four axles crossing in one step). With channel
+ * B too: ~150 without an exit, mean 265, worst 648. A step in which an output leaving its
+ * window has a fault in force or being applied, or ends more than about a half-tooth away, or
+ * has more than 8 edges, takes a slower way; with faults the outputs' edges are merged one at
+ * a time: ~605 for one output crossing, ~1645 for four (missing-teeth faults). */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
@@ -141,9 +142,11 @@ struct tooth_output {
     uint64_t next_min;   /* earliest tick the next edge may take (previous edge + 1) */
     uint64_t win_lo;     /* angles win_lo .. win_lo + win_len - 1 (mod 2^64) of this axle */
     uint32_t win_len;    /*   cross none of this output's boundaries (a conservative window,
-                             for speed; empty after a fault change) */
+                             for speed; r - 1, empty after a fault change) */
     uint32_t two_n;      /* 2N, N the effective tooth count (follows the fault's) */
     uint32_t r;          /* floor((2^32 - 1) / 2N), for the window */
+    uint32_t reach;      /* angles with angle - win_lo + r (mod 2^64) below this cross one
+                            boundary at most from the window's: 3r - 1, 0 unless plain, N >= 2 */
     uint32_t rng;        /* xorshift32 state for jitter */
     uint8_t level;       /* current logical level, 0 or 1 */
     bool plain;          /* no drive fault, missing teeth or jitter in force and no change

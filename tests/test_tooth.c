@@ -505,6 +505,65 @@ static void test_random_motion(void)
     CHECK(h->mismatches == 0);
 }
 
+/* The ways through a step (near, direct, merged: see firmware/tooth.c) give the same edges
+ * and output states. Two engines take the same random motion: one with room for every edge,
+ * which takes the near way whenever every output leaving its window ends within its reach,
+ * the other with exactly the room each step needs (tooth_step_need()), below 8 never the near
+ * way. Tooth counts 1 (no reach: never near), 2 and 3 (the smallest reaches) up to 1000,
+ * steps of 10 us to 1 ms, sudden jumps; both engines are checked against the reference too. */
+static void test_ways_agree(void)
+{
+    struct harness *h = &g_h, *h2 = &g_h2;
+    static const uint32_t teeth[4][4] = {{1, 2, 3, 120}, {2, 3, 1000, 80}, {3, 1, 120, 2},
+                                         {1000, 80, 2, 1}};
+    uint32_t seed = 4242u;
+    bool same = true;
+    int few_edges = 0;
+    for (int run = 0; run < 8; run++) {
+        h_init(h, 4, teeth[run % 4], run >= 4, ANGLE0, TICK0);
+        h_init(h2, 4, teeth[run % 4], run >= 4, ANGLE0, TICK0);
+        int64_t ang[4];
+        double rate[4] = {0, 0, 0, 0}; /* rev/s */
+        memcpy(ang, ANGLE0, sizeof ang);
+        uint64_t tick = TICK0;
+        for (int i = 0; i < 20000 / TEST_SCALE; i++) {
+            /* 10 to 100 us, a quarter of the steps up to 1 ms */
+            const uint32_t longest = lcg(&seed) % 4u == 0u ? 84000u : 8400u;
+            const uint32_t dt = 840u + lcg(&seed) % (longest - 839u);
+            for (int a = 0; a < 4; a++) {
+                uint32_t r = lcg(&seed) % 100u;
+                if (r < 2) { /* jump, +/-41 rev/s */
+                    rate[a] = ((double)(lcg(&seed) % 8200u) - 4100.0) / 100.0;
+                } else {
+                    rate[a] += ((double)(lcg(&seed) % 2001u) - 1000.0) / 500.0;
+                }
+                if (rate[a] > 41.0 || rate[a] < -41.0) {
+                    rate[a] *= 0.5;
+                }
+                ang[a] += (int64_t)(rate[a] * (dt / TIMER_HZ) * 4294967296.0);
+            }
+            tick += dt;
+            int need = tooth_step_need(&h2->e, ang);
+            int n = h_step(h, ang, tick, EDGE_BUF);
+            int n2 = h_step(h2, ang, tick, need > 0 ? (size_t)need : 0u);
+            same = same && n == n2 &&
+                   memcmp(h->buf, h2->buf, (size_t)(n > 0 ? n : 0) * sizeof h->buf[0]) == 0;
+            few_edges += need > 0 && need < 8;
+        }
+        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+            same = same && tooth_level(&h->e, o) == tooth_level(&h2->e, o) &&
+                   tooth_edge_count(&h->e, o) == tooth_edge_count(&h2->e, o) &&
+                   tooth_net_count(&h->e, o) == tooth_net_count(&h2->e, o);
+        }
+    }
+    /* exact both (every edge against the reference), and the same edges, tick for tick */
+    CHECK(h->mismatches == 0 && h2->mismatches == 0);
+    CHECK(same);
+    /* and the steps with 1 to 7 edges, which the second engine never takes the near way,
+     * were many */
+    CHECK(few_edges > 1000 / TEST_SCALE);
+}
+
 /* Constant-speed drive of one axle for `steps` steps of 100 us. */
 static void drive(struct harness *h, double rev_s, int steps)
 {
@@ -885,6 +944,18 @@ static void test_tooth_count_extremes(void)
     drive(h, 41.0, 5000);
     drive(h, -41.0, 5000);
     CHECK(h->mismatches == 0);
+    /* N = 1: a half-tooth is half a revolution, so a step too long for the range check can
+     * end close to its window; from anywhere in the revolution it is refused, either way */
+    int refused = 0;
+    for (int i = 0; i < 32; i++) {
+        const int64_t a0[1] = {(int64_t)i * (TOOTH_ONE_REV / 32) + 12345};
+        h_init(h, 1, teeth, true, a0, TICK0);
+        for (int dir = -1; dir <= 1; dir += 2) {
+            int64_t far[1] = {a0[0] + dir * (TOOTH_ONE_REV / 2 + 1)};
+            refused += tooth_step(&h->e, far, TICK0 + 8400, h->buf, EDGE_BUF) == TOOTH_ERR_RANGE;
+        }
+    }
+    CHECK(refused == 64);
 }
 
 int main(void)
@@ -903,6 +974,7 @@ int main(void)
     }
     test_exact_boundaries();
     test_random_motion();
+    test_ways_agree();
     test_channel_b_direction();
     test_channel_b_off();
     test_tooth_count_extremes();
