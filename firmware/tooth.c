@@ -333,21 +333,27 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
     const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
     uint32_t n = 0u;
-    if (!e->cfg.channel_b) {
-        /* channel A only: an axle per output */
-        const int64_t *a0 = e->angle, *a1 = angle;
-        struct tooth_output *out = e->out;
-        for (uint32_t o = 0u; leave != 0u; o += 2u, leave >>= 2, a0++, a1++, out += 2) {
-            if ((leave & 1u) != 0u) {
-                n = near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n);
-            }
-        }
-        return (int)n;
-    }
     for (uint32_t o = 0u; leave != 0u; o++, leave >>= 1) {
         if ((leave & 1u) != 0u) {
             n = near_output(&e->out[o], o, e->angle[o >> 1], angle[o >> 1], t0, dt, dtf, edges,
                             n);
+        }
+    }
+    return (int)n;
+}
+
+/* near_step() with channel A only: an axle per output, its angles and output walked in step. */
+static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
+                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+{
+    const uint64_t t0 = e->tick;
+    const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
+    uint32_t n = 0u;
+    const int64_t *a0 = e->angle, *a1 = angle;
+    struct tooth_output *out = e->out;
+    for (uint32_t o = 0u; leave != 0u; o += 2u, leave >>= 2, a0++, a1++, out += 2) {
+        if ((leave & 1u) != 0u) {
+            n = near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n);
         }
     }
     return (int)n;
@@ -680,7 +686,8 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
     if (leave != 0u) {
         if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) { /* room for an edge per output */
-            n = near_step(e, angle, edges, leave, (uint32_t)(tick - e->tick));
+            n = (both ? near_step : near_step_a)(e, angle, edges, leave,
+                                                 (uint32_t)(tick - e->tick));
         } else {
             n = step_general(e, angle, tick, edges, capacity, leave);
             if (n < 0) {

@@ -67,10 +67,10 @@
  * -fno-schedule-insns; 4 axles of N = 100, channel A only, 10 kHz steps of a 1.3 m/s^2 stop
  * from 100 km/h): no library calls and no 64-bit division. A step in which no output leaves
  * its window of angles that cross none of its boundaries, 72 % of them here, costs ~125 (a
- * 64-bit subtraction and comparison per output); one output crossing a boundary ~265, each
+ * 64-bit subtraction and comparison per output); one output crossing a boundary ~260, each
  * further one ~105 (one float division per such output, a few float operations per edge, edges
- * sorted by insertion). Mean 179, worst 590 (all four axles crossing in one step). With channel
- * B too: ~150 without an exit, mean 265, worst 648. A step in which an output leaving its
+ * sorted by insertion). Mean 178, worst 579 (all four axles crossing in one step). With channel
+ * B too: ~150 without an exit, mean 263, worst 644. A step in which an output leaving its
  * window has a fault in force or being applied, or ends more than about a half-tooth away, or
  * has more than 8 edges, takes a slower way; with faults the outputs' edges are merged one at
  * a time: ~605 for one output crossing, ~1645 for four (missing-teeth faults). */
