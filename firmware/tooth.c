@@ -136,10 +136,10 @@ static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
 }
 
 /* Whether every boundary of the output is an edge, and with it the reach of its windows:
- * the angles less than r below win_lo or less than 2r - 1 above it. From the angle a window
- * was made for (win_lo .. win_lo + r - 1, in half-tooth k) a step to one of them moves less
- * than 2r (< TOOTH_MAX_STEP_ANGLE once 2N >= 4) and stays in half-teeth k-1 .. k+1 (r is less
- * than a half-tooth), so it crosses one boundary at most. 0: none (not plain, or N = 1). */
+ * the angles at most r below win_lo or less than 2r - 1 above it. From the angle a window was
+ * made for (win_lo .. win_lo + r - 1, in half-tooth k) a step to one of them moves less than
+ * 2r (< TOOTH_MAX_STEP_ANGLE once 2N >= 4) and stays in half-teeth k-1 .. k+1 (r is less than
+ * a half-tooth), so it crosses one boundary at most. 0: none (not plain, or N = 1). */
 static void set_plain(struct tooth_output *out, bool plain)
 {
     out->plain = plain;
