@@ -42,30 +42,36 @@ uint32_t hal_pulse_latency_ticks(void)
     return HAL_PULSE_LATENCY_STEPS * hal_step_period_ticks();
 }
 
+/* Called for every edge of every step: no set-up check (a ring is only used once
+ * hal_vpin_attach() has set it up; before that the bus is a sink) and one read of each
+ * ring index. */
 bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
 {
-    vpin_init_once();
     if (out >= HAL_PULSE_MAX) {
         return false;
     }
     vout_t *o = &vout[out];
-    if ((uint8_t)level == o->pin.level) {
+    const uint8_t lv = (uint8_t)level;
+    if (lv == o->pin.level) {
         o->stats.redundant++;
         return true;
     }
-    uint64_t emit = tick + hal_pulse_latency_ticks();
+    const uint64_t emit = tick + hal_pulse_latency_ticks();
     if (vattached) {
-        if (hal_ring_space(&o->ring) == 0u) {
+        hal_ring_t *r = &o->ring;
+        const uint32_t head = r->head;
+        if (head - r->tail > r->mask) {
             o->stats.dropped++;
             return false;
         }
-        hal_vpin_edge_t *e = &o->queue[hal_ring_wr(&o->ring)];
+        hal_vpin_edge_t *e = &o->queue[head & r->mask];
         e->tick = emit;
         e->index = (uint8_t)out;
-        e->level = (uint8_t)level;
-        hal_ring_push(&o->ring, 1u);
+        e->level = lv;
+        HAL_RING_BARRIER();
+        r->head = head + 1u;
     }
-    o->pin.level = (uint8_t)level;
+    o->pin.level = lv;
     o->pin.edges++;
     o->pin.last_tick = emit;
     o->stats.pushed++;
@@ -164,14 +170,17 @@ bool hal_vpin_drive(unsigned line, uint64_t tick, bool level)
 
 unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
 
+/* No set-up check: an empty ring (zero indices) reads as empty before any set-up, and
+ * hal_vpin_drive(), the only producer, sets it up. */
 bool hal_capture_pop(hal_capture_event_t *ev)
 {
-    vpin_init_once();
-    if (hal_ring_count(&cap_ring) == 0u) {
+    const uint32_t tail = cap_ring.tail;
+    if (cap_ring.head == tail) {
         return false;
     }
-    *ev = cap_queue[hal_ring_rd(&cap_ring)];
-    hal_ring_pop(&cap_ring, 1u);
+    *ev = cap_queue[tail & cap_ring.mask];
+    HAL_RING_BARRIER();
+    cap_ring.tail = tail + 1u;
     return true;
 }
 
