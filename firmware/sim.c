@@ -102,11 +102,6 @@ uint64_t sim_tick(const struct sim *s) { return s->state.step * s->ticks_per_ste
 
 float sim_time_s(const struct sim *s) { return plant_time_s(&s->consts, &s->state); }
 
-void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, uint8_t level)
-{
-    vdec_edge_in(&s->dec, line, tick, level);
-}
-
 int sim_set_fault(struct sim *s, uint32_t output, const struct tooth_fault *f)
 {
     if (output >= TOOTH_MAX_OUTPUTS) return ERR_BAD_VALUE;

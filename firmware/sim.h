@@ -56,8 +56,12 @@ void sim_set_param(struct sim *s, const struct param_value *pv);
 /* One model step of the running sim. Returns 0, or -1 if the tooth engine refused the step
  * (the run stops; cannot happen within the checked configuration). */
 int sim_step(struct sim *s);
-/* A drive-line edge (line 2v = hold of valve v, 2v+1 = vent) at a model tick. */
-void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, uint8_t level);
+/* A drive-line edge (line 2v = hold of valve v, 2v+1 = vent) at a model tick. Inline: the
+ * step drains every captured edge through it. */
+static inline void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, uint8_t level)
+{
+    (void)vdec_edge_in(&s->dec, line, tick, level);
+}
 /* Model tick at the end of the last step. */
 uint64_t sim_tick(const struct sim *s);
 float sim_time_s(const struct sim *s);
