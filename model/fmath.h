@@ -14,8 +14,10 @@ float fm_atanf(float x);
 /* x^(1/3) for x >= 0 (0 for x <= 0); relative error below 2e-7. */
 float fm_cbrtf(float x);
 
-/* |x| and the larger/smaller of two values, without libm. */
-static inline float fm_absf(float x) { return x < 0.0f ? -x : x; }
+/* |x| and the larger/smaller of two values, without libm. fm_absf clears the sign bit (the
+ * compiler's builtin: one VABS on the M4F, an AND on x86-64, no library call), so
+ * fm_absf(-0.0f) is +0.0f. */
+static inline float fm_absf(float x) { return __builtin_fabsf(x); }
 static inline float fm_maxf(float a, float b) { return a > b ? a : b; }
 static inline float fm_minf(float a, float b) { return a < b ? a : b; }
 static inline float fm_clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }

@@ -295,7 +295,8 @@ static struct ws_solve solve_wheelset(float m, float inertia, float r, float h, 
     return slip;
 }
 
-void plant_step(const struct plant_consts *c, struct plant_state *s, const struct plant_inputs *in)
+void plant_step(const struct plant_consts *restrict c, struct plant_state *restrict s,
+                const struct plant_inputs *restrict in)
 {
     const struct plant_params *p = &c->p;
     const float h = p->dt;
