@@ -331,7 +331,10 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
         fz_ws[i] = lead_sign(i) * s->brake_torque[i] * c->inv_r_disk - pri[i].fz;
     }
 
-    /* 3. Wheelsets: contact and brake, implicit. */
+    /* 3. Wheelsets: contact and brake, implicit. Unrolled (GCC leaves this loop rolled at
+     * -O3): each axle's offsets, bogie and sign are then constants, 18 instructions an axle
+     * fewer on the M4F. */
+#pragma GCC unroll 4
     for (int i = 0; i < PLANT_AXLES; i++) {
         const float r = p->r_wheel[i];
         float n = c->n_static[i] + 0.5f * fz_ws[i];
