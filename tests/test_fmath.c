@@ -57,5 +57,9 @@ int main(void)
     CHECK_NEAR(fm_atanf(1e30f), 1.5707963267948966, 2e-7);
     CHECK(fm_cbrtf(0.0f) == 0.0f);
     CHECK(fm_cbrtf(-1.0f) == 0.0f);
+    /* fm_absf clears the sign bit: magnitudes exact, -0 becomes +0, the exp of |-0| is 1. */
+    CHECK(fm_absf(-3.5f) == 3.5f && fm_absf(2.25f) == 2.25f && fm_absf(-1e-45f) == 1e-45f);
+    CHECK(fm_absf(-0.0f) == 0.0f && !signbit(fm_absf(-0.0f)));
+    CHECK(fm_expf(-0.0f) == 1.0f);
     return check_report("test_fmath");
 }
