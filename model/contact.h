@@ -15,6 +15,8 @@
 #ifndef WSP_MODEL_CONTACT_H
 #define WSP_MODEL_CONTACT_H
 
+#include "model/fmath.h"
+
 enum contact_model { CONTACT_KALKER = 0, CONTACT_POLACH = 1 };
 
 struct contact_params {
@@ -40,9 +42,27 @@ struct contact_result {
 /* Constant factor of the Kalker coefficient: f = kalker_k * N^(2/3). */
 float contact_kalker_factor(const struct contact_params *p, float r0);
 
-/* Polach's law for n > 0 and mu > 0 (contact_force's second half). */
-struct contact_result contact_force_polach(const struct contact_params *p, float f_lin, float s,
-                                           float w_slip, float n, float mu);
+/* Polach's law for n > 0 and mu > 0 (contact_force's second half). Inline with the
+ * functions it calls: per wheelset per step in the plant. */
+static inline struct contact_result contact_force_polach(const struct contact_params *p,
+                                                         float f_lin, float s, float w_slip,
+                                                         float n, float mu)
+{
+    struct contact_result r;
+    /* Polach: the friction coefficient falls with slip velocity. */
+    float mu_w = mu * ((1.0f - p->a_inf) * fm_expf(-p->b_decay * fm_absf(w_slip)) + p->a_inf);
+    const float PI = 3.14159265f;
+    float scale = 2.0f * n * mu_w / PI;  /* force at unit bracket, N */
+    float k_eps = f_lin / (2.0f * scale); /* eps per unit creepage: pi f / (4 N mu) */
+    float eps = k_eps * s;
+    float ae = p->ka * eps;
+    float se = p->ks * eps;
+    float den = 1.0f + ae * ae;
+    r.force = scale * (ae / den + fm_atanf(se));
+    float d = scale * k_eps * (p->ka * (1.0f - ae * ae) / (den * den) + p->ks / (1.0f + se * se));
+    r.dfds = d > 0.0f ? d : 0.0f; /* falling branch: keep the implicit part non-negative */
+    return r;
+}
 
 /* Creep force at creepage s, slip velocity w_slip (m/s), wheel load n (N), friction mu, with
  * f_lin the Kalker coefficient G ab C11 for this load (kalker_k * n^(2/3)). Inline: the plant

@@ -5,11 +5,23 @@
 #ifndef WSP_MODEL_FMATH_H
 #define WSP_MODEL_FMATH_H
 
-/* e^x; relative error below 2e-7 for x in [-87, 88]; 0 below, +HUGE (3.4e38) above. */
-float fm_expf(float x);
+#include <stdint.h>
+#include <string.h>
 
-/* atan(x) in radians; absolute error below 2e-7 for every finite x. */
-float fm_atanf(float x);
+/* A float's bits and back (memcpy: no aliasing question, compiled to a register move). */
+static inline float fm_bits_to_float(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static inline uint32_t fm_float_to_bits(float f)
+{
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
 
 /* x^(1/3) for x >= 0 (0 for x <= 0); relative error below 2e-7. */
 float fm_cbrtf(float x);
@@ -37,6 +49,66 @@ static inline float fm_cbrtf_near(float x, float guess)
     }
     /* Relative error of the guess below 2e-4: Newton squares it (4e-8) plus rounding. */
     return guess - diff / (3.0f * guess * guess);
+}
+
+/* e^x; relative error below 2e-7 for x in [-87, 88]; 0 below, +HUGE (3.4e38) above.
+ * atan(x) in radians; absolute error below 2e-7 for every finite x.
+ * Both inline, as fm_cbrtf_near: Polach's law calls them per wheelset per step, and a call
+ * from the plant's unrolled loop costs its spills as well. */
+static inline float fm_expf(float x)
+{
+    /* e^x = 2^n * e^r with n = round(x / ln2), |r| <= ln2/2; ln2 split in a high part with a
+     * short mantissa so n * LN2_HI is exact and r keeps full precision. */
+    const float LOG2E = 1.44269504f;
+    const float LN2_HI = 0.693145752f; /* 0x3f317200: 16 significant bits */
+    const float LN2_LO = 1.42860677e-6f;
+    if (x < -87.0f) {
+        return 0.0f;
+    }
+    if (x > 88.0f) {
+        return 3.4e38f;
+    }
+    float t = x * LOG2E;
+    int32_t n = (int32_t)(t < 0.0f ? t - 0.5f : t + 0.5f);
+    float fn = (float)n;
+    float r = (x - fn * LN2_HI) - fn * LN2_LO;
+    /* Taylor series to r^7: truncation error |r|^8/8! < 1.7e-9 for |r| <= 0.347. */
+    float p = 1.0f + r * (1.0f + r * (0.5f + r * (1.0f / 6.0f + r * (1.0f / 24.0f +
+              r * (1.0f / 120.0f + r * (1.0f / 720.0f + r * (1.0f / 5040.0f)))))));
+    /* 2^n by building the exponent field; n in [-126, 127] here except the low end. */
+    if (n < -126) {
+        return p * fm_bits_to_float((uint32_t)(n + 126 + 127) << 23) * fm_bits_to_float(1u << 23);
+    }
+    return p * fm_bits_to_float((uint32_t)(n + 127) << 23);
+}
+
+static inline float fm_atanf(float x)
+{
+    const float PI_2 = 1.57079633f;
+    const float PI_6 = 0.523598776f;
+    const float SQRT3 = 1.73205081f;
+    const float TAN_PI_12 = 0.267949194f;
+    int neg = x < 0.0f;
+    float a = neg ? -x : x;
+    float offset = 0.0f;
+    int invert = a > 1.0f;
+    if (invert) {
+        a = 1.0f / a; /* atan(x) = pi/2 - atan(1/x) */
+    }
+    if (a > TAN_PI_12) {
+        /* atan(a) = pi/6 + atan((sqrt3 a - 1) / (a + sqrt3)); result argument in [0, tan(pi/12)] */
+        a = (SQRT3 * a - 1.0f) / (a + SQRT3);
+        offset = PI_6;
+    }
+    /* Taylor series to a^11: truncation error a^13/13 < 3e-9 for a <= tan(pi/12). */
+    float a2 = a * a;
+    float s = a * (1.0f + a2 * (-1.0f / 3.0f + a2 * (1.0f / 5.0f + a2 * (-1.0f / 7.0f +
+              a2 * (1.0f / 9.0f + a2 * (-1.0f / 11.0f))))));
+    float r = offset + s;
+    if (invert) {
+        r = PI_2 - r;
+    }
+    return neg ? -r : r;
 }
 
 #endif
