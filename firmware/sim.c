@@ -106,11 +106,8 @@ int sim_set_fault(struct sim *s, uint32_t output, const struct tooth_fault *f)
 {
     if (output >= TOOTH_MAX_OUTPUTS) return ERR_BAD_VALUE;
     if (output % 2u && !s->cfg.channel_b) return ERR_STATE;
-    if (s->started) {
-        struct tooth_engine probe = s->tooth;
-        if (tooth_set_fault(&probe, output, f) != 0) return ERR_BAD_VALUE;
-        s->tooth = probe;
-    }
+    /* tooth_set_fault changes nothing when it refuses (tooth.h): no copy to try it on */
+    if (s->started && tooth_set_fault(&s->tooth, output, f) != 0) return ERR_BAD_VALUE;
     s->faults[output] = *f;
     return 0;
 }

@@ -176,7 +176,8 @@ int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int
 
 /* Replaces the fault settings of an active output (all-zero fault = clear) and reseeds its
  * jitter PRNG. Validated against the output's effective tooth count; takes effect at the next
- * tooth_step() (setting the ones in force again only reseeds). */
+ * tooth_step() (setting the ones in force again only reseeds). Returns 0, or TOOTH_ERR_ARG
+ * with the engine unchanged (everything is checked before anything is written). */
 int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_fault *f);
 
 /* One model step: angle[] (cfg.axles entries) at `tick`, the end of the step. Writes the step's

@@ -921,6 +921,7 @@ static void test_capacity_and_errors(void)
     cfg.axles = 5;
     CHECK(tooth_init(&e, &cfg, ANGLE0, 0) == TOOTH_ERR_ARG);
     struct tooth_fault f = {0};
+    const struct tooth_engine before_refusals = h->e; /* a refused fault changes nothing */
     f.missing_count = 81;
     CHECK(tooth_set_fault(&h->e, 0, &f) == TOOTH_ERR_ARG);
     f.missing_count = 1;
@@ -933,6 +934,7 @@ static void test_capacity_and_errors(void)
     f.jitter_ticks = TOOTH_JITTER_MAX + 1;
     CHECK(tooth_set_fault(&h->e, 0, &f) == TOOTH_ERR_ARG);
     CHECK(tooth_set_fault(&h->e, 4, &f) == TOOTH_ERR_ARG);
+    CHECK(memcmp(&before_refusals, &h->e, sizeof before_refusals) == 0);
 }
 
 /* N = 1 (one tooth) and N = 1000 at full speed, the extremes of the allowed range. */
