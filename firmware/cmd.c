@@ -159,50 +159,101 @@ static int arg_u32(const char *t, long lo, long hi, uint32_t *v)
     return 0;
 }
 
-static int cmd_fault(struct sim *s, int n, char **tok, const struct cmd_out *out)
+enum fault_kind { FK_NONE, FK_OPEN, FK_HIGH, FK_LOW, FK_MISSING, FK_JITTER, FK_TEETH };
+
+/* The tokens of a `fault` line into *fp: 0, or the error code with *why. Reads nothing of the
+ * sim, so a timed event is parsed once, when loaded. */
+static int parse_fault(int n, char **tok, struct cmd_fault *fp, const char **why)
 {
+    *fp = (struct cmd_fault){0};
     if (n == 2 && strcmp(tok[1], "clear") == 0) {
-        const struct tooth_fault none = {TOOTH_DRIVE_NORMAL, 0, 0, 0, 0, 0};
+        fp->clear = 1;
+        return 0;
+    }
+    if (n < 3) {
+        *why = "usage: fault OUT KIND [ARGS] | fault clear";
+        return ERR_SYNTAX;
+    }
+    const char *o = tok[1];
+    if (!(o[0] >= '1' && o[0] <= '4' && (o[1] == 'a' || o[1] == 'b') && o[2] == '\0')) {
+        *why = "output must be 1a..4a or 1b..4b";
+        return ERR_BAD_VALUE;
+    }
+    fp->output = (uint8_t)(2u * (uint32_t)(o[0] - '1') + (o[1] == 'b' ? 1u : 0u));
+    memcpy(fp->name, o, sizeof fp->name);
+    const char *k = tok[2];
+    int args = n - 3;
+    int ok = 1;
+    if (strcmp(k, "none") == 0 && args == 0) {
+        fp->kind = FK_NONE;
+    } else if (strcmp(k, "open") == 0 && args == 0) {
+        fp->kind = FK_OPEN;
+    } else if (strcmp(k, "high") == 0 && args == 0) {
+        fp->kind = FK_HIGH;
+    } else if (strcmp(k, "low") == 0 && args == 0) {
+        fp->kind = FK_LOW;
+    } else if (strcmp(k, "missing") == 0 && args == 2) {
+        fp->kind = FK_MISSING;
+        ok = arg_u32(tok[3], 0, 999, &fp->a) == 0 && arg_u32(tok[4], 0, 1000, &fp->b) == 0;
+    } else if (strcmp(k, "jitter") == 0 && (args == 1 || args == 2)) {
+        fp->kind = FK_JITTER;
+        fp->has_seed = args == 2;
+        ok = arg_u32(tok[3], 0, (long)TOOTH_JITTER_MAX, &fp->a) == 0 &&
+             (args == 1 || arg_u32(tok[4], 0, 2147483647L, &fp->b) == 0);
+    } else if (strcmp(k, "teeth") == 0 && args == 1) {
+        fp->kind = FK_TEETH;
+        ok = arg_u32(tok[3], 1, 1000, &fp->a) == 0;
+    } else {
+        *why = "KIND: none | open | high | low | missing FIRST COUNT | jitter TICKS [SEED]"
+               " | teeth N";
+        return ERR_SYNTAX;
+    }
+    if (!ok) {
+        *why = "fault argument out of range";
+        return ERR_RANGE;
+    }
+    return 0;
+}
+
+/* A parsed fault applied onto the output's fault in force (kinds combine), and its reply. */
+static int apply_fault(struct sim *s, const struct cmd_fault *fp, const struct cmd_out *out)
+{
+    const struct tooth_fault none = {TOOTH_DRIVE_NORMAL, 0, 0, 0, 0, 0};
+    if (fp->clear) {
         for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
             if (o % 2u == 0u || s->cfg.channel_b) (void)sim_set_fault(s, o, &none);
         }
         return reply_ok(out, "fault clear", NULL);
     }
-    if (n < 3) return cmd_error(out, ERR_SYNTAX, "usage: fault OUT KIND [ARGS] | fault clear");
-    const char *o = tok[1];
-    if (!(o[0] >= '1' && o[0] <= '4' && (o[1] == 'a' || o[1] == 'b') && o[2] == '\0')) {
-        return cmd_error(out, ERR_BAD_VALUE, "output must be 1a..4a or 1b..4b");
+    struct tooth_fault f = s->faults[fp->output];
+    switch ((enum fault_kind)fp->kind) {
+    case FK_NONE: f = none; break;
+    case FK_OPEN: f.drive = TOOTH_DRIVE_OPEN; break;
+    case FK_HIGH: f.drive = TOOTH_DRIVE_STUCK_HIGH; break;
+    case FK_LOW: f.drive = TOOTH_DRIVE_STUCK_LOW; break;
+    case FK_MISSING:
+        f.missing_first = fp->a;
+        f.missing_count = fp->b;
+        break;
+    case FK_JITTER:
+        f.jitter_ticks = fp->a;
+        if (fp->has_seed) f.jitter_seed = fp->b;
+        break;
+    case FK_TEETH: f.teeth = fp->a; break;
     }
-    uint32_t output = 2u * (uint32_t)(o[0] - '1') + (o[1] == 'b' ? 1u : 0u);
-    struct tooth_fault f = s->faults[output];
-    const char *k = tok[2];
-    int args = n - 3;
-    int ok = 1;
-    if (strcmp(k, "none") == 0 && args == 0) {
-        f = (struct tooth_fault){TOOTH_DRIVE_NORMAL, 0, 0, 0, 0, 0};
-    } else if (strcmp(k, "open") == 0 && args == 0) {
-        f.drive = TOOTH_DRIVE_OPEN;
-    } else if (strcmp(k, "high") == 0 && args == 0) {
-        f.drive = TOOTH_DRIVE_STUCK_HIGH;
-    } else if (strcmp(k, "low") == 0 && args == 0) {
-        f.drive = TOOTH_DRIVE_STUCK_LOW;
-    } else if (strcmp(k, "missing") == 0 && args == 2) {
-        ok = arg_u32(tok[3], 0, 999, &f.missing_first) == 0 &&
-             arg_u32(tok[4], 0, 1000, &f.missing_count) == 0;
-    } else if (strcmp(k, "jitter") == 0 && (args == 1 || args == 2)) {
-        ok = arg_u32(tok[3], 0, (long)TOOTH_JITTER_MAX, &f.jitter_ticks) == 0 &&
-             (args == 1 || arg_u32(tok[4], 0, 2147483647L, &f.jitter_seed) == 0);
-    } else if (strcmp(k, "teeth") == 0 && args == 1) {
-        ok = arg_u32(tok[3], 1, 1000, &f.teeth) == 0;
-    } else {
-        return cmd_error(out, ERR_SYNTAX, "KIND: none | open | high | low | missing FIRST COUNT"
-                                          " | jitter TICKS [SEED] | teeth N");
-    }
-    if (!ok) return cmd_error(out, ERR_RANGE, "fault argument out of range");
-    int rc = sim_set_fault(s, output, &f);
+    int rc = sim_set_fault(s, fp->output, &f);
     if (rc == ERR_STATE) return cmd_error(out, rc, "channel B is off (set tooth.channel_b 1)");
     if (rc) return cmd_error(out, rc, "fault refused by the tooth engine");
-    return reply_ok(out, "fault", o);
+    return reply_ok(out, "fault", fp->name);
+}
+
+static int cmd_fault(struct sim *s, int n, char **tok, const struct cmd_out *out)
+{
+    struct cmd_fault fp;
+    const char *why = "";
+    int rc = parse_fault(n, tok, &fp, &why);
+    if (rc) return cmd_error(out, rc, why);
+    return apply_fault(s, &fp, out);
 }
 
 /* Checks a line and splits it into buf/tok: the token count, or -1 with the error's code and
@@ -246,31 +297,40 @@ static int reply_set(const struct cmd_out *out, const struct param_desc *d, cons
     return 0;
 }
 
-int cmd_prepare_set(const char *line, struct cmd_set *p)
+int cmd_prepare(const char *line, struct cmd_prepared *p)
 {
     char buf[CMD_LINE_MAX + 1];
     char *tok[MAX_TOKENS];
     int code;
     const char *why = "";
     int n = split_line(line, buf, tok, &code, &why);
-    /* not running: the live check is made when the event runs (cmd_exec_set) */
-    if (n != 3 || strcmp(tok[0], "set") != 0 || param_resolve(tok[1], tok[2], 0, &p->pv, &why)) {
+    if (n > 0 && strcmp(tok[0], "fault") == 0) {
+        p->kind = CMD_PREP_FAULT;
+        return parse_fault(n, tok, &p->u.fault, &why) == 0 ? 0 : -1;
+    }
+    /* not running: the live check is made when the event runs (cmd_exec_prepared) */
+    if (n != 3 || strcmp(tok[0], "set") != 0 ||
+        param_resolve(tok[1], tok[2], 0, &p->u.set.pv, &why)) {
         return -1;
     }
+    p->kind = CMD_PREP_SET;
     /* The reply's value is formatted now: it is a function of the parsed value alone. */
     struct wsp_config scratch = {0};
-    param_store(&scratch, &p->pv);
-    param_format(&scratch, p->pv.d, p->text, sizeof p->text);
+    param_store(&scratch, &p->u.set.pv);
+    param_format(&scratch, p->u.set.pv.d, p->u.set.text, sizeof p->u.set.text);
     return 0;
 }
 
-int cmd_exec_set(struct sim *s, const struct cmd_set *p, const struct cmd_out *out)
+int cmd_exec_prepared(struct sim *s, const struct cmd_prepared *p, const struct cmd_out *out)
 {
+    if (p->kind == CMD_PREP_FAULT) {
+        return apply_fault(s, &p->u.fault, out);
+    }
     const char *why = "";
-    int rc = param_writable(p->pv.d, s->running, &why);
+    int rc = param_writable(p->u.set.pv.d, s->running, &why);
     if (rc) return cmd_error(out, rc, why);
-    sim_set_param(s, &p->pv);
-    return reply_set(out, p->pv.d, p->text);
+    sim_set_param(s, &p->u.set.pv);
+    return reply_set(out, p->u.set.pv.d, p->u.set.text);
 }
 
 int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)

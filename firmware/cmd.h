@@ -6,6 +6,7 @@
 #define WSP_FIRMWARE_CMD_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "firmware/sim.h"
 
@@ -21,19 +22,39 @@ struct cmd_out {
 /* Execute one line (without CR/LF). Returns 0 for OK or the enum wsp_err code replied. */
 int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out);
 
-/* `set NAME VALUE` resolved ahead of its time (a scenario's timed events): the name and value
- * are parsed when the line is loaded, so running it inside a model step is a store, not a
- * parse (parsing a number and searching the registry cost thousands of instructions). */
+/* Timed events' commands resolved ahead of their time: `set NAME VALUE` and `fault ...` are
+ * parsed when the line is loaded, so running one inside a model step is a store and a reply,
+ * not a parse (tokenizing, searching the registry and parsing numbers cost thousands of
+ * instructions). */
 struct cmd_set {
     struct param_value pv;
     char text[32]; /* the value as the reply shows it */
 };
-/* 0 and *p filled if line is a valid `set` of a known parameter with a valid value; -1
- * otherwise (run such a line with cmd_exec, which gives its error). */
-int cmd_prepare_set(const char *line, struct cmd_set *p);
-/* Exactly what cmd_exec does for that line now: ERR_BUSY for a parameter that cannot change
- * while running, else store and reply OK NAME VALUE. */
-int cmd_exec_set(struct sim *s, const struct cmd_set *p, const struct cmd_out *out);
+/* A parsed `fault` line: applied when it runs onto the output's fault in force then, as
+ * kinds combine. */
+struct cmd_fault {
+    uint8_t clear;    /* `fault clear` */
+    uint8_t output;   /* 2k = axle k+1 channel A, 2k+1 = channel B */
+    uint8_t kind;     /* none, open, high, low, missing, jitter, teeth */
+    uint8_t has_seed; /* jitter with a SEED */
+    uint32_t a, b;    /* the kind's numbers, in the order of the line */
+    char name[3];     /* "1a".."4b", for the reply */
+};
+enum cmd_prep_kind { CMD_PREP_SET, CMD_PREP_FAULT };
+struct cmd_prepared {
+    enum cmd_prep_kind kind;
+    union {
+        struct cmd_set set;
+        struct cmd_fault fault;
+    } u;
+};
+/* 0 and *p filled if line is a valid `set` of a known parameter with a valid value, or a
+ * valid `fault` line; -1 otherwise (run such a line with cmd_exec, which gives its error). */
+int cmd_prepare(const char *line, struct cmd_prepared *p);
+/* Exactly what cmd_exec does for that line now: for a set, ERR_BUSY for a parameter that
+ * cannot change while running, else store and reply OK NAME VALUE; for a fault, its
+ * application and reply (or refusal: channel B off, tooth engine). */
+int cmd_exec_prepared(struct sim *s, const struct cmd_prepared *p, const struct cmd_out *out);
 
 /* Write text / an error reply through out. An error reply is always one write of its whole
  * line, starting with "ERR", so a sink can pick errors out by their first three bytes. */

@@ -49,7 +49,7 @@ int scenario_line(struct scenario *sc, struct sim *s, const char *line, const st
         }
         sc->ev[k].t = t;
         strcpy(sc->ev[k].cmd, p);
-        sc->ev[k].prepared = cmd_prepare_set(p, &sc->ev[k].set) == 0;
+        sc->ev[k].prepared = cmd_prepare(p, &sc->ev[k].prep) == 0;
         sc->count++;
         return 0;
     }
@@ -65,7 +65,7 @@ void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out 
     float now = sim_time_s(s);
     while (sc->next < sc->count && sc->ev[sc->next].t <= now) {
         const struct scenario_event *ev = &sc->ev[sc->next];
-        int rc = ev->prepared ? cmd_exec_set(s, &ev->set, out) : cmd_exec(s, ev->cmd, out);
+        int rc = ev->prepared ? cmd_exec_prepared(s, &ev->prep, out) : cmd_exec(s, ev->cmd, out);
         if (rc != 0) {
             sc->errors++;
         }

@@ -11,8 +11,8 @@
 struct scenario_event {
     float t;
     char cmd[CMD_LINE_MAX + 1];
-    int prepared;       /* cmd is a valid `set`, resolved into `set` when loaded */
-    struct cmd_set set;
+    int prepared;       /* cmd is a valid `set` or `fault`, resolved into `prep` when loaded */
+    struct cmd_prepared prep;
 };
 
 struct scenario {

@@ -173,8 +173,8 @@ int main(void)
     };
     static const int ev_prepared[] = {1, 1, 1, 1, 0, 0, 0};
     for (size_t k = 0; k < sizeof ev_lines / sizeof ev_lines[0]; k++) {
-        struct cmd_set cs;
-        int prepared = cmd_prepare_set(ev_lines[k], &cs) == 0;
+        struct cmd_prepared cs;
+        int prepared = cmd_prepare(ev_lines[k], &cs) == 0;
         CHECK(prepared == ev_prepared[k]);
         for (int running = 0; running <= 1 && prepared; running++) {
             s.running = running;
@@ -187,7 +187,7 @@ int main(void)
             config_defaults(&s.cfg);
             outlen = 0;
             outbuf[0] = '\0';
-            int rc_prep = cmd_exec_set(&s, &cs, &out);
+            int rc_prep = cmd_exec_prepared(&s, &cs, &out);
             CHECK(rc_prep == rc_text);
             CHECK(strcmp(outbuf, want) == 0);
             CHECK(memcmp(&s.cfg, &cfg_text, sizeof cfg_text) == 0);
@@ -205,19 +205,56 @@ int main(void)
     CHECK(s.in.mu[1] == 0.05f);
     CHECK(strcmp(exec("set brake.mode emergency"), "OK brake.mode emergency\n") == 0);
     CHECK(s.in.p_demand > p_service && s.in.p_demand == config_brake_demand(&s.cfg, &s.consts));
-    struct cmd_set live;
-    CHECK(cmd_prepare_set("set axle3.mu 0.07", &live) == 0);
-    CHECK(cmd_exec_set(&s, &live, &out) == 0 && s.in.mu[2] == 0.07f);
+    struct cmd_prepared live;
+    CHECK(cmd_prepare("set axle3.mu 0.07", &live) == 0);
+    CHECK(cmd_exec_prepared(&s, &live, &out) == 0 && s.in.mu[2] == 0.07f);
+    /* Timed `fault` lines likewise: parsed when loaded, applied at their time onto the fault
+     * then in force (kinds combine), with the text's reply, faults and tooth engine; a bad
+     * line is left to the text path. Here in a run, on an output that already jitters. */
+    static const char *const fault_lines[] = {
+        "fault 1a missing 0 2", "fault 1a  jitter 40", "fault 1a jitter 40 9", "fault 1a open",
+        "fault 1a none",        "fault 2a teeth 50",   "fault clear",
+        "fault 1b low",         /* channel B off: ERR_STATE at its time, by both paths */
+        "fault 5a open", "fault 1a missing 0 2000", "fault 1a sideways", "fault 1a", /* bad */
+    };
+    static const int fault_prepared[] = {1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0};
+    for (size_t k = 0; k < sizeof fault_lines / sizeof fault_lines[0]; k++) {
+        struct cmd_prepared fp;
+        int prepared = cmd_prepare(fault_lines[k], &fp) == 0;
+        CHECK(prepared == fault_prepared[k]);
+        if (!prepared) continue;
+        CHECK(strcmp(exec("fault 1a jitter 7 3"), "OK fault 1a\n") == 0);
+        static struct sim before_fault, after_text; /* static: 7 KB each, QEMU's stack is 8 */
+        before_fault = s;
+        outlen = 0;
+        outbuf[0] = '\0';
+        int rc_text = cmd_exec(&s, fault_lines[k], &out);
+        char want[256];
+        snprintf(want, sizeof want, "%s", outbuf);
+        after_text = s;
+        s = before_fault;
+        outlen = 0;
+        outbuf[0] = '\0';
+        int rc_prep = cmd_exec_prepared(&s, &fp, &out);
+        CHECK(rc_prep == rc_text && rc_prep == (k == 7 ? ERR_STATE : 0));
+        CHECK(strcmp(outbuf, want) == 0);
+        CHECK(memcmp(s.faults, after_text.faults, sizeof s.faults) == 0);
+        CHECK(memcmp(&s.tooth, &after_text.tooth, sizeof s.tooth) == 0);
+    }
+    CHECK(strcmp(exec("fault clear"), "OK fault clear\n") == 0);
     CHECK(strcmp(exec("stop"), "OK stop\n") == 0);
 
     scenario_init(&sc);
     config_defaults(&s.cfg);
     CHECK(scenario_line(&sc, &s, "at 0 set axle1.mu 0.015", &out) == 0);
     CHECK(scenario_line(&sc, &s, "at 0 set axle1.mu 7", &out) == 0); /* refused at its time */
-    CHECK(sc.ev[0].prepared && !sc.ev[1].prepared);
+    CHECK(scenario_line(&sc, &s, "at 0 fault 3a missing 4 1", &out) == 0);
+    CHECK(sc.ev[0].prepared && !sc.ev[1].prepared && sc.ev[2].prepared);
     outlen = 0;
     scenario_dispatch(&sc, &s, &out);
-    CHECK(s.cfg.mu[0] == 0.015f && sc.errors == 1 && sc.next == 2);
+    CHECK(s.cfg.mu[0] == 0.015f && sc.errors == 1 && sc.next == 3);
+    CHECK(s.faults[4].missing_first == 4 && s.faults[4].missing_count == 1);
     CHECK(strncmp(outbuf, "OK axle1.mu 0.015\nERR 04 ", 25) == 0);
+    CHECK(strstr(outbuf, "\nOK fault 3a\n") != NULL);
     return check_report("test_cmd");
 }
