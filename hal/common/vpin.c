@@ -43,8 +43,7 @@ uint32_t hal_pulse_latency_ticks(void)
 }
 
 /* Called for every edge of every step: no set-up check (a ring is only used once
- * hal_vpin_attach() has set it up; before that the bus is a sink) and one read of each
- * ring index. */
+ * hal_vpin_attach() has set it up; before that the bus is a sink). */
 bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
 {
     if (out >= HAL_PULSE_MAX) {
@@ -58,18 +57,15 @@ bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
     }
     const uint64_t emit = tick + hal_pulse_latency_ticks();
     if (vattached) {
-        hal_ring_t *r = &o->ring;
-        const uint32_t head = r->head;
-        if (head - r->tail > r->mask) {
+        if (hal_ring_space(&o->ring) == 0u) {
             o->stats.dropped++;
             return false;
         }
-        hal_vpin_edge_t *e = &o->queue[head & r->mask];
+        hal_vpin_edge_t *e = &o->queue[hal_ring_wr(&o->ring)];
         e->tick = emit;
         e->index = (uint8_t)out;
         e->level = lv;
-        HAL_RING_BARRIER();
-        r->head = head + 1u;
+        hal_ring_push(&o->ring, 1u);
     }
     o->pin.level = lv;
     o->pin.edges++;
@@ -174,13 +170,11 @@ unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
  * hal_vpin_drive(), the only producer, sets it up. */
 bool hal_capture_pop(hal_capture_event_t *ev)
 {
-    const uint32_t tail = cap_ring.tail;
-    if (cap_ring.head == tail) {
+    if (hal_ring_count(&cap_ring) == 0u) {
         return false;
     }
-    *ev = cap_queue[tail & cap_ring.mask];
-    HAL_RING_BARRIER();
-    cap_ring.tail = tail + 1u;
+    *ev = cap_queue[hal_ring_rd(&cap_ring)];
+    hal_ring_pop(&cap_ring, 1u);
     return true;
 }
 
