@@ -31,14 +31,20 @@ include hal/qemu/family.mk
 
 # ---- production sources ---------------------------------------------------------------
 MODEL_SRCS    := $(sort $(wildcard model/*.c))
-FIRMWARE_SRCS := $(sort $(wildcard firmware/*.c))
+# firmware/, top down: signal/ (tooth engine, valve decoder), emu/ (parameter registry, step,
+# statistics), link/ (command language, shell, scenarios, telemetry, reply lines), app/ (the MCU
+# application); vascu/ (the virtual ASCU) beside them, for host-sim and the QEMU image's bench.
+FIRMWARE_SRCS := $(sort $(wildcard firmware/signal/*.c firmware/emu/*.c firmware/link/*.c firmware/app/*.c))
+FW_APP_SRCS   := $(sort $(wildcard firmware/app/*.c))
+VASCU_SRCS    := $(sort $(wildcard firmware/vascu/*.c))
 HOSTSIM_SRCS  := $(sort $(wildcard host-sim/*.c))
 
 all: $(BUILD)/host-sim unit-build
 
 # host-sim drives the model loop itself: of the host HAL it needs only the stored configuration.
 HOSTSIM_HAL_SRCS := hal/host/nvm.c hal/common/crc32.c hal/common/nvmfmt.c
-NATIVE_SRCS := $(HOSTSIM_SRCS) $(MODEL_SRCS) $(filter-out firmware/app.c,$(FIRMWARE_SRCS)) $(HOSTSIM_HAL_SRCS)
+NATIVE_SRCS := $(HOSTSIM_SRCS) $(VASCU_SRCS) $(MODEL_SRCS) $(filter-out $(FW_APP_SRCS),$(FIRMWARE_SRCS)) \
+               $(HOSTSIM_HAL_SRCS)
 
 # Native objects, one per source and target: build/obj/<target>/<source>.o, each with the
 # dependency file the compiler writes (-MMD: every header it included, -MP: a header that

@@ -2,7 +2,7 @@
  *
  * Board: the real WSP unit (ASCU) is on the pins; there is nothing to run, hal_bench_start()
  * returns false and hal_bench_step() does nothing.
- * QEMU: there are no pins; the virtual ASCU (host-sim/vascu.c, the reference controller
+ * QEMU: there are no pins; the virtual ASCU (firmware/vascu/vascu.c, the reference controller
  * host-sim uses) sits on the virtual pin bus (hal_vpin.h). It receives every pulse edge at
  * its emission time (model tick + hal_pulse_latency_ticks(), as a real unit sees the pin)
  * and drives the valve lines back through hal_vpin_drive(), so the application reads them

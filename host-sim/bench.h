@@ -5,8 +5,8 @@
 #ifndef WSP_HOSTSIM_BENCH_H
 #define WSP_HOSTSIM_BENCH_H
 
-#include "firmware/sim.h"
-#include "host-sim/vascu.h"
+#include "firmware/emu/sim.h"
+#include "firmware/vascu/vascu.h"
 #include "host-sim/vcd.h"
 
 struct bench {

@@ -16,10 +16,10 @@
 #include <string.h>
 #include <time.h>
 
-#include "firmware/cmd.h"
-#include "firmware/scenario.h"
-#include "firmware/sim.h"
-#include "firmware/telemetry.h"
+#include "firmware/link/cmd.h"
+#include "firmware/link/scenario.h"
+#include "firmware/emu/sim.h"
+#include "firmware/link/telemetry.h"
 #include "host-sim/bench.h"
 #include "host-sim/serve.h"
 

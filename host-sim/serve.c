@@ -27,9 +27,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "firmware/lineout.h"
-#include "firmware/shell.h"
-#include "firmware/telemetry.h"
+#include "firmware/link/lineout.h"
+#include "firmware/link/shell.h"
+#include "firmware/link/telemetry.h"
 #include "hal/host/hal_host.h"
 #include "host-sim/bench.h"
 

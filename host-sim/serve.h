@@ -23,8 +23,8 @@
 #ifndef WSP_HOSTSIM_SERVE_H
 #define WSP_HOSTSIM_SERVE_H
 
-#include "firmware/scenario.h"
-#include "firmware/sim.h"
+#include "firmware/link/scenario.h"
+#include "firmware/emu/sim.h"
 
 #define SERVE_SLACK_S 0.005   /* wall-clock lateness a step may have before it is an overrun */
 #define SERVE_CATCHUP_S 0.100 /* backlog (wall time) above which the schedule is re-anchored */

@@ -73,7 +73,7 @@ void brake_reset(struct brake_state *s, float p_start);
 void brake_step(const struct brake_consts *c, struct brake_state *s, int n_cyl, uint64_t step,
                 float p_demand, const enum valve_state *valve);
 /* Pressure that makes a disk friction force f (N); clamped to [0, p_max] (callers refuse a
- * force above c->force_max: firmware/config.c). */
+ * force above c->force_max: firmware/emu/config.c). */
 float brake_pressure_for_force(const struct brake_params *p, const struct brake_consts *c, float f);
 
 /* Disk friction force capacity (N) at cylinder pressure p (Pa). */

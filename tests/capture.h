@@ -4,7 +4,7 @@
 
 #include <string.h>
 
-#include "firmware/cmd.h"
+#include "firmware/link/cmd.h"
 
 static char outbuf[16384];
 static size_t outlen;

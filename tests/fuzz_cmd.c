@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "firmware/shell.h"
+#include "firmware/link/shell.h"
 #include "hal/hal_nvm.h"
 
 #define MAX_STEPS 256

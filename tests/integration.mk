@@ -23,14 +23,14 @@ flood-test: $(QEMU_DIR)/wsp-plant.elf
 FUZZ_SECONDS ?= 600
 FUZZ_CC ?= clang
 FUZZ_DIR := $(BUILD)/fuzz
-FUZZ_SRCS := firmware/shell.c $(CMD_CORE_SRCS) $(HOSTSIM_HAL_SRCS)
+FUZZ_SRCS := firmware/link/shell.c $(CMD_CORE_SRCS) $(HOSTSIM_HAL_SRCS)
 # The project's flags (float semantics, warnings) without -Werror: clang warns about other
 # things than gcc, and a warning must not stop a fuzzing run.
 FUZZ_CFLAGS := $(CSTD) -O1 -g $(FP_FLAGS) $(filter-out -Werror,$(WARN)) $(INC) \
                $(HAL_HOST_CPPFLAGS) -fsanitize=fuzzer,address,undefined \
                -fno-sanitize-recover=all -fno-omit-frame-pointer
 
-$(FUZZ_DIR)/fuzz_cmd: tests/fuzz_cmd.c $(FUZZ_SRCS) $(wildcard */*.h)
+$(FUZZ_DIR)/fuzz_cmd: tests/fuzz_cmd.c $(FUZZ_SRCS) $(wildcard */*.h firmware/*/*.h)
 	@sh tools/setup-deps.sh clang
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ tests/fuzz_cmd.c $(FUZZ_SRCS) -lm

@@ -2,9 +2,9 @@
  * whole parameter set (the `params` listing) exactly as it was; plus the good paths. */
 #include <string.h>
 
-#include "firmware/cmd.h"
-#include "firmware/scenario.h"
-#include "firmware/telemetry.h"
+#include "firmware/link/cmd.h"
+#include "firmware/link/scenario.h"
+#include "firmware/link/telemetry.h"
 #include "tests/check.h"
 
 #include "tests/capture.h"

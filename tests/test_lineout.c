@@ -1,11 +1,11 @@
-/* Reply lines out (firmware/lineout.h): whatever the pieces, the holds and a sink that
+/* Reply lines out (firmware/link/lineout.h): whatever the pieces, the holds and a sink that
  * refuses lines, every line the sink gets is one line written, whole and in order, and
  * lines written = lines sent + lines counted as dropped. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "firmware/lineout.h"
+#include "firmware/link/lineout.h"
 #include "tests/check.h"
 
 #define MAX_GOT 16     /* lines kept by the sink for the fixed cases */

@@ -1,10 +1,10 @@
-/* Loopback self-test scoring (firmware/loopcheck.c) against a wire simulated here: every
+/* Loopback self-test scoring (firmware/app/loopcheck.c) against a wire simulated here: every
  * pushed edge comes back on its line after the pulse latency plus a constant input delay,
  * then the same with one edge lost, one edge late, two wires crossed. The pattern's length
  * is checked against its closed form (166 whole cycles of the six gaps plus three). */
 #include <string.h>
 
-#include "firmware/loopcheck.h"
+#include "firmware/app/loopcheck.h"
 #include "tests/check.h"
 
 #define P 8400u                /* 10 kHz step */

@@ -1,11 +1,11 @@
-/* Line assembly (firmware/shell.c) in front of the command language: line ends CR, LF, CRLF
+/* Line assembly (firmware/link/shell.c) in front of the command language: line ends CR, LF, CRLF
  * and mixed, also split across reads; backspace/DEL; the length limit exactly at
  * CMD_LINE_MAX; non-printable bytes; binary garbage. Each discarded line gets exactly one
  * ERR 06 reply, changes nothing (the whole `params` listing is compared), and the next line
  * works. */
 #include <string.h>
 
-#include "firmware/shell.h"
+#include "firmware/link/shell.h"
 #include "hal/hal_nvm.h"
 #include "hal/hal_status.h"
 #include "tests/check.h"

@@ -1,4 +1,4 @@
-/* Telemetry lines (firmware/telemetry.c): the CRC against its published check value; field
+/* Telemetry lines (firmware/link/telemetry.c): the CRC against its published check value; field
  * count, order and values for a state set field by field (each value chosen so its integer
  * is known exactly, tolerance 0); the same bytes for the same state; the length at the
  * physical extremes (400 km/h, creepage -1, 2^63 positions) within TLM_LINE_MAX, and no
@@ -6,12 +6,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "firmware/telemetry.h"
+#include "firmware/link/telemetry.h"
 #include "hal/hal_nvm.h"
 #include "hal/hal_status.h"
 #include "tests/check.h"
 
-/* firmware/config.c's save/load reference the platform's store; not used here. */
+/* firmware/emu/config.c's save/load reference the platform's store; not used here. */
 size_t hal_nvm_capacity(void) { return 0; }
 int hal_nvm_erase(void) { return HAL_OK; }
 int hal_nvm_save(const void *data, size_t len)

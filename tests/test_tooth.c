@@ -1,5 +1,5 @@
 /* Tooth engine tests: every emitted edge is checked against an independent reference written
- * from the definition in firmware/tooth.h (k = floor((2N angle - phase) / 2^32), level = k
+ * from the definition in firmware/signal/tooth.h (k = floor((2N angle - phase) / 2^32), level = k
  * even), with the exact crossing time from the linear interpolation in double precision.
  * Trajectories are generated here (no plant model): constant-deceleration stops from 400, 200,
  * 100 and 5 km/h with a hold at standstill, the same with sudden wheel locks and spin-ups,
@@ -7,7 +7,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "firmware/tooth.h"
+#include "firmware/signal/tooth.h"
 #include "tests/check.h"
 
 /* The timer clock the engine's ticks count: every test runs at the boards' 84, 90 and 100 MHz
@@ -514,7 +514,7 @@ static void test_random_motion(void)
     CHECK(h->mismatches == 0);
 }
 
-/* The near way's reach at its limit (firmware/tooth.c, set_plain()): from the angle a window
+/* The near way's reach at its limit (firmware/signal/tooth.c, set_plain()): from the angle a window
  * was made for, a step that ends at most 2r - 2 above the window's start crosses one boundary
  * at most and may take the near way; one ending 2r - 1 or more above it may cross two and must
  * not. Starting just below a boundary (the window's start then r - 1 below the angle) and
@@ -566,7 +566,7 @@ static void test_reach_limit(void)
     CHECK(h->mismatches == 0);
 }
 
-/* The ways through a step (near, direct, merged: see firmware/tooth.c) give the same edges
+/* The ways through a step (near, direct, merged: see firmware/signal/tooth.c) give the same edges
  * and output states. Two engines take the same random motion: one with room for every edge,
  * which takes the near way whenever every output leaving its window ends within its reach,
  * the other with exactly the room each step needs (tooth_step_need()), below 8 never the near

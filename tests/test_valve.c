@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "firmware/valve.h"
+#include "firmware/signal/valve.h"
 #include "model/brake.h"
 #include "tests/check.h"
 

@@ -3,10 +3,10 @@
 UNIT_TESTS :=
 
 UNIT_TESTS += test_tooth
-test_tooth_SRCS := firmware/tooth.c
+test_tooth_SRCS := firmware/signal/tooth.c
 
 UNIT_TESTS += test_valve
-test_valve_SRCS := firmware/valve.c
+test_valve_SRCS := firmware/signal/valve.c
 
 UNIT_TESTS += test_fmath
 test_fmath_SRCS := model/fmath.c
@@ -21,30 +21,30 @@ UNIT_TESTS += test_plant
 test_plant_SRCS := model/plant.c model/brake.c model/contact.c model/fmath.c model/hanvit200.c
 
 UNIT_TESTS += test_cmd
-test_cmd_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.c firmware/telemetry.c \
-                 firmware/scenario.c firmware/tooth.c firmware/valve.c model/plant.c model/adhesion.c \
+test_cmd_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/sim.c firmware/emu/stats.c firmware/link/telemetry.c \
+                 firmware/link/scenario.c firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
                  model/brake.c model/contact.c model/fmath.c \
                  model/hanvit200.c $(HOSTSIM_HAL_SRCS)
 
 # Serial link: line assembly in front of the command language, telemetry lines.
 # The NVM is a stub inside each test (the host HAL's file store does not fit QEMU's RAM).
-CMD_CORE_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.c \
-                 firmware/telemetry.c firmware/tooth.c firmware/valve.c model/plant.c model/adhesion.c \
+CMD_CORE_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/sim.c firmware/emu/stats.c \
+                 firmware/link/telemetry.c firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
                  model/brake.c model/contact.c model/fmath.c model/hanvit200.c
 
 UNIT_TESTS += test_lineout
-test_lineout_SRCS := firmware/lineout.c
+test_lineout_SRCS := firmware/link/lineout.c
 
 UNIT_TESTS += test_shell
-test_shell_SRCS := firmware/shell.c $(CMD_CORE_SRCS)
+test_shell_SRCS := firmware/link/shell.c $(CMD_CORE_SRCS)
 
 UNIT_TESTS += test_telemetry
-test_telemetry_SRCS := firmware/telemetry.c firmware/sim.c firmware/config.c firmware/stats.c \
-                       firmware/tooth.c firmware/valve.c model/plant.c model/adhesion.c model/brake.c \
+test_telemetry_SRCS := firmware/link/telemetry.c firmware/emu/sim.c firmware/emu/config.c firmware/emu/stats.c \
+                       firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c model/brake.c \
                        model/contact.c model/fmath.c model/hanvit200.c
 
 UNIT_TESTS += test_loopcheck
-test_loopcheck_SRCS := firmware/loopcheck.c
+test_loopcheck_SRCS := firmware/app/loopcheck.c
 
 UNIT_TESTS += test_adhesion
 test_adhesion_SRCS := model/adhesion.c model/hanvit200.c model/contact.c model/fmath.c

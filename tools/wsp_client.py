@@ -430,12 +430,12 @@ class Session:
         return reply
 
 
-# The command language's number rule (firmware/config.h): sign, digits, fraction, exponent.
+# The command language's number rule (firmware/emu/config.h): sign, digits, fraction, exponent.
 NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 
 def read_scenario(path):
-    """Immediate lines and (t, command) events, as firmware/scenario.c reads a file."""
+    """Immediate lines and (t, command) events, as firmware/link/scenario.c reads a file."""
     now, events = [], []
     with open(path) as f:
         for n, line in enumerate(f, 1):

@@ -1,4 +1,4 @@
-/* QEMU bench: the virtual ASCU (host-sim/vascu.c) on the virtual pin bus. It sees each pulse
+/* QEMU bench: the virtual ASCU (firmware/vascu/vascu.c) on the virtual pin bus. It sees each pulse
  * edge at its emission time (the model tick plus the pulse latency, when a real unit would
  * see it on the pin), only once that time has come, and only channel A rising edges matter
  * to it (period measurement); its valve lines come back as drive-line events that the
@@ -11,7 +11,7 @@
 #include "hal/hal_pulse.h"
 #include "hal/hal_time.h"
 #include "hal/hal_vpin.h"
-#include "host-sim/vascu.h"
+#include "firmware/vascu/vascu.h"
 
 static struct vascu ascu;
 static bool connected;

@@ -37,7 +37,7 @@ HAL_QEMU_TEST_SRCS := hal/stm32f4/startup.c hal/stm32f4/fault.c hal/qemu/fault_r
                       hal/qemu/semihost.c hal/common/crc32.c hal/common/fault_name.c
 QEMU_LDSCRIPT := linker/qemu-netduinoplus2.ld
 QEMU_DIR := $(BUILD)/qemu
-FW_APP ?= firmware/app.c
+FW_APP ?= firmware/app/app.c
 QEMU_DEPS := $(HAL_HEADERS) $(LINKER_SCRIPTS) hal/qemu/family.mk hal/stm32f4/cross.mk
 
 .PHONY: qemu-selftest qemu-unit qemu-fw qemu-run
@@ -65,7 +65,7 @@ QEMU_TEST_CFLAGS := -Wno-double-promotion -Wno-conversion
 # the same contract, and it fits the image.
 qemu_test_srcs = $(patsubst hal/host/nvm.c,hal/qemu/nvm.c,$(filter-out $(HAL_QEMU_TEST_SRCS),$(1)))
 
-$(QEMU_DIR)/tests/%.elf: tests/%.c $$(call qemu_test_srcs,$$($$*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+$(QEMU_DIR)/tests/%.elf: tests/%.c $$(call qemu_test_srcs,$$($$*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h firmware/*/*.h) $(QEMU_DEPS)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_CFLAGS) $(QEMU_TEST_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
 	  -o $@ $< $(call qemu_test_srcs,$($*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
@@ -92,11 +92,11 @@ qemu-unit: $$(QEMU_UNIT_ELFS)
 # ---- the application on the QEMU HAL -----------------------------------------------------------
 # The QEMU image's bench: the virtual ASCU on the virtual pin bus (the board links
 # hal/stm32f4/bench.c: the real unit is on the pins).
-HAL_QEMU_APP_SRCS := $(HAL_QEMU_SRCS) hal/qemu/bench.c host-sim/vascu.c
+HAL_QEMU_APP_SRCS := $(HAL_QEMU_SRCS) hal/qemu/bench.c firmware/vascu/vascu.c
 
 # $$(MODEL_SRCS) $$(FIRMWARE_SRCS): the top Makefile defines them after including this file,
 # so they are expanded in the second phase (.SECONDEXPANSION).
-$(QEMU_DIR)/wsp-plant.elf: $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_QEMU_APP_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+$(QEMU_DIR)/wsp-plant.elf: $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_QEMU_APP_SRCS) $(wildcard */*.h firmware/*/*.h) $(QEMU_DEPS)
 	@test -f $(FW_APP) || { \
 	  echo "make qemu-fw: $(FW_APP) (the application) does not exist yet" >&2; exit 1; }
 	@mkdir -p $(@D)
@@ -112,14 +112,14 @@ qemu-run: $(QEMU_DIR)/wsp-plant.elf
 # ---- host-sim's batch runner under QEMU (semihosting: fopen, argv from -append) ------------------
 # Everything the native build/host-sim links except what is POSIX: host-sim/serve.c (its entry
 # points are stubbed, tests/qemu/serve_stub.c) and the host NVM (the QEMU one instead).
-QEMU_HOSTSIM_SRCS = $(filter-out host-sim/serve.c,$(HOSTSIM_SRCS)) $(MODEL_SRCS) \
-                    $(filter-out firmware/app.c,$(FIRMWARE_SRCS)) hal/qemu/nvm.c hal/common/nvmfmt.c \
+QEMU_HOSTSIM_SRCS = $(filter-out host-sim/serve.c,$(HOSTSIM_SRCS)) $(VASCU_SRCS) $(MODEL_SRCS) \
+                    $(filter-out $(FW_APP_SRCS),$(FIRMWARE_SRCS)) hal/qemu/nvm.c hal/common/nvmfmt.c \
                     $(if $(wildcard host-sim/serve.h),tests/qemu/serve_stub.c)
 
 .PHONY: qemu-hostsim qemu-test bench-fw
 qemu-hostsim: $(QEMU_DIR)/host-sim.elf
 
-$(QEMU_DIR)/host-sim.elf: $$(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h) $(QEMU_DEPS)
+$(QEMU_DIR)/host-sim.elf: $$(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h firmware/*/*.h) $(QEMU_DEPS)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
 	  -o $@ $(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)

@@ -52,7 +52,7 @@ HAL_STM32F4_SRCS := $(HAL_CORTEX_SRCS) hal/stm32f4/board.c hal/stm32f4/time.c \
                     hal/stm32f4/nvm.c hal/stm32f4/wdg.c hal/stm32f4/reset.c hal/stm32f4/bench.c
 FW_LDSCRIPT := $(BOARD_LDSCRIPT)
 
-FW_APP ?= firmware/app.c
+FW_APP ?= firmware/app/app.c
 FW_DIR := $(BUILD)/fw
 FW_ELF := $(FW_DIR)/wsp-plant.elf
 BRINGUP_DIR := $(BUILD)/fw-bringup
@@ -75,7 +75,7 @@ fw: $(FW_ELF) $(FW_DIR)/wsp-plant.bin $(FW_DIR)/wsp-plant.hex
 
 # $$(MODEL_SRCS) $$(FIRMWARE_SRCS): the top Makefile defines them after including this file,
 # so they are expanded in the second phase (.SECONDEXPANSION).
-$(FW_ELF): $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_STM32F4_SRCS) $(wildcard */*.h) $(HAL_HEADERS) \
+$(FW_ELF): $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_STM32F4_SRCS) $(wildcard */*.h firmware/*/*.h) $(HAL_HEADERS) \
            $(LINKER_SCRIPTS) hal/stm32f4/family.mk hal/stm32f4/cross.mk $(BOARD_MK) \
            $(FW_PINOUT_STAMP)
 	@test -f $(FW_APP) || { \

@@ -1,4 +1,4 @@
-#include "firmware/loopcheck.h"
+#include "firmware/app/loopcheck.h"
 
 #include <string.h>
 

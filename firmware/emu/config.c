@@ -1,4 +1,4 @@
-#include "firmware/config.h"
+#include "firmware/emu/config.h"
 
 #include <string.h>
 

@@ -20,7 +20,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "firmware/sim.h"
+#include "firmware/emu/sim.h"
 
 #define TLM_RUNNING 0x0001u      /* a run is going */
 #define TLM_FINISHED 0x0002u     /* the run ended (stopped at rest or sim.t_end) */

@@ -1,8 +1,8 @@
-#include "firmware/cmd.h"
+#include "firmware/link/cmd.h"
 
 #include <string.h>
 
-#include "firmware/telemetry.h"
+#include "firmware/link/telemetry.h"
 
 #define MAX_TOKENS 6
 

@@ -13,10 +13,10 @@
 #ifndef WSP_FIRMWARE_SIM_H
 #define WSP_FIRMWARE_SIM_H
 
-#include "firmware/config.h"
-#include "firmware/stats.h"
-#include "firmware/tooth.h"
-#include "firmware/valve.h"
+#include "firmware/emu/config.h"
+#include "firmware/emu/stats.h"
+#include "firmware/signal/tooth.h"
+#include "firmware/signal/valve.h"
 #include "model/adhesion.h"
 #include "model/plant.h"
 
@@ -24,7 +24,7 @@
 
 /* What the board's (and QEMU's) drivers lost since `run`: hal_pulse_stats, hal_capture_stats,
  * hal_uart_stats (hal/hal_*.h) and the events the step refused, filled in by the platform's
- * application (firmware/app.c); host-sim's virtual
+ * application (firmware/app/app.c); host-sim's virtual
  * bench loses nothing, so they stay 0 there. Any of them non-zero sets TLM_IO_LOSS. */
 struct sim_losses {
     uint32_t edges_late;      /* pulse edges emitted after their due time */

@@ -1,4 +1,4 @@
-#include "firmware/scenario.h"
+#include "firmware/link/scenario.h"
 
 #include <string.h>
 

@@ -1,4 +1,4 @@
-#include "firmware/shell.h"
+#include "firmware/link/shell.h"
 
 void shell_init(struct shell *sh)
 {

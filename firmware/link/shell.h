@@ -9,7 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "firmware/cmd.h"
+#include "firmware/link/cmd.h"
 
 enum shell_event {
     SHELL_NONE = 0,   /* byte taken, no line yet */

@@ -1,4 +1,4 @@
-#include "firmware/stats.h"
+#include "firmware/emu/stats.h"
 
 #include "model/fmath.h"
 

@@ -1,4 +1,4 @@
-/* Tooth engine; conventions and contract in firmware/tooth.h.
+/* Tooth engine; conventions and contract in firmware/signal/tooth.h.
  *
  * Scaled units. Every output works in "2N-scaled" angle units: angle * 2N (N = its effective
  * tooth count). In those units a half-tooth is exactly 2^32 long and channel B's quarter-tooth
@@ -41,7 +41,7 @@
  * number) plan() bounds the step's edges against the caller's capacity, then run_merged()
  * lets each output's sweep yield its edges one at a time and takes the earliest pending one
  * next. */
-#include "firmware/tooth.h"
+#include "firmware/signal/tooth.h"
 
 #define PHASE_B 0x80000000u        /* channel B lag: a quarter tooth, scaled units */
 #define HALF_TOOTH_F 4294967296.0f /* one half-tooth, scaled units (2^32, exact in float) */

@@ -3,7 +3,7 @@
  *   help | version | params | get NAME | set NAME VALUE | run | stop | reset | status
  *   | stream RATE|off | fault OUT KIND [ARGS] | fault clear | track [X0 X1 MU [PERIOD ON]]
  *   | track clear | save | load | defaults
- * (`help` replies with this list; scenario files add `at T COMMAND`, firmware/scenario.h.)
+ * (`help` replies with this list; scenario files add `at T COMMAND`, firmware/link/scenario.h.)
  * A rejected line changes nothing. */
 #ifndef WSP_FIRMWARE_CMD_H
 #define WSP_FIRMWARE_CMD_H
@@ -11,7 +11,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "firmware/sim.h"
+#include "firmware/emu/sim.h"
 
 #define CMD_LINE_MAX 120 /* longest accepted line, without its terminator */
 #define WSP_VERSION "wsp-plant 0.1.0"

@@ -1,4 +1,4 @@
-#include "host-sim/vascu.h"
+#include "firmware/vascu/vascu.h"
 
 void vascu_default_config(struct vascu_config *c, uint32_t timer_hz, uint32_t teeth,
                           float diameter, uint32_t valves)

@@ -4,7 +4,7 @@
 #ifndef WSP_FIRMWARE_SCENARIO_H
 #define WSP_FIRMWARE_SCENARIO_H
 
-#include "firmware/cmd.h"
+#include "firmware/link/cmd.h"
 
 #define SCENARIO_MAX_EVENTS 64
 #define SCENARIO_T_MAX 1e6f /* s: latest time of a timed event */

@@ -1,4 +1,4 @@
-#include "firmware/telemetry.h"
+#include "firmware/link/telemetry.h"
 
 uint16_t tlm_crc16(const char *data, size_t len)
 {

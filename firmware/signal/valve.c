@@ -1,4 +1,4 @@
-/* Valve drive-line decoder; filter and conventions in firmware/valve.h.
+/* Valve drive-line decoder; filter and conventions in firmware/signal/valve.h.
  *
  * A line's filter only changes at an edge or at the tick `at` its current level reaches a filter
  * time, so that tick is what is kept: a rising edge sets it to the energise tick (the edge plus
@@ -10,7 +10,7 @@
  * still to be reported (it clears `next_due`): most steps, as drive lines switch rarely. Valves
  * are recombined only when one of their lines' filtered levels differs from what was last
  * reported. */
-#include "firmware/valve.h"
+#include "firmware/signal/valve.h"
 
 /* The line's filter reaches l->at with the level of its last edge. */
 static void line_fire(struct vdec *d, struct vdec_line *l, uint32_t line)

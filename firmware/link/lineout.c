@@ -1,4 +1,4 @@
-#include "firmware/lineout.h"
+#include "firmware/link/lineout.h"
 
 #include <string.h>
 

@@ -1,4 +1,4 @@
-#include "firmware/sim.h"
+#include "firmware/emu/sim.h"
 
 #include "hal/hal_time.h"
 
