@@ -24,7 +24,7 @@
 
 /* What the board's (and QEMU's) drivers lost since `run`: hal_pulse_stats, hal_capture_stats,
  * hal_uart_stats (hal/hal_*.h) and the events the step refused, filled in by the platform's
- * application (firmware/app/app.c); host-sim's virtual
+ * application (firmware/app/step.c); host-sim's virtual
  * bench loses nothing, so they stay 0 there. Any of them non-zero sets TLM_IO_LOSS. */
 struct sim_losses {
     uint32_t edges_late;      /* pulse edges emitted after their due time */

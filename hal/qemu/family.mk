@@ -37,7 +37,7 @@ HAL_QEMU_TEST_SRCS := hal/stm32f4/startup.c hal/stm32f4/fault.c hal/qemu/fault_r
                       hal/qemu/semihost.c hal/common/crc32.c hal/common/fault_name.c
 QEMU_LDSCRIPT := linker/qemu-netduinoplus2.ld
 QEMU_DIR := $(BUILD)/qemu
-FW_APP ?= firmware/app/app.c
+FW_APP ?= firmware/app/main.c
 QEMU_DEPS := $(HAL_HEADERS) $(LINKER_SCRIPTS) hal/qemu/family.mk hal/stm32f4/cross.mk
 
 .PHONY: qemu-selftest qemu-unit qemu-fw qemu-run

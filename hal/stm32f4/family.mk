@@ -52,7 +52,7 @@ HAL_STM32F4_SRCS := $(HAL_CORTEX_SRCS) hal/stm32f4/board.c hal/stm32f4/time.c \
                     hal/stm32f4/nvm.c hal/stm32f4/wdg.c hal/stm32f4/reset.c hal/stm32f4/bench.c
 FW_LDSCRIPT := $(BOARD_LDSCRIPT)
 
-FW_APP ?= firmware/app/app.c
+FW_APP ?= firmware/app/main.c
 FW_DIR := $(BUILD)/fw
 FW_ELF := $(FW_DIR)/wsp-plant.elf
 BRINGUP_DIR := $(BUILD)/fw-bringup

@@ -1,0 +1,111 @@
+/* UART output: replies, the application's own lines, the reply sink.
+ *
+ * The UART carries complete lines only: replies are written a line at a time and telemetry
+ * a line at a time, each with one all-or-nothing hal_uart_write(), so they never interleave
+ * inside a line. Lines starting with '#' are information (boot report, run stopped by the
+ * overrun guard, a timed event refused); a client can ignore them.
+ */
+#include <string.h>
+
+#include "firmware/app/app.h"
+
+/* ---- output ------------------------------------------------------------------------------- */
+
+/* One whole line to the UART, waiting (main loop, outside any critical section) for room.
+ * Returns false if the UART refused it (all or nothing; the HAL counts the bytes). */
+bool uart_put(const char *p, size_t n)
+{
+    uint32_t t0 = hal_cycles();
+    uint32_t limit = hal_cycles_hz() / 1000u * APP_TX_WAIT_MS;
+    while (hal_uart_tx_free() < n && hal_cycles() - t0 < limit) {
+        hal_wdg_kick();
+    }
+    return hal_uart_write(p, n) == n;
+}
+
+bool tlm_after_reply;   /* `run`: its OK goes out before the t = 0 telemetry line */
+
+/* A reply line (lineout.h's sink); a telemetry line already due goes first, so lines keep
+ * their order. False if the UART did not take it whole: lineout counts it as dropped. */
+bool uart_line(void *ctx, const char *p, size_t n)
+{
+    (void)ctx;
+    if (!tlm_after_reply) {
+        send_telemetry();
+    }
+    return uart_put(p, n);
+}
+
+/* Replies: whole lines only, held back while a command runs masked (sim.reply_drops counts
+ * the lines that could not go out). */
+struct lineout reply;
+
+static void reply_write(void *ctx, const char *text, size_t n)
+{
+    (void)ctx;
+    lineout_write(&reply, text, n);
+}
+
+const struct cmd_out uart_out = {reply_write, NULL};
+
+void reply_hold(void) { lineout_hold(&reply); }
+
+void reply_release(void) { lineout_release(&reply); }
+
+void put_str(struct line *l, const char *s)
+{
+    while (*s && l->n + 1u < sizeof l->buf) {
+        l->buf[l->n++] = *s++;
+    }
+}
+
+void put_u64(struct line *l, uint64_t v)
+{
+    char tmp[20];
+    int k = 0;
+    do {
+        tmp[k++] = (char)('0' + (int)(v % 10u));
+        v /= 10u;
+    } while (v);
+    while (k && l->n + 1u < sizeof l->buf) {
+        l->buf[l->n++] = tmp[--k];
+    }
+}
+
+void put_kv(struct line *l, const char *key, uint64_t v)
+{
+    put_str(l, key);
+    put_u64(l, v);
+}
+
+/* v / div with two decimals, rounded. */
+void put_ratio(struct line *l, const char *key, uint64_t v, uint64_t div)
+{
+    uint64_t x100 = div ? (v * 100u + div / 2u) / div : 0u;
+    put_kv(l, key, x100 / 100u);
+    put_str(l, ".");
+    put_str(l, x100 % 100u < 10u ? "0" : "");
+    put_u64(l, x100 % 100u);
+}
+
+void put_hex(struct line *l, const char *key, uint32_t v)
+{
+    put_str(l, key);
+    put_str(l, "0x");
+    for (int sh = 28; sh >= 0; sh -= 4) {
+        char c[2] = {"0123456789abcdef"[(v >> (unsigned)sh) & 0xFu], '\0'};
+        put_str(l, c);
+    }
+}
+
+void line_send(struct line *l)
+{
+    l->buf[l->n++] = '\n';
+    reply_write(NULL, l->buf, l->n);
+    l->n = 0u;
+}
+
+void say(const char *text)
+{
+    reply_write(NULL, text, strlen(text));
+}
