@@ -30,19 +30,19 @@ static const struct param_desc params[] = {
      "brake demand: off | constant (brake.force per disk) | service (brake.step) | emergency"},
     {"brake.force", FLOAT_AT(brake_force_kn), "kN", 0.0f, 40.0f, NULL, PARAM_LIVE,
      "friction force per disk in constant mode, at most what brake.p_max reaches"},
-    {"brake.step", INT_AT(brake_step), "-", 0, 7, NULL, PARAM_LIVE,
+    {"brake.step", INT_AT(brake_step), "-", 0, 7, NULL, PARAM_LIVE | PARAM_UNCOUPLED,
      "service brake step, 0 = released, 7 = full service"},
     {"brake.p_service", FLOAT_AT(p_service_kpa), "kPa", 0.0f, 1000.0f, NULL, 0,
      "cylinder pressure at full service (step 7), at most brake.p_max; steps are linear"},
     {"brake.p_emergency", FLOAT_AT(p_emergency_kpa), "kPa", 0.0f, 1000.0f, NULL, 0,
      "cylinder pressure in emergency, at most brake.p_max"},
-    {"axle1.mu", FLOAT_AT(mu[0]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE,
+    {"axle1.mu", FLOAT_AT(mu[0]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE | PARAM_UNCOUPLED,
      "friction coefficient at wheelset 1 (Polach: mu0); negative = the track's under it"},
-    {"axle2.mu", FLOAT_AT(mu[1]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE,
+    {"axle2.mu", FLOAT_AT(mu[1]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE | PARAM_UNCOUPLED,
      "friction coefficient at wheelset 2; negative = the track's under it"},
-    {"axle3.mu", FLOAT_AT(mu[2]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE,
+    {"axle3.mu", FLOAT_AT(mu[2]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE | PARAM_UNCOUPLED,
      "friction coefficient at wheelset 3; negative = the track's under it"},
-    {"axle4.mu", FLOAT_AT(mu[3]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE,
+    {"axle4.mu", FLOAT_AT(mu[3]), "-", -1.0f, 1.0f, NULL, PARAM_LIVE | PARAM_UNCOUPLED,
      "friction coefficient at wheelset 4; negative = the track's under it"},
     {"track.mu", FLOAT_AT(adh.mu_clean), "-", 0.0f, 1.0f, NULL, 0,
      "friction coefficient of clean rail, outside the stretches of `track` (and once cleaned)"},
@@ -617,7 +617,7 @@ int config_check(const struct wsp_config *cfg, const char **why)
 int param_check_combined(const struct wsp_config *cfg, const struct param_value *pv,
                          const char **why)
 {
-    if (!(pv->d->flags & PARAM_LIVE)) return 0;
+    if (!(pv->d->flags & PARAM_LIVE) || (pv->d->flags & PARAM_UNCOUPLED)) return 0;
     struct wsp_config tmp = *cfg;
     param_store(&tmp, pv);
     return config_check(&tmp, why);

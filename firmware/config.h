@@ -44,7 +44,10 @@ struct wsp_config {
 };
 
 enum param_type { PARAM_FLOAT, PARAM_INT, PARAM_ENUM };
-enum { PARAM_LIVE = 1 }; /* may change while a run is going */
+/* PARAM_LIVE: may change while a run is going. PARAM_UNCOUPLED: no condition between
+ * parameters (config_check) reads it, so a change needs only its own range check (a timed
+ * `set axle1.mu` inside a step then costs no copy of the configuration). */
+enum { PARAM_LIVE = 1, PARAM_UNCOUPLED = 2 };
 
 struct param_desc {
     const char *name;
@@ -109,7 +112,8 @@ float config_axle_diameter(const struct wsp_config *cfg, int i);
  * ERR_RANGE with *why naming the limit (text valid until the next check). A configuration
  * whose brake is not physical at all passes here and is refused by sim_start (ERR_INVALID).
  * sim_start checks it; a live parameter set during a run is checked at once on the
- * configuration it would make (param_check_combined: 0 for parameters not marked live). */
+ * configuration it would make (param_check_combined: 0 for parameters not marked live and
+ * for PARAM_UNCOUPLED ones). */
 int config_check(const struct wsp_config *cfg, const char **why);
 int param_check_combined(const struct wsp_config *cfg, const struct param_value *pv,
                          const char **why);

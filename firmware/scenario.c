@@ -60,6 +60,8 @@ int scenario_line(struct scenario *sc, struct sim *s, const char *line, const st
             k--;
         }
         sc->ev[k].t = t;
+        sc->ev[k].step_dt = s->cfg.plant.dt;
+        sc->ev[k].step = sim_steps_of(t, s->cfg.plant.dt);
         sc->ev[k].line = sc->lines;
         strcpy(sc->ev[k].cmd, p);
         sc->ev[k].prepared = cmd_prepare(p, &sc->ev[k].prep) == 0;
@@ -75,9 +77,16 @@ int scenario_line(struct scenario *sc, struct sim *s, const char *line, const st
 
 void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out *out)
 {
-    float now = sim_time_s(s);
-    while (sc->next < sc->count && sc->ev[sc->next].t <= now) {
-        const struct scenario_event *ev = &sc->ev[sc->next];
+    const float dt = s->consts.p.dt;
+    while (sc->next < sc->count) {
+        struct scenario_event *ev = &sc->ev[sc->next];
+        if (ev->step_dt != dt) {
+            ev->step_dt = dt; /* sim.dt changed after loading */
+            ev->step = sim_steps_of(ev->t, dt);
+        }
+        if (ev->step > s->state.step) {
+            break;
+        }
         int rc = ev->prepared ? cmd_exec_prepared(s, &ev->prep, out) : cmd_exec(s, ev->cmd, out);
         if (rc != 0) {
             sc->errors++;

@@ -11,6 +11,10 @@
 
 struct scenario_event {
     float t;
+    /* t as the step it runs before (sim_steps_of(t, step_dt)): worked out when loaded, again
+     * only if the run's sim.dt differs; compared with the step count, exact in any run. */
+    uint64_t step;
+    float step_dt;
     int line;           /* its line in the scenario (counted by scenario_line) */
     char cmd[CMD_LINE_MAX + 1];
     int prepared;       /* cmd is a valid `set` or `fault`, resolved into `prep` when loaded */
@@ -34,7 +38,8 @@ int scenario_line(struct scenario *sc, struct sim *s, const char *line, const st
  * the event's line in *line. */
 int scenario_check(const struct scenario *sc, const struct sim *s, int *line,
                    const struct cmd_out *out);
-/* Run the events due at the sim's current time (call before each step). */
+/* Run the events due at the sim's current step (call before each step): an event at T runs
+ * before step T / sim.dt rounded to the nearest step. */
 void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out *out);
 
 #endif

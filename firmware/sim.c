@@ -143,10 +143,11 @@ int sim_start(struct sim *s, const char **why)
     vdec_default_config(&dc, (uint32_t)c.n_cyl, s->timer_hz);
     vdec_init(&s->dec, &dc, 0);
     s->ticks_per_step = ticks;
-    s->end_step = (uint64_t)((double)s->cfg.t_end / (double)p.dt + 0.5);
+    s->end_step = sim_steps_of(s->cfg.t_end, p.dt);
     s->fault_steps = 0;
     s->n_edges = 0;
     s->stream_every = stream_every(s->stream_hz, p.dt);
+    s->stream_phase = 0;
     for (int k = 0; k < BRAKE_MAX_CYL; k++) {
         s->in.valve[k] = VALVE_FILL;
     }
@@ -165,6 +166,11 @@ void sim_set_param(struct sim *s, const struct param_value *pv)
     if (s->started) {
         update_inputs(s);   /* consts are valid from sim_start on */
     }
+}
+
+uint64_t sim_steps_of(float t, float dt)
+{
+    return dt > 0.0f ? (uint64_t)((double)t / (double)dt + 0.5) : 0u;
 }
 
 uint64_t sim_tick(const struct sim *s) { return s->state.step * s->ticks_per_step; }
@@ -186,12 +192,14 @@ int sim_set_stream(struct sim *s, float hz)
     if (!(hz >= 0.0f) || hz > 1000.0f) return ERR_RANGE;
     s->stream_hz = hz;
     s->stream_every = stream_every(hz, s->started ? s->consts.p.dt : s->cfg.plant.dt);
+    /* the one 64-bit modulo: from here on sim_step counts the phase */
+    s->stream_phase = s->stream_every ? (uint32_t)(s->state.step % s->stream_every) : 0u;
     return 0;
 }
 
 int sim_stream_due(const struct sim *s)
 {
-    return s->stream_every && s->state.step % s->stream_every == 0;
+    return s->stream_every && s->stream_phase == 0u;
 }
 
 int sim_step(struct sim *s)
@@ -207,6 +215,9 @@ int sim_step(struct sim *s)
         }
     }
     plant_step(&s->consts, &s->state, &s->in);
+    if (++s->stream_phase >= s->stream_every) {
+        s->stream_phase = 0;
+    }
     stats_update(&s->stats, &s->consts, &s->state, s->in.valve, s->cfg.v_stop_kmh / 3.6f);
     uint64_t now = sim_tick(s);
     int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);

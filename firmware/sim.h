@@ -66,6 +66,7 @@ struct sim {
                              link came up (client connected, boot); counted by the platform */
     float stream_hz;      /* telemetry rate, 0 = off */
     uint32_t stream_every; /* steps between telemetry lines */
+    uint32_t stream_phase; /* state.step modulo stream_every, counted by sim_step */
     int running;  /* a run is going: sim_step advances it */
     int finished; /* the last run ended (stopped at rest or reached sim.t_end) */
     int started;  /* a run was prepared (state valid) */
@@ -90,6 +91,9 @@ static inline void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, u
 {
     (void)vdec_edge_in(&s->dec, line, tick, level);
 }
+/* Time t (s) as a step count at step dt: t / dt rounded to the nearest step (0 for dt <= 0).
+ * In doubles: for run setup and timed events' loading, not for every step. */
+uint64_t sim_steps_of(float t, float dt);
 /* Model tick at the end of the last step. */
 uint64_t sim_tick(const struct sim *s);
 float sim_time_s(const struct sim *s);

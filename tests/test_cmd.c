@@ -478,6 +478,54 @@ int main(void)
     CHECK(strncmp(exec("set brake.force 40"), "ERR 04 brake.force above ", 25) == 0);
     CHECK(strncmp(exec("run"), "OK run", 6) == 0);
 
+    /* PARAM_UNCOUPLED is true of each parameter marked so: config_check gives the same
+     * answer and reason whatever its value, on configurations it accepts and refuses. */
+    {
+        static const char *const base[][2] = {
+            {NULL, NULL},
+            {"brake.p_emergency 900", NULL},
+            {"brake.mode constant", "brake.force 40"},
+            {"brake.mode service", "brake.p_service 900"},
+        };
+        int marked = 0;
+        for (size_t b = 0; b < sizeof base / sizeof base[0]; b++) {
+            struct wsp_config ref;
+            config_defaults(&ref);
+            for (int k = 0; k < 2 && base[b][k]; k++) {
+                char name[32];
+                const char *sp = strchr(base[b][k], ' ');
+                memcpy(name, base[b][k], (size_t)(sp - base[b][k]));
+                name[sp - base[b][k]] = '\0';
+                const char *why0 = "";
+                CHECK(param_set(&ref, name, sp + 1, 0, &why0) == 0);
+            }
+            const char *why_ref = "";
+            int rc_ref = config_check(&ref, &why_ref);
+            char reason[160];
+            snprintf(reason, sizeof reason, "%s", rc_ref ? why_ref : "");
+            CHECK(rc_ref == (b == 0 ? 0 : ERR_RANGE));
+            for (size_t i = 0; i < param_count(); i++) {
+                const struct param_desc *d = param_at(i);
+                if (!(d->flags & PARAM_UNCOUPLED)) continue;
+                marked += b == 0;
+                for (int e = 0; e < 3; e++) {
+                    struct wsp_config c = ref;
+                    struct param_value pv = {d, 0.0f, 0};
+                    float x = e == 0 ? d->min : e == 1 ? d->max : 0.5f * (d->min + d->max);
+                    pv.f = x;
+                    pv.i = (int32_t)x;
+                    param_store(&c, &pv);
+                    const char *why = "";
+                    int rc = config_check(&c, &why);
+                    CHECK(rc == rc_ref && (rc == 0 || strcmp(why, reason) == 0));
+                    const char *why2 = "";
+                    CHECK(param_check_combined(&ref, &pv, &why2) == 0);
+                }
+            }
+        }
+        CHECK(marked == 5); /* brake.step, axle1..4.mu */
+    }
+
     /* status: the telemetry's status format; before any run the state a run starts from;
      * stop refused when nothing runs; reset clears the run's counters. */
     sim_init(&s);
