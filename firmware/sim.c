@@ -143,6 +143,7 @@ int sim_start(struct sim *s, const char **why)
     vdec_default_config(&dc, (uint32_t)c.n_cyl, s->timer_hz);
     vdec_init(&s->dec, &dc, 0);
     s->ticks_per_step = ticks;
+    s->tick = 0;
     s->end_step = sim_steps_of(s->cfg.t_end, p.dt);
     s->fault_steps = 0;
     s->n_edges = 0;
@@ -172,8 +173,6 @@ uint64_t sim_steps_of(float t, float dt)
 {
     return dt > 0.0f ? (uint64_t)((double)t / (double)dt + 0.5) : 0u;
 }
-
-uint64_t sim_tick(const struct sim *s) { return s->state.step * s->ticks_per_step; }
 
 float sim_time_s(const struct sim *s) { return plant_time_s(&s->consts, &s->state); }
 
@@ -215,6 +214,7 @@ int sim_step(struct sim *s)
         }
     }
     plant_step(&s->consts, &s->state, &s->in);
+    s->tick += s->ticks_per_step;
     if (++s->stream_phase >= s->stream_every) {
         s->stream_phase = 0;
     }

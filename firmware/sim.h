@@ -54,6 +54,7 @@ struct sim {
     int adh_on;
     uint32_t timer_hz; /* the tick clock: HAL_TICK_HZ (the board's timers), host-sim --timer-hz */
     uint64_t ticks_per_step;
+    uint64_t tick;        /* state.step * ticks_per_step, added up by sim_step */
     uint64_t end_step;    /* sim.t_end in steps */
     uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
     int n_edges;
@@ -94,8 +95,8 @@ static inline void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, u
 /* Time t (s) as a step count at step dt: t / dt rounded to the nearest step (0 for dt <= 0).
  * In doubles: for run setup and timed events' loading, not for every step. */
 uint64_t sim_steps_of(float t, float dt);
-/* Model tick at the end of the last step. */
-uint64_t sim_tick(const struct sim *s);
+/* Model tick at the end of the last step (inline: the step reads it several times). */
+static inline uint64_t sim_tick(const struct sim *s) { return s->tick; }
 float sim_time_s(const struct sim *s);
 /* Set the telemetry rate (0 = off); returns 0 or ERR_RANGE. */
 int sim_set_stream(struct sim *s, float hz);

@@ -48,17 +48,46 @@ int adhesion_prepare(const struct adh_params *p, const struct plant_params *pp,
     for (int i = 0; i < PLANT_AXLES; i++) {
         k.behind[i] = (int64_t)((double)behind_m(pp, i) * (double)PLANT_POS_ONE_M);
     }
-    k.inv_cell_q16 = (int64_t)(65536.0 / (double)p->cell + 0.5);
+    k.cell_units = (int64_t)((double)p->cell * (double)PLANT_POS_ONE_M + 0.5);
     *c = k;
     return 0;
 }
 
 /* The cell under a position in plant units relative to the cells' start, -1 outside. */
-static inline int32_t cell_of(const struct adh_consts *c, int64_t rel)
+static int32_t cell_of(const struct adh_consts *c, int64_t rel)
 {
     if (rel < 0) return -1;
-    int64_t k = ((rel >> 16) * c->inv_cell_q16) >> 32;
+    int64_t k = rel / c->cell_units;
     return k < c->n_cells ? (int32_t)k : -1;
+}
+
+/* Axle i on cell k (or -1 outside): its bounds as car positions. Outside the cells the bound
+ * towards them is the first / last cell's and the other one is never reached. */
+static void put_on_cell(const struct adh_consts *c, struct adh_axles *a, int i, int32_t k,
+                        int64_t rel)
+{
+    const int64_t start = c->origin + c->behind[i]; /* car position where rel = 0 */
+    a->cell[i] = k;
+    if (k >= 0) {
+        a->lo[i] = start + (int64_t)k * c->cell_units;
+        a->hi[i] = a->lo[i] + c->cell_units;
+    } else if (rel < 0) {
+        a->lo[i] = INT64_MIN;
+        a->hi[i] = start;
+    } else {
+        a->lo[i] = start + (int64_t)c->n_cells * c->cell_units;
+        a->hi[i] = INT64_MAX;
+    }
+}
+
+static void nearest_bounds(struct adh_axles *a)
+{
+    a->lo_max = a->lo[0];
+    a->hi_min = a->hi[0];
+    for (int i = 1; i < PLANT_AXLES; i++) {
+        a->lo_max = a->lo[i] > a->lo_max ? a->lo[i] : a->lo_max;
+        a->hi_min = a->hi[i] < a->hi_min ? a->hi[i] : a->hi_min;
+    }
 }
 
 int32_t adhesion_cell_at(const struct adh_consts *c, double x)
@@ -106,37 +135,53 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
         t->energy[k] = 0.0f;
     }
     for (int i = 0; i < PLANT_AXLES; i++) {
-        a->cell[i] = cell_of(c, -c->behind[i] - c->origin);
+        const int64_t rel = -c->behind[i] - c->origin;
+        put_on_cell(c, a, i, cell_of(c, rel), rel);
         a->acc[i] = 0.0f;
         a->mu[i] = adhesion_cell_mu(c, t, a->cell[i]);
     }
+    nearest_bounds(a);
 }
 
 void adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
                    const struct plant_state *s)
 {
-    const int64_t rel = s->x_pos - c->origin;
-    const float v_body = s->v_body;
-    int moved = -1;
-    for (int i = 0; i < PLANT_AXLES; i++) {
-        /* Energy of one wheel in the last step: creep force times slip speed (the wheelset
-         * moves with the carbody to within its suspension's deflection rate). */
-        a->acc[i] += fm_absf(s->out[i].f_creep) * fm_absf(v_body - s->out[i].v_wheel) * c->dt;
-        if (moved < 0 && cell_of(c, rel - c->behind[i]) != a->cell[i]) {
-            moved = i;
+    const int64_t x = s->x_pos;
+    if (c->recovery) {
+        const float v_body = s->v_body;
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            /* Energy of one wheel in the last step: creep force times slip speed (the
+             * wheelset moves with the carbody to within its suspension's deflection rate). */
+            a->acc[i] += fm_absf(s->out[i].f_creep) * fm_absf(v_body - s->out[i].v_wheel) * c->dt;
         }
     }
-    if (moved < 0) {
+    if (x < a->hi_min && x >= a->lo_max) {
         return;
     }
-    const int i = moved;
+    int i = 0;
+    while (x < a->hi[i] && x >= a->lo[i]) {
+        i++; /* one axle is outside its cell: the bounds say so */
+    }
     const int32_t old = a->cell[i];
     if (c->recovery && old >= 0) {
         t->energy[old] += a->acc[i] * c->inv_cell;
     }
     a->acc[i] = 0.0f;
-    /* Cells are entered one at a time: at 400 km/h a step moves 11 mm, a cell is >= 0.1 m. */
-    const int32_t now = cell_of(c, rel - c->behind[i]);
-    a->cell[i] = now;
-    a->mu[i] = adhesion_cell_mu(c, t, now);
+    /* Cells are entered one at a time (at 400 km/h a step moves 11 mm, a cell is >= 0.1 m):
+     * the neighbour, without dividing; a jump farther (none in a run) is found by division. */
+    int32_t k = x >= a->hi[i] ? old + 1 : old - 1;
+    if (old < 0) {
+        k = x >= a->hi[i] ? 0 : c->n_cells - 1;
+    }
+    if (k >= c->n_cells) {
+        k = -1;
+    }
+    const int64_t rel = x - c->origin - c->behind[i];
+    put_on_cell(c, a, i, k, rel);
+    if (!(x < a->hi[i] && x >= a->lo[i])) {
+        k = cell_of(c, rel);
+        put_on_cell(c, a, i, k, rel);
+    }
+    nearest_bounds(a);
+    a->mu[i] = adhesion_cell_mu(c, t, k);
 }

@@ -41,10 +41,13 @@
  *    removes 0.04 %. Change it with `set adhesion.e_clean`.
  * Recovery off (adhesion.recovery 0): every wheel meets the cell's mu_d (plain per-cell mu).
  *
- * Cost per model step: each axle's cell from its position (integer arithmetic) and the
- * energy of its wheel added; when an axle enters a new cell its energy goes to the cell it
- * left and the new cell's mu is computed (one e^x). At most one axle enters a cell per step:
- * another one that does so in the same step is handled in the next (its mu changes one step,
+ * Cells are whole units of the plant's position (2^-32 m: track.cell rounded to 0.2 nm), so
+ * each axle's cell bounds are integers and no step divides. Cost per model step: the energy
+ * of each wheel added (recovery on), and one comparison of the car's position with the
+ * nearest bound any axle has ahead or behind. When an axle leaves its cell its energy goes to
+ * the cell it left and the new cell's mu is computed (one e^x). At most one axle enters a
+ * cell per step: another one that does so in the same step is handled in the next (its mu
+ * changes one step,
  * at most 11 mm at 400 km/h, late), so the worst step has one e^x whatever the geometry. */
 #ifndef WSP_MODEL_ADHESION_H
 #define WSP_MODEL_ADHESION_H
@@ -80,7 +83,7 @@ struct adh_consts {
     int32_t n_cells;
     int64_t origin;                 /* track coordinate of cell 0's start, 2^-32 m */
     int64_t behind[PLANT_AXLES];    /* distance of each wheelset behind wheelset 1, 2^-32 m */
-    int64_t inv_cell_q16;           /* 2^16 / cell, for cell = (x_q16 * inv_cell_q16) >> 32 */
+    int64_t cell_units;             /* cell length, 2^-32 m */
 };
 
 /* The rail: per cell its contamination and the energy dissipated in it. Kept apart from the
@@ -92,6 +95,8 @@ struct adh_track {
 
 struct adh_axles {
     int32_t cell[PLANT_AXLES]; /* the cell the axle's mu was taken from, -1 outside */
+    int64_t lo[PLANT_AXLES], hi[PLANT_AXLES]; /* car positions (x_pos) of that cell's bounds */
+    int64_t lo_max, hi_min;    /* the nearest bounds of any axle: inside them no axle moves */
     float acc[PLANT_AXLES];    /* energy its wheel dissipated in that cell so far, J */
     float mu[PLANT_AXLES];     /* friction coefficient it meets */
 };

@@ -211,6 +211,13 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
         g->ax_a = lead_sign(i) * p->l2;
     }
     c->inv_n_disk = p->brake.n_disk > 0 ? 1.0f / (float)p->brake.n_disk : 0.0f;
+    c->m_i_ws = p->m_ws * p->i_ws;
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        c->h_r[i] = p->dt * p->r_wheel[i];
+        c->m_r[i] = p->m_ws * p->r_wheel[i];
+    }
+    c->h_r_disk = p->dt * p->brake.r_disk;
+    c->n_disk_f = (float)p->brake.n_disk;
     c->cal_arm = p->l2 - p->brake.r_disk;
     /* d g_i+ / d P_k through the frame: h/m_bogie + s_i s_k h (l2 - r_disk)^2 / I_bogie */
     c->w_same = p->dt / p->m_bogie + p->dt * c->cal_arm * c->cal_arm / p->i_bogie;
@@ -367,14 +374,15 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
     if (l.fv < 0.0f) {
         l.fv = 0.0f; /* only while the wheel turns backwards (r w / V^2 < 0): keep it damped */
     }
+    /* -h r fv is -(h r fv) and -h sgn r_disk is -+(h r_disk) exactly: the signs round alike */
     const float h_fw = h * l.fw;
     const float a11 = p->m_ws + h * l.fv;
-    const float a21 = -h * r * l.fv;
-    const float a22 = p->i_ws - h * r * l.fw;
-    const float inv_det = 1.0f / (p->m_ws * p->i_ws + h * (p->i_ws * l.fv - p->m_ws * r * l.fw));
+    const float a21 = -(c->h_r[i] * l.fv);
+    const float a22 = p->i_ws - c->h_r[i] * l.fw;
+    const float inv_det = 1.0f / (c->m_i_ws + h * (p->i_ws * l.fv - c->m_r[i] * l.fw));
     const float b1 = h * (fext - l.f2);
-    const float b2 = h * r * l.f2;
-    const float t_p = -h * sgn * r_disk; /* b2 per newton of pad force */
+    const float b2 = c->h_r[i] * l.f2;
+    const float t_p = sgn > 0.0f ? -c->h_r_disk : c->h_r_disk; /* b2 per newton of pad force */
     l.dv0 = (a22 * b1 - h_fw * b2) * inv_det;
     l.dw0 = (a11 * b2 - a21 * b1) * inv_det;
     l.dv_p = -h_fw * t_p * inv_det;
@@ -383,7 +391,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
      * this pad's force through the wheel. */
     l.g0 = -sgn * r_disk * (w + l.dw0) - vz + sgn * c->cal_arm * om;
     l.w_pad = -sgn * r_disk * l.dw_p;
-    l.cap = (float)p->brake.n_disk *
+    l.cap = c->n_disk_f *
             brake_disk_force(&c->brake, s->brake.p_cyl[plant_cylinder_of_axle(c, i)]);
     s->out[i].creep = creep;
     s->out[i].n_wheel = n;

@@ -72,6 +72,12 @@ struct plant_consts {
     float inv_n_disk;             /* 1 / n_disk (0 without disks) */
     float cal_arm;                /* l2 - r_disk: caliper's distance from the bogie centre, m */
     float w_same, w_cross;        /* frame part of the pad solve's matrix, same / other axle */
+    /* Products the wheelset step uses, each the same float operation done once: */
+    float m_i_ws;                 /* m_ws i_ws */
+    float h_r[PLANT_AXLES];       /* h r_i */
+    float m_r[PLANT_AXLES];       /* m_ws r_i */
+    float h_r_disk;               /* h r_disk */
+    float n_disk_f;               /* n_disk as a float */
     float angle_per_rad;          /* wheel angle units per radian turned */
     float pos_per_m;              /* position units per metre */
     struct brake_consts brake;
