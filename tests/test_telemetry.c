@@ -7,26 +7,8 @@
 #include <string.h>
 
 #include "firmware/link/telemetry.h"
-#include "hal/hal_nvm.h"
 #include "hal/hal_status.h"
 #include "tests/check.h"
-
-/* firmware/emu/config.c's save/load reference the platform's store; not used here. */
-size_t hal_nvm_capacity(void) { return 0; }
-int hal_nvm_erase(void) { return HAL_OK; }
-int hal_nvm_save(const void *data, size_t len)
-{
-    (void)data;
-    (void)len;
-    return HAL_ERR_IO;
-}
-int hal_nvm_load(void *data, size_t cap, size_t *len)
-{
-    (void)data;
-    (void)cap;
-    *len = 0;
-    return HAL_ERR_EMPTY;
-}
 
 #define FIELDS 31 /* T, seq, t_us, x_mm, v_mm_s, 4 x 5 axle values, 4 pressures, valves, status */
 #define AX(i, k) (5 + 5 * (i) + (k)) /* axle i's field k: 0 w, 1 creep, 2 fcreep, 3 load, 4 mu */

@@ -21,14 +21,15 @@ UNIT_TESTS += test_plant
 test_plant_SRCS := model/plant.c model/brake.c model/contact.c model/fmath.c model/hanvit200.c
 
 UNIT_TESTS += test_cmd
-test_cmd_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/sim.c firmware/emu/stats.c firmware/link/telemetry.c \
+test_cmd_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/store.c firmware/emu/sim.c firmware/emu/stats.c firmware/link/telemetry.c \
                  firmware/link/scenario.c firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
                  model/brake.c model/contact.c model/fmath.c \
                  model/hanvit200.c $(HOSTSIM_HAL_SRCS)
 
 # Serial link: line assembly in front of the command language, telemetry lines.
-# The NVM is a stub inside each test (the host HAL's file store does not fit QEMU's RAM).
-CMD_CORE_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/sim.c firmware/emu/stats.c \
+# The NVM behind save/load (firmware/emu/store.c) is a stub inside the test (the host HAL's
+# file store does not fit QEMU's RAM); telemetry links the registry without the store.
+CMD_CORE_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/store.c firmware/emu/sim.c firmware/emu/stats.c \
                  firmware/link/telemetry.c firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
                  model/brake.c model/contact.c model/fmath.c model/hanvit200.c
 

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "firmware/app/app.h"
+#include "firmware/emu/store.h"
 
 struct sim sim;
 static struct shell shell;

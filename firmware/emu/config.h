@@ -119,13 +119,10 @@ void config_to_plant(const struct wsp_config *cfg, struct plant_params *p);
 /* Cylinder pressure (Pa) demanded by the configured brake mode. */
 float config_brake_demand(const struct wsp_config *cfg, const struct plant_consts *c);
 
-/* Stored configuration (save / load): the blob is the text `NAME VALUE\n` for every
- * parameter, kept in the platform's NVM (hal/hal_nvm.h), so it stays readable and survives
- * parameters being added. load validates every line on a copy and changes nothing unless all
- * are accepted. Return 0 or an enum wsp_err (with *why for load). */
-int config_store_save(const struct wsp_config *cfg);
-int config_store_load(struct wsp_config *cfg, const char **why);
-/* The same text form, for save and tests: returns the length written (0 if cap too small). */
+/* The configuration as text, `NAME VALUE\n` for every parameter (the stored form of
+ * firmware/emu/store.h): config_serialize returns the length written (0 if cap is too small);
+ * config_deserialize validates every line on a copy and changes nothing unless all are
+ * accepted (names this build does not know are skipped). 0 or an enum wsp_err with *why. */
 size_t config_serialize(const struct wsp_config *cfg, char *buf, size_t cap);
 int config_deserialize(struct wsp_config *cfg, const char *text, size_t len, const char **why);
 

@@ -2,6 +2,7 @@
 
 #include <string.h>
 
+#include "firmware/emu/store.h"
 #include "firmware/link/telemetry.h"
 
 #define MAX_TOKENS 6
