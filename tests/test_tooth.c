@@ -687,6 +687,33 @@ static void test_channel_b_off(void)
     CHECK(h->mismatches == 0);
 }
 
+/* tooth_faulted: each kind of fault on its own marks only its output, from the set on (before
+ * a step applies it); missing_first alone, an all-zero fault and an output out of range do not. */
+static void test_faulted(void)
+{
+    struct harness *h = &g_h;
+    const uint32_t teeth[2] = {80, 120};
+    h_init(h, 2, teeth, true, ANGLE0, TICK0);
+    struct tooth_fault kinds[4] = {{0}, {0}, {0}, {0}};
+    kinds[0].drive = TOOTH_DRIVE_STUCK_LOW;
+    kinds[1].teeth = 60;
+    kinds[2].missing_count = 2;
+    kinds[3].jitter_ticks = 5;
+    for (int k = 0; k < 4; k++) {
+        CHECK(tooth_set_fault(&h->e, 3, &kinds[k]) == 0);
+        CHECK(tooth_faulted(&h->e, 3));
+        for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+            if (o != 3) CHECK(!tooth_faulted(&h->e, o));
+        }
+        struct tooth_fault none = {0};
+        CHECK(tooth_set_fault(&h->e, 3, &none) == 0 && !tooth_faulted(&h->e, 3));
+    }
+    struct tooth_fault first_only = {0};
+    first_only.missing_first = 7;
+    CHECK(tooth_set_fault(&h->e, 0, &first_only) == 0 && !tooth_faulted(&h->e, 0));
+    CHECK(!tooth_faulted(&h->e, TOOTH_MAX_OUTPUTS) && !tooth_faulted(NULL, 0));
+}
+
 static void fault_setup(struct harness *h)
 {
     const uint32_t teeth[2] = {80, 120};
@@ -1044,6 +1071,7 @@ static void run_at(double hz)
     test_reach_limit();
     test_channel_b_direction();
     test_channel_b_off();
+    test_faulted();
     test_tooth_count_extremes();
     test_drive_faults();
     test_missing_teeth();

@@ -23,7 +23,7 @@ _Static_assert(sizeof(float) == 4 && sizeof(int32_t) == 4, "registry fields are 
  * trailer car and what the integrator is proven stable for (tests/test_plant.c). */
 static const struct param_desc params[] = {
     /* Run and scenario */
-    {"train.v0", FLOAT_AT(v0_kmh), "km/h", 0.0f, 400.0f, NULL, 0, "initial train speed"},
+    {"train.v0", FLOAT_AT(v0_kmh), "km/h", 0.0f, CONFIG_V_MAX_KMH, NULL, 0, "initial train speed"},
     {"brake.mode", ENUM_AT(brake_mode), "-", 0, 0, brake_modes, PARAM_LIVE,
      "brake demand: off | constant (brake.force per disk) | service (brake.step) | emergency"},
     {"brake.force", FLOAT_AT(brake_force_kn), "kN", 0.0f, 40.0f, NULL, PARAM_LIVE,

@@ -14,6 +14,10 @@
 #include "model/adhesion.h"
 #include "model/plant.h"
 
+/* The emulator's top speed, km/h: train.v0's upper limit, and the speed the step's edge buffer
+ * is sized for (sim_start), so no configuration can outrun the buffer. */
+#define CONFIG_V_MAX_KMH 400.0f
+
 enum brake_mode { BRAKE_OFF = 0, BRAKE_CONSTANT, BRAKE_SERVICE, BRAKE_EMERGENCY };
 enum polach_set { POLACH_DRY = 0, POLACH_WET };
 enum wsp_mode { WSP_OFF = 0, WSP_REF };

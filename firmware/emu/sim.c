@@ -98,10 +98,10 @@ int sim_start(struct sim *s, const char **why)
         *why = "sim.dt must be a whole number of timer ticks (e.g. 1e-4: 8400 at 84 MHz, 10000 at 100 MHz)";
         return ERR_INVALID;
     }
-    /* Edge buffer: the worst step is 400 km/h on the smallest wheel, plus 20 % margin. */
+    /* Edge buffer: the worst step is the top speed on the smallest wheel, plus 20 % margin. */
     float r_min = p.r_wheel[0];
     for (int i = 1; i < PLANT_AXLES; i++) r_min = p.r_wheel[i] < r_min ? p.r_wheel[i] : r_min;
-    float max_rev = 1.2f * (400.0f / 3.6f) / r_min / 6.28318531f * p.dt;
+    float max_rev = 1.2f * (CONFIG_V_MAX_KMH / 3.6f) / r_min / 6.28318531f * p.dt;
     uint64_t max_angle = (uint64_t)(max_rev * (float)PLANT_ANGLE_ONE_REV);
     uint32_t outputs = s->cfg.channel_b ? TOOTH_MAX_OUTPUTS : TOOTH_MAX_AXLES;
     if (tooth_edges_bound((uint32_t)s->cfg.teeth, outputs, max_angle) > SIM_EDGE_CAP) {

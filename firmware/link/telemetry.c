@@ -73,10 +73,7 @@ uint32_t tlm_status(const struct sim *s)
         if (vdec_state_of(&s->dec, v) == VDEC_FAULT) st |= TLM_LINE_FAULT;
     }
     for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        const struct tooth_fault *f = &s->tooth.out[o].fault;
-        if (f->drive != TOOTH_DRIVE_NORMAL || f->teeth || f->missing_count || f->jitter_ticks) {
-            st |= TLM_FAULT_INJ;
-        }
+        if (tooth_faulted(&s->tooth, o)) st |= TLM_FAULT_INJ;
     }
     return st;
 }

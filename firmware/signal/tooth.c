@@ -749,3 +749,13 @@ bool tooth_output_active(const struct tooth_engine *e, uint32_t output)
 {
     return e != NULL && active(&e->cfg, output);
 }
+
+bool tooth_faulted(const struct tooth_engine *e, uint32_t output)
+{
+    if (e == NULL || output >= TOOTH_MAX_OUTPUTS) {
+        return false;
+    }
+    const struct tooth_fault *f = &e->out[output].fault;
+    return f->drive != TOOTH_DRIVE_NORMAL || f->teeth != 0u || f->missing_count != 0u ||
+           f->jitter_ticks != 0u;
+}

@@ -203,5 +203,9 @@ uint32_t tooth_open_mask(const struct tooth_engine *e);
 uint64_t tooth_edge_count(const struct tooth_engine *e, uint32_t output);
 int64_t tooth_net_count(const struct tooth_engine *e, uint32_t output);
 bool tooth_output_active(const struct tooth_engine *e, uint32_t output);
+/* Whether a fault is set on the output (a drive override, a wrong tooth count, missing teeth
+ * or jitter), from tooth_set_fault() on, before the next step applies it; missing_first
+ * without missing_count is no fault. */
+bool tooth_faulted(const struct tooth_engine *e, uint32_t output);
 
 #endif

@@ -14,7 +14,7 @@
 #include "hal/stm32f4/stm32f4.h"
 
 static const hal_clock_info_t qemu_clock = { .source = HAL_CLOCK_QEMU, .sysclk_hz = 168000000u,
-    .pclk1_hz = 42000000u, .pclk2_hz = 84000000u, .timclk_hz = 84000000u };
+    .pclk1_hz = 42000000u, .pclk2_hz = 84000000u, .timclk_hz = HAL_TICK_HZ };
 static hal_clock_source_t fallback_source;
 static uint32_t fallback_cycles;
 static uint32_t reset_flags;

@@ -497,7 +497,9 @@ int main(void)
     say_u("  clock bring-up with every wait timing out: ", hal_qemu_clock_init_cycles());
     say(" ns emulated\n");
     check(hal_qemu_clock_init_cycles() < 2000000u, "fallback took < 2 ms");
-    check(hal_clock_info()->timclk_hz == HAL_TICK_HZ, "84 MHz tick clock reported");
+    /* the STM32F405 at 168 MHz (RM0090: APB1 /4, its timers x2): 84 MHz, the tick clock */
+    check(hal_clock_info()->timclk_hz == 84000000u && HAL_TICK_HZ == 84000000u,
+          "84 MHz tick clock reported");
     /* Not started: the QEMU platform's watchdog counts down for real (tests/qemu tests it
      * with the application, which kicks it). */
     check(hal_wdg_start(0u) == HAL_ERR_PARAM && hal_wdg_start(32001u) == HAL_ERR_PARAM,
