@@ -2,8 +2,6 @@
 
 #include <string.h>
 
-#include "hal/hal_nvm.h"
-
 static const char *const brake_modes[] = {"off", "constant", "service", "emergency", NULL};
 static const char *const contact_models[] = {"kalker", "polach", NULL};
 static const char *const polach_sets[] = {"dry", "wet", NULL};
@@ -25,7 +23,7 @@ _Static_assert(sizeof(float) == 4 && sizeof(int32_t) == 4, "registry fields are 
  * trailer car and what the integrator is proven stable for (tests/test_plant.c). */
 static const struct param_desc params[] = {
     /* Run and scenario */
-    {"train.v0", FLOAT_AT(v0_kmh), "km/h", 0.0f, 400.0f, NULL, 0, "initial train speed"},
+    {"train.v0", FLOAT_AT(v0_kmh), "km/h", 0.0f, CONFIG_V_MAX_KMH, NULL, 0, "initial train speed"},
     {"brake.mode", ENUM_AT(brake_mode), "-", 0, 0, brake_modes, PARAM_LIVE,
      "brake demand: off | constant (brake.force per disk) | service (brake.step) | emergency"},
     {"brake.force", FLOAT_AT(brake_force_kn), "kN", 0.0f, 40.0f, NULL, PARAM_LIVE,
@@ -700,24 +698,4 @@ int config_deserialize(struct wsp_config *cfg, const char *text, size_t len, con
     }
     *cfg = tmp;
     return 0;
-}
-
-int config_store_save(const struct wsp_config *cfg)
-{
-    static char blob[4000]; /* fits the smallest NVM (QEMU: 4 KB less the header) */
-    size_t n = config_serialize(cfg, blob, sizeof blob);
-    if (n == 0 || n > hal_nvm_capacity()) return ERR_STATE;
-    return hal_nvm_save(blob, n) == 0 ? 0 : ERR_STATE;
-}
-
-int config_store_load(struct wsp_config *cfg, const char **why)
-{
-    static char blob[4000];
-    size_t len = 0;
-    int rc = hal_nvm_load(blob, sizeof blob, &len);
-    if (rc != 0) {
-        *why = "no valid stored configuration (never saved, or corrupted)";
-        return ERR_STATE;
-    }
-    return config_deserialize(cfg, blob, len, why);
 }
