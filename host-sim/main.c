@@ -135,6 +135,7 @@ static void print_summary(const struct sim *s, const struct bench *b, const char
         printf("valve%d_vent_cycles=%lu\n", k + 1, r->vent_cycles[k]);
     }
     printf("wsp_watchdog_trips=%lu\n", (unsigned long)b->ascu.watchdog_trips);
+    printf("wsp_sensor_faults=%lu\n", (unsigned long)b->ascu.sensor_faults);
     printf("drive_line_fault_steps=%lu\n", (unsigned long)s->fault_steps);
     printf("sim_dt_s=%g\n", dt);
     printf("sim_steps=%lu\n", r->steps);

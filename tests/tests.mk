@@ -32,6 +32,10 @@ CMD_CORE_SRCS := firmware/cmd.c firmware/config.c firmware/sim.c firmware/stats.
                  firmware/telemetry.c firmware/tooth.c firmware/valve.c model/plant.c model/adhesion.c \
                  model/brake.c model/contact.c model/fmath.c model/hanvit200.c
 
+# The virtual ASCU against scripted wheels.
+UNIT_TESTS += test_vascu
+test_vascu_SRCS := host-sim/vascu.c
+
 UNIT_TESTS += test_lineout
 test_lineout_SRCS := firmware/lineout.c
 
