@@ -33,6 +33,10 @@ CMD_CORE_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/store.c 
                  firmware/link/telemetry.c firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
                  model/brake.c model/contact.c model/fmath.c model/hanvit200.c
 
+# The virtual ASCU against scripted wheels.
+UNIT_TESTS += test_vascu
+test_vascu_SRCS := firmware/vascu/vascu.c
+
 UNIT_TESTS += test_lineout
 test_lineout_SRCS := firmware/link/lineout.c
 
