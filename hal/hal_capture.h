@@ -18,7 +18,14 @@
  * in the ISR. A second edge on the same line before the ISR ran (overcapture, < ~1 us apart:
  * contact bounce) loses the first timestamp; it is counted, and the level read is still the
  * pin's. Filtering bounce and PWM holding current is the application's job.
- * QEMU and host: the virtual pin bus (hal_vpin.h) supplies the events. */
+ * A chattering line cannot take the CPU: an edge that finds the queue full is dropped and
+ * turns its line's capture interrupt off (counted in `masked`); every edge of that line until
+ * hal_capture_pop() has freed half the queue is lost too (counted in `dropped`: at least one
+ * per interrupt-off stretch in which the line moved, the board cannot tell how many more).
+ * Then the interrupt is turned on again and one event with the line's level then is queued
+ * (board: stamped at that moment; virtual pin bus: at the line's last edge), so the level the
+ * application tracks is right again. So a line costs at most one interrupt per queue slot.
+ * QEMU and host: the virtual pin bus (hal_vpin.h) supplies the events, counted the same way. */
 #ifndef WSP_HAL_CAPTURE_H
 #define WSP_HAL_CAPTURE_H
 
@@ -38,6 +45,7 @@ typedef struct {
     uint32_t events;        /* events queued */
     uint32_t dropped;       /* events lost: queue full */
     uint32_t overcaptures;  /* edges lost: a second edge before the first was serviced */
+    uint32_t masked;        /* a line's interrupt turned off: its event found the queue full */
 } hal_capture_stats_t;
 
 unsigned hal_capture_count(void);

@@ -54,6 +54,19 @@ uint32_t hal_step_count(void);
  * (one or more periods were lost if it overran by more than one period). */
 uint32_t hal_step_overruns(void);
 
+/* Step periods lost since hal_step_start(), by the timer (board: TIM2, the pulse and capture
+ * time base; QEMU: TIM2's emulated time): a step interrupt taken one or more whole periods
+ * after its due time (an overrun merged the ticks in between, or the step was held off that
+ * long), so those periods were never stepped. Each lost period moves model tick 0 on by one
+ * period, so model time and the pins' time stay together: the edges of the next steps keep
+ * their spacing instead of all falling due at once, and captures are not stamped ahead of the
+ * model. The run is then no longer real time (the application says so). */
+uint32_t hal_step_slips(void);
+
+/* Step periods the platform itself skipped while the CPU slept, taken off the step's clock
+ * and not counted as slips (QEMU: its WFI wakes a period late under -icount; board: 0). */
+uint32_t hal_step_idle_skipped(void);
+
 /* Model time now, in ticks since hal_step_start(). */
 uint64_t hal_ticks_now(void);
 

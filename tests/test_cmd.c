@@ -481,7 +481,7 @@ int main(void)
     /* status: the telemetry's status format; before any run the state a run starts from;
      * stop refused when nothing runs; reset clears the run's counters. */
     sim_init(&s);
-    CHECK(strcmp(exec("status"), "OK state=idle t=0 v_kmh=100 overruns=0 tx_drops=0 "
+    CHECK(strcmp(exec("status"), "OK state=idle t=0 v_kmh=100 overruns=0 slips=0 tx_drops=0 "
                                  "reply_drops=0 line_fault_steps=0 stream_hz=0 edges_late=0 "
                                  "edges_dropped=0 capture_dropped=0 overcaptures=0 "
                                  "events_ahead=0 rx_lost=0 rx_errors=0 tx_lost=0 "
@@ -494,12 +494,15 @@ int main(void)
     CHECK((tlm_status(&s) & (TLM_OVERRUN | TLM_TX_DROP | TLM_REPLY_DROP)) ==
           (TLM_OVERRUN | TLM_TX_DROP | TLM_REPLY_DROP));
     CHECK(strstr(exec("status"), " status=0249\n") != NULL);
+    s.slips = 4;   /* step periods lost: TLM_SLIP, shown in status, cleared by reset */
+    CHECK(strstr(exec("status"), " overruns=3 slips=4 ") != NULL);
+    CHECK(strstr(exec("status"), " status=0A49\n") != NULL);
     for (int k = 0; k < 100; k++) sim_step(&s);
     CHECK(strcmp(exec("reset"), "OK reset\n") == 0);
     /* reset stops the run and goes back to t = 0 at train.v0 */
     CHECK(!s.running);
-    CHECK(strncmp(exec("status"), "OK state=idle t=0 v_kmh=100 overruns=0 tx_drops=0 reply_drops=1 ",
-                  63) == 0);
+    CHECK(strncmp(exec("status"), "OK state=idle t=0 v_kmh=100 overruns=0 slips=0 tx_drops=0 "
+                  "reply_drops=1 ", 71) == 0);
     CHECK(strcmp(exec("stop"), "ERR 07 not running\n") == 0);
     return check_report("test_cmd");
 }

@@ -67,7 +67,16 @@ struct step_stats {
     uint32_t pulse_refused;   /* hal_pulse_push refusals (queue full, output not on this pinout) */
     uint32_t capture_events;  /* drive-line events handed to the valve decoder */
     uint32_t capture_ahead;   /* drive-line events refused: stamped > 2 steps ahead */
+    uint32_t capture_deferred; /* steps that took APP_CAPTURE_PER_STEP events, leaving the rest */
+    uint32_t capture_late;    /* events taken a step or more after their own step period */
 };
+
+/* Drive-line events the step takes at most: while it drains, the capture interrupts may
+ * refill the queue (a chattering line), so the drain stops after one queue's worth and leaves
+ * the rest for the next step; a line whose event finds the queue full is turned off meanwhile
+ * (hal_capture.h), so the step and the interrupts stay bounded whatever the lines do. 64 a
+ * step is 640,000 edges/s over all lines: every line's coil drive chopped at 40 kHz. */
+#define APP_CAPTURE_PER_STEP HAL_CAPTURE_QUEUE
 
 extern struct step_stats stats;
 extern uint32_t tlm_seq;
@@ -103,11 +112,15 @@ void telemetry(struct sim *s);
 /* The telemetry line of the step's snapshot, if one is waiting; then the run's last line if
  * the step found the snapshot busy. */
 void send_telemetry(void);
+/* `selftest stall N`: the next step busy-waits N step periods (selftest.c sets it). */
+#define APP_STALL_MAX 100u
+extern volatile uint32_t stall_periods;
 /* `selftest loop` in the step (selftest.c sets it up). */
 extern struct loopcheck loop;
 extern volatile bool loop_active;
 extern uint64_t loop_steps;
 extern uint32_t loop_refused;
+extern uint32_t loop_step_max;    /* hal_cycles() of the longest loop step, the bench excluded */
 
 /* ---- out.c: UART output, replies, line builders -------------------------------------------- */
 /* One whole line to the UART, waiting (main loop, outside any critical section) for room.

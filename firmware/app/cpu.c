@@ -11,6 +11,7 @@ void cmd_cpu(void)
     hal_crit_t c = hal_lock_enter();
     st = stats;
     uint32_t overruns = sim.overruns;
+    uint32_t slips = sim.slips;
     if (stepping) {
         losses_update(&sim);
     }
@@ -36,7 +37,14 @@ void cmd_cpu(void)
     put_kv(&l, " tlm_max=", st.tlm_max);
     put_kv(&l, " pulse_refused=", st.pulse_refused);
     put_kv(&l, " capture_events=", st.capture_events);
+    hal_capture_stats_t cap;
+    hal_capture_stats(&cap);
+    put_kv(&l, " capture_masked=", cap.masked - cap_base.masked);
+    put_kv(&l, " capture_deferred=", st.capture_deferred);
+    put_kv(&l, " capture_late=", st.capture_late);
     put_kv(&l, " overruns=", overruns);
+    put_kv(&l, " slips=", slips);
+    put_kv(&l, " idle_skipped=", hal_step_idle_skipped());
     put_kv(&l, " reply_drops=", sim.reply_drops);
     put_kv(&l, " edges_late=", lo.edges_late);
     put_kv(&l, " edges_dropped=", lo.edges_dropped);

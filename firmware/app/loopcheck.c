@@ -4,11 +4,21 @@
 
 const uint32_t loop_gap_ticks[LOOP_GAP_COUNT] = {1681u, 2521u, 4203u, 8405u, 16807u, 42011u};
 
-static uint32_t gap(uint32_t o, uint32_t j) { return loop_gap_ticks[(j + o) % LOOP_GAP_COUNT]; }
+static uint32_t gap(const struct loopcheck *l, uint32_t o, uint32_t j)
+{
+    return loop_gap_ticks[(j + o) % LOOP_GAP_COUNT] / l->speed | 1u;
+}
 
 void loop_init(struct loopcheck *l, uint32_t n_out, uint64_t start, uint64_t latency)
 {
+    loop_init_speed(l, n_out, start, latency, 1u);
+}
+
+void loop_init_speed(struct loopcheck *l, uint32_t n_out, uint64_t start, uint64_t latency,
+                     uint32_t speed)
+{
     memset(l, 0, sizeof *l);
+    l->speed = speed ? speed : 1u;
     l->n_out = n_out < LOOP_MAX_OUT ? n_out : LOOP_MAX_OUT;
     l->latency = latency;
     l->delay_min = INT64_MAX;
@@ -18,7 +28,7 @@ void loop_init(struct loopcheck *l, uint32_t n_out, uint64_t start, uint64_t lat
         l->out[o].push_tick = start;
         l->out[o].expect_tick = start + latency;
         for (uint32_t j = 0; j + 1u < LOOP_EDGES; j++) {
-            t += gap(o, j);
+            t += gap(l, o, j);
         }
         l->last_tick = t > l->last_tick ? t : l->last_tick;
     }
@@ -39,7 +49,7 @@ bool loop_next(const struct loopcheck *l, uint32_t o, uint64_t until, uint64_t *
 void loop_pushed(struct loopcheck *l, uint32_t o)
 {
     struct loop_out *p = &l->out[o];
-    p->push_tick += gap(o, p->pushed);
+    p->push_tick += gap(l, o, p->pushed);
     p->pushed++;
 }
 
@@ -52,8 +62,8 @@ void loop_capture(struct loopcheck *l, uint32_t line, uint64_t tick, bool level)
     struct loop_out *p = &l->out[line];
     /* Skip expected edges the capture has passed by more than half the next gap: lost. */
     while (p->expect + 1u < LOOP_EDGES &&
-           tick > p->expect_tick + gap(line, p->expect) / 2u) {
-        p->expect_tick += gap(line, p->expect);
+           tick > p->expect_tick + gap(l, line, p->expect) / 2u) {
+        p->expect_tick += gap(l, line, p->expect);
         p->expect++;
     }
     if (p->expect >= LOOP_EDGES || p->expect >= p->pushed) {
@@ -67,7 +77,7 @@ void loop_capture(struct loopcheck *l, uint32_t line, uint64_t tick, bool level)
         p->bad_level++;
     }
     p->captured++;
-    p->expect_tick += gap(line, p->expect);
+    p->expect_tick += gap(l, line, p->expect);
     p->expect++;
 }
 

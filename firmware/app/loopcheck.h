@@ -36,6 +36,7 @@ struct loop_out {
 
 struct loopcheck {
     uint32_t n_out;
+    uint32_t speed;        /* the gaps divided by this (1: the pattern above) */
     uint64_t latency;
     uint64_t last_tick;    /* model tick of the last edge of the pattern (any output) */
     struct loop_out out[LOOP_MAX_OUT];
@@ -45,6 +46,10 @@ struct loopcheck {
 };
 
 void loop_init(struct loopcheck *l, uint32_t n_out, uint64_t start, uint64_t latency);
+/* The same pattern `speed` times faster (each gap divided, kept odd): `selftest loop fast`,
+ * more edges per step than the capture queue takes, to show the loss is bounded and counted. */
+void loop_init_speed(struct loopcheck *l, uint32_t n_out, uint64_t start, uint64_t latency,
+                     uint32_t speed);
 
 /* Next edge of output o due before model tick `until`: true and *tick, *level set; the caller
  * pushes it and calls loop_pushed(). false when none is due (or the pattern is done). */

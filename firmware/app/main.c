@@ -68,7 +68,8 @@ static void exec_line(const char *line)
     if (word_is(line, "help", true)) {
         say("platform: cpu (step cycle statistics of this run) | at T COMMAND (timed event of"
             " every run: set of a live parameter, stream, fault, stop) | at clear | at |"
-            " selftest loop (outputs jumpered to inputs) | selftest watchdog (resets)\n");
+            " selftest loop [fast] (outputs jumpered to inputs) | selftest watchdog (resets) |"
+            " selftest stall N (in a run: one step of N periods)\n");
     }
     /* Read-only on the configuration, long replies: no need to hold the step off. */
     if (word_is(line, "params", false) || word_is(line, "help", false) ||
@@ -89,6 +90,7 @@ static void exec_line(const char *line)
     }
     if (rc == 0 && word_is(line, "reset", true)) {
         sim.overruns = 0u;                /* after stop_stepping() read the HAL's count */
+        sim.slips = 0u;
         sim.tx_drops = 0u;
         drops_step = 0u;
         drops_link = 0u;

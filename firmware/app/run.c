@@ -35,7 +35,14 @@ void stop_stepping(void)
     hal_step_stop();
     stepping = false;
     sim.overruns = hal_step_overruns();   /* the last step's, counted after it returned */
+    sim.slips = hal_step_slips();
     losses_update(&sim);                  /* the run's final counts, for status and cpu */
+    if (sim.slips) {
+        struct line l = {{0}, 0u};
+        put_kv(&l, "# run not in real time: ", sim.slips);
+        put_str(&l, " step periods lost (slips; see cpu): its timing is not valid as a test");
+        line_send(&l);
+    }
     if (guard_stopped) {
         guard_stopped = false;
         say("# run stopped: steps overran their period back to back for 0.2 s "
@@ -70,6 +77,7 @@ static bool start_run(uint32_t rate)
     events.errors = 0;
     tlm_seq = 0u;
     sim.overruns = 0u;
+    sim.slips = 0u;
     sim.tx_drops = 0u;
     overrun_streak = false;
     guard_stopped = false;

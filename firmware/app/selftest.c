@@ -11,6 +11,10 @@
 #define APP_LOOP_TIMEOUT_US 5000000u
 #define APP_LOOP_JITTER_OK 2u
 #define APP_LOOP_ERROR_OK 32u
+/* `selftest loop fast`: gaps of 1.4 us to 36 us, about 9 edges per step per output (72 a
+ * step on 8 lines: more than the step takes, HAL_CAPTURE_QUEUE; fewer than the pulse
+ * queues hold with the 2-step latency, so no edge is refused on the way out). */
+#define APP_LOOP_FAST 14u
 
 /* ---- board self-tests ---------------------------------------------------------------------- */
 
@@ -41,8 +45,12 @@ static void put_line_name(struct line *l, uint32_t k)
 }
 
 /* `selftest loop`: loopcheck.h's pattern on every output, back through the jumpers (QEMU:
- * the virtual pin bus), scored edge by edge. Takes about 0.2 s. */
-static void selftest_loop(void)
+ * the virtual pin bus), scored edge by edge. Takes about 0.2 s. `selftest loop fast`: the
+ * pattern APP_LOOP_FAST times faster, more edges per step than the capture queue takes (a
+ * chattering line on every input): it passes if the step stayed bounded (`step_max`) and
+ * every edge that did not come back is counted (lost = capture_dropped - capture_masked:
+ * each masked stretch ends with one event carrying its last edge, hal_capture.h). */
+static void selftest_loop(bool fast)
 {
     uint32_t n = hal_pulse_count() < hal_capture_count() ? hal_pulse_count()
                                                          : hal_capture_count();
@@ -58,9 +66,11 @@ static void selftest_loop(void)
     hal_uart_stats_t u0;
     hal_capture_stats(&c0);
     hal_uart_stats(&u0);
-    loop_init(&loop, n, APP_LOOP_START_TICKS, HAL_PULSE_LATENCY_STEPS * (HAL_TICK_HZ / rate));
+    loop_init_speed(&loop, n, APP_LOOP_START_TICKS,
+                    HAL_PULSE_LATENCY_STEPS * (HAL_TICK_HZ / rate), fast ? APP_LOOP_FAST : 1u);
     loop_steps = 0u;
     loop_refused = 0u;
+    loop_step_max = 0u;
     loop_active = true;
     if (hal_step_start(rate) == 0u) {
         loop_active = false;
@@ -96,10 +106,17 @@ static void selftest_loop(void)
             line_send(&l);
         }
     }
+    hal_capture_stats_t c1;
+    hal_capture_stats(&c1);
+    uint32_t masked = c1.masked - c0.masked;
     bool pass = complete && r.lost == 0u && r.extra == 0u && r.bad_level == 0u &&
                 lo.edges_late == 0u && lo.edges_dropped == 0u && loop_refused == 0u &&
                 lo.capture_dropped == 0u && lo.overcaptures == 0u &&
                 r.jitter <= APP_LOOP_JITTER_OK && r.error_max <= APP_LOOP_ERROR_OK;
+    if (fast) {
+        pass = complete && r.extra == 0u && r.bad_level == 0u && loop_refused == 0u &&
+               lo.edges_dropped == 0u && r.lost + masked == lo.capture_dropped + lo.overcaptures;
+    }
     put_kv(&l, "OK selftest loop outputs=", n);
     put_kv(&l, " sent=", r.sent);
     put_kv(&l, " captured=", r.captured);
@@ -118,10 +135,35 @@ static void selftest_loop(void)
     put_kv(&l, " refused=", loop_refused);
     put_kv(&l, " capture_dropped=", lo.capture_dropped);
     put_kv(&l, " overcaptures=", lo.overcaptures);
+    put_kv(&l, " capture_masked=", masked);
+    put_kv(&l, " step_max=", loop_step_max);
     put_kv(&l, " complete=", complete ? 1u : 0u);
     put_str(&l, virt ? " wiring=virtual" : " wiring=jumpers");
     put_str(&l, pass ? " result=pass" : " result=FAIL");
     line_send(&l);
+}
+
+/* `selftest stall N` (during a run): the next step runs N step periods long, by the timer, as
+ * a heavy step would; the bench must then count one overrun and N - 1 lost periods
+ * (`slips`, the `#` line at the run's end, TLM_SLIP), and the run go on in time. */
+static void selftest_stall(const char *arg)
+{
+    long v = 0;
+    int rc = parse_int(arg, &v);
+    if (rc != NUM_OK) {
+        cmd_error(&uart_out, ERR_BAD_VALUE, num_error(rc));
+        return;
+    }
+    if (v < 1 || v > (long)APP_STALL_MAX) {
+        cmd_error(&uart_out, ERR_RANGE, "selftest stall N 1..100");
+        return;
+    }
+    if (!run_active()) {
+        cmd_error(&uart_out, ERR_STATE, "selftest stall: only during a run");
+        return;
+    }
+    stall_periods = (uint32_t)v;
+    say("OK selftest stall\n");
 }
 
 void cmd_selftest(const char *line)
@@ -129,8 +171,21 @@ void cmd_selftest(const char *line)
     char buf[CMD_LINE_MAX + 1];
     char *tok[3];
     int n = split_words(line, buf, sizeof buf, tok, 3);
+    if (n == 3 && strcmp(tok[1], "stall") == 0) {
+        selftest_stall(tok[2]);
+        return;
+    }
+    if (n == 3 && strcmp(tok[1], "loop") == 0 && strcmp(tok[2], "fast") == 0) {
+        if (run_active()) {
+            cmd_error(&uart_out, ERR_BUSY, "selftest: stop the run first");
+            return;
+        }
+        selftest_loop(true);
+        return;
+    }
     if (n != 2) {
-        cmd_error(&uart_out, ERR_SYNTAX, "usage: selftest loop | selftest watchdog");
+        cmd_error(&uart_out, ERR_SYNTAX, "usage: selftest loop [fast] | selftest watchdog | "
+                                         "selftest stall N");
         return;
     }
     if (run_active()) {
@@ -141,7 +196,7 @@ void cmd_selftest(const char *line)
         selftest_watchdog();
     }
     if (strcmp(tok[1], "loop") == 0) {
-        selftest_loop();
+        selftest_loop(false);
         return;
     }
     cmd_error(&uart_out, ERR_BAD_VALUE, "selftest: loop or watchdog");

@@ -97,6 +97,17 @@ void losses_update(struct sim *s)
 
 /* ---- the step ----------------------------------------------------------------------------- */
 
+volatile uint32_t stall_periods;
+
+/* `selftest stall`: this step lasts n periods by the timer (the wait is the step's work). */
+static void stall(uint32_t n)
+{
+    uint64_t t0 = hal_uptime_us();
+    uint64_t us = (uint64_t)n * 1000000u / step_rate_hz;
+    while (hal_uptime_us() - t0 < us) {
+    }
+}
+
 /* `selftest loop` in the step: the captures of the last step scored, the pattern's edges of
  * this step pushed (as a model step pushes its tooth edges), the bench run (QEMU: the
  * loopback on the virtual pin bus). */
@@ -104,12 +115,14 @@ struct loopcheck loop;
 volatile bool loop_active;
 uint64_t loop_steps;
 uint32_t loop_refused;
+uint32_t loop_step_max;
 
 static void loop_step(void)
 {
+    uint32_t c0 = hal_cycles();
     uint64_t end = (loop_steps + 1u) * hal_step_period_ticks();
     hal_capture_event_t ev;
-    while (hal_capture_pop(&ev)) {
+    for (uint32_t n = 0; n < APP_CAPTURE_PER_STEP && hal_capture_pop(&ev); n++) {
         loop_capture(&loop, ev.line, ev.tick, ev.level != 0u);
     }
     for (uint32_t o = 0; o < loop.n_out; o++) {
@@ -123,6 +136,8 @@ static void loop_step(void)
         }
     }
     loop_steps++;
+    uint32_t d = hal_cycles() - c0;
+    loop_step_max = d > loop_step_max ? d : loop_step_max;
     hal_bench_step(end);
     if (loop_done(&loop, end)) {
         loop_active = false;
@@ -220,6 +235,11 @@ void app_step_irq(void)
         return;
     }
     s->overruns = ov;
+    s->slips = hal_step_slips();          /* the HAL moved the epoch on: edges keep spacing */
+    if (stall_periods) {
+        stall(stall_periods);
+        stall_periods = 0u;
+    }
     if (prime) {
         prime_pins(s);
         prime = false;
@@ -231,14 +251,20 @@ void app_step_irq(void)
      * wrapped stamp): refused and counted, so the valve decoder never jumps ahead. */
     uint64_t ahead = sim_tick(s) + 2u * s->ticks_per_step;
     hal_capture_event_t ev;
-    while (hal_capture_pop(&ev)) {
+    uint32_t taken = 0u;
+    while (taken < APP_CAPTURE_PER_STEP && hal_capture_pop(&ev)) {
+        taken++;
         if (ev.tick > ahead) {
             stats.capture_ahead++;
             continue;
         }
+        /* Of a period before the last one: it waited in the queue (the valve decoder takes
+         * it as arriving now, valve.h). */
+        stats.capture_late += ev.tick + s->ticks_per_step < sim_tick(s) ? 1u : 0u;
         sim_drive_edge(s, ev.line, ev.tick, ev.level);
         stats.capture_events++;
     }
+    stats.capture_deferred += taken == APP_CAPTURE_PER_STEP ? 1u : 0u;
     if (events.next < events.count) {
         scenario_dispatch(&events, s, &event_out);  /* as host-sim: due events, then the step */
     }

@@ -60,6 +60,7 @@ struct sim {
     struct tooth_edge edges[SIM_EDGE_CAP];
     struct tooth_fault faults[TOOTH_MAX_OUTPUTS]; /* injected faults, kept across runs */
     uint32_t overruns;    /* model steps that overran their period (counted by the platform) */
+    uint32_t slips;       /* step periods lost this run by the timer: not real time (platform) */
     uint32_t tx_drops;    /* telemetry lines the link could not take (counted by the platform) */
     struct sim_losses losses; /* pin and link losses of this run (counted by the platform) */
     uint32_t reply_drops; /* reply lines the link could not take, each dropped whole, since the

@@ -115,13 +115,14 @@ static void put_hex4(char *dst, uint32_t v)
 
 static void cmd_status(const struct sim *s, const struct cmd_out *out)
 {
-    char buf[448], t[24], v[24], ov[12], dr[12], rd[12], fs[12], sw[8], hz[24];
+    char buf[448], t[24], v[24], ov[12], sl[12], dr[12], rd[12], fs[12], sw[8], hz[24];
     char ls[8][12];
     /* Before the first run: the state a run starts from (t = 0 at train.v0). */
     format_float(s->started ? sim_time_s(s) : 0.0f, t, sizeof t);
     format_float(s->started ? s->state.v_body * 3.6f : s->cfg.v0_kmh, v, sizeof v);
     format_float(s->stream_hz, hz, sizeof hz);
     put_u32(ov, s->overruns, 10);
+    put_u32(sl, s->slips, 10);
     put_u32(dr, s->tx_drops, 10);
     put_u32(rd, s->reply_drops, 10);
     put_u32(fs, s->fault_steps, 10);
@@ -135,7 +136,7 @@ static void cmd_status(const struct sim *s, const struct cmd_out *out)
     }
     const char *st = s->running ? "running" : (s->finished ? "finished" : "idle");
     size_t n = 0;
-    const char *parts[] = {"OK state=", st, " t=", t, " v_kmh=", v, " overruns=", ov,
+    const char *parts[] = {"OK state=", st, " t=", t, " v_kmh=", v, " overruns=", ov, " slips=", sl,
                            " tx_drops=", dr, " reply_drops=", rd, " line_fault_steps=", fs,
                            " stream_hz=", hz,
                            " edges_late=", ls[0], " edges_dropped=", ls[1],
@@ -562,6 +563,7 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
         if (rc) return cmd_error(out, rc, why);
         sim_stop(s);
         s->overruns = 0; /* the run's counters go with it */
+        s->slips = 0;
         s->tx_drops = 0;
         cmd_puts(out, "OK reset\n");
         return 0;

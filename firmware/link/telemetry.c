@@ -61,6 +61,7 @@ uint32_t tlm_status(const struct sim *s)
     if (s->finished) st |= TLM_FINISHED;
     if (s->stats.stopped) st |= TLM_AT_REST;
     if (s->overruns) st |= TLM_OVERRUN;
+    if (s->slips) st |= TLM_SLIP;
     if (s->tx_drops) st |= TLM_TX_DROP;
     const struct sim_losses *l = &s->losses;
     if (l->edges_late | l->edges_dropped | l->capture_dropped | l->overcaptures |

@@ -34,6 +34,7 @@
 #define TLM_IO_LOSS 0x0100u      /* pins or link lost something this run (struct sim_losses) */
 #define TLM_REPLY_DROP 0x0200u   /* reply lines were dropped whole (client not reading) */
 #define TLM_TRACK 0x0400u        /* a track profile is in use this run (host-sim --csv: axleN_mu) */
+#define TLM_SLIP 0x0800u         /* step periods were lost this run (sim.slips): not real time */
 
 /* Room for every line the model's values give (the longest physical one is checked in
  * tests/test_telemetry.c); values it never produces (inf) saturate to lines that need more. */

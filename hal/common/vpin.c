@@ -24,6 +24,10 @@ static hal_ring_t cap_ring;
 static hal_capture_event_t cap_queue[HAL_CAPTURE_QUEUE];
 static hal_capture_stats_t cap_stats;
 static uint8_t cap_level[HAL_CAPTURE_MAX];
+/* As the board's capture interrupts (hal_capture.h): a line whose event found the queue full
+ * takes no events until half the queue is free again, then one with its last edge's level. */
+static uint32_t cap_masked;
+static uint64_t cap_masked_tick[HAL_CAPTURE_MAX];
 static bool vpin_ready;
 
 static void vpin_init_once(void)
@@ -147,20 +151,33 @@ void hal_vpin_pulse_pin(unsigned out, hal_vpin_pin_t *pin)
     }
 }
 
-bool hal_vpin_drive(unsigned line, uint64_t tick, bool level)
+static void cap_queue_event(unsigned line, uint64_t tick)
 {
-    vpin_init_once();
-    if (line >= HAL_CAPTURE_MAX || hal_ring_space(&cap_ring) == 0u) {
-        cap_stats.dropped++;
-        return false;
-    }
     hal_capture_event_t *ev = &cap_queue[hal_ring_wr(&cap_ring)];
     ev->tick = tick;
     ev->line = (uint8_t)line;
-    ev->level = (uint8_t)level;
+    ev->level = cap_level[line];
     hal_ring_push(&cap_ring, 1u);
-    cap_level[line] = (uint8_t)level;
     cap_stats.events++;
+}
+
+bool hal_vpin_drive(unsigned line, uint64_t tick, bool level)
+{
+    vpin_init_once();
+    if (line >= HAL_CAPTURE_MAX) {
+        cap_stats.dropped++;
+        return false;
+    }
+    cap_level[line] = (uint8_t)level;     /* the pin's level, taken or not */
+    uint32_t bit = 1u << line;
+    if ((cap_masked & bit) || hal_ring_space(&cap_ring) == 0u) {
+        cap_stats.masked += (cap_masked & bit) ? 0u : 1u;
+        cap_masked |= bit;
+        cap_masked_tick[line] = tick;
+        cap_stats.dropped++;
+        return false;
+    }
+    cap_queue_event(line, tick);
     return true;
 }
 
@@ -175,6 +192,14 @@ bool hal_capture_pop(hal_capture_event_t *ev)
     }
     *ev = cap_queue[hal_ring_rd(&cap_ring)];
     hal_ring_pop(&cap_ring, 1u);
+    if (cap_masked != 0u && hal_ring_space(&cap_ring) >= HAL_CAPTURE_QUEUE / 2u) {
+        for (unsigned line = 0; line < HAL_CAPTURE_MAX; line++) {
+            if (cap_masked & (1u << line)) {
+                cap_queue_event(line, cap_masked_tick[line]);
+            }
+        }
+        cap_masked = 0u;
+    }
     return true;
 }
 

@@ -40,15 +40,7 @@ void stm32f4_uart_tx_start(void) { stm32f4_uart_tx_poll(); }
 const hal_clock_info_t *hal_clock_info(void) { return &qemu_clock; }
 uint32_t hal_reset_flags(void) { return reset_flags; }
 const char *hal_platform(void) { return "qemu"; }
-/* WFI, as on the board: QEMU then skips the idle time (with -icount ...,sleep=off it warps
- * emulated time to the next timer event; without icount the host thread sleeps), so only
- * the step's own instructions cost host time. Measured on QEMU 7.2 under
- * -icount shift=0,align=off,sleep=off: waking from WFI, emulated time has moved on by two
- * SysTick periods and the step interrupt is taken once (a 100 us step every 200 us of
- * emulated time, always exactly so); the model is unaffected (it counts steps, not time),
- * and instruction counts inside the step stay exact. Code that times the step period under
- * icount busy-waits instead (hal/qemu/selftest.c). Without icount WFI wakes every period. */
-void hal_idle(void) { stm32f4_wfi(); }
+/* hal_idle(): time.c (it corrects the step's clock for QEMU's WFI). */
 
 void hal_reset(void)
 {

@@ -10,6 +10,8 @@
 #   make qemu-run       run it, USART2 on this terminal
 #   make qemu-hostsim   build/qemu/host-sim.elf: the batch runner host-sim/main.c cross-built
 #                       with newlib rdimon (files and argv through semihosting)
+#   make realtime-test  (in make test) tests/qemu/test_realtime.py: the step checked against
+#                       TIM2 under -icount (slips, selftest stall)
 #   make qemu-test      (in make test) tests/qemu/test_qemu.py: host-sim under QEMU bit-identical
 #                       with the native one, a UART conversation with the firmware image,
 #                       the firmware against host-sim, repeatable instruction counts
@@ -135,7 +137,14 @@ bench-fw: $(QEMU_DIR)/wsp-plant.elf $(BUILD)/fw/wsp-plant.elf
 	@$(PYTHON) tools/bench_fw.py --qemu $(QEMU) --fw-elf $(QEMU_DIR)/wsp-plant.elf \
 	  --board-elf $(BUILD)/fw/wsp-plant.elf
 
-TEST_TARGETS += qemu-test
+# The step against QEMU's TIM2 under -icount (tests/qemu/test_realtime.py): slips counted
+# and shown, a stalled step's lost periods, QEMU's WFI periods apart, a chattering line
+# on every input bounded and counted (selftest loop fast); about 15 s.
+.PHONY: realtime-test
+realtime-test: $(QEMU_DIR)/wsp-plant.elf
+	timeout $(QEMU_TEST_TIMEOUT) $(PYTHON) tests/qemu/test_realtime.py --qemu $(QEMU) --fw-elf $<
+
+TEST_TARGETS += qemu-test realtime-test
 
 # ---- HAL's own unit tests (hal/tests), natively and under QEMU -------------------------------
 -include hal/tests/hal_tests.mk

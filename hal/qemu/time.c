@@ -12,7 +12,6 @@
 
 #define QEMU_TIMER_HZ 1000000000u
 
-void stm32f4_step_epoch(void) {}
 bool stm32f4_step_clock_ok(void) { return true; }
 
 uint64_t hal_ticks_now(void)
@@ -51,11 +50,67 @@ void hal_qemu_uptime_tick(void)
     up_last = now;
 }
 
-uint64_t hal_uptime_us(void)
+static uint64_t uptime_ns(void)
 {
     hal_crit_t c = hal_lock_enter();
     uint64_t ns = up_ns + (uint32_t)(TIM2->CNT - up_last);
     hal_lock_exit(c);
-    return ns / 1000u;
+    return ns;
+}
+
+uint64_t hal_uptime_us(void) { return uptime_ns() / 1000u; }
+
+/* The step's clock: TIM2's emulated time in 84 MHz ticks (x 84 / 1000), from the epoch, less
+ * the SysTick periods QEMU skipped in WFI (below). */
+static uint64_t epoch_ticks;
+static uint64_t skipped_ns;
+static uint32_t skipped_periods;
+
+static uint64_t ns_to_ticks(uint64_t ns) { return ns * (HAL_TICK_HZ / 1000000u) / 1000u; }
+
+/* Called masked, just before SysTick starts at the step rate. */
+void stm32f4_step_epoch(void)
+{
+    skipped_ns = 0u;
+    skipped_periods = 0u;
+    epoch_ticks = ns_to_ticks(uptime_ns());
+}
+
+uint64_t stm32f4_step_timer(void) { return ns_to_ticks(uptime_ns() - skipped_ns) - epoch_ticks; }
+
+void stm32f4_step_epoch_shift(uint32_t ticks) { epoch_ticks += ticks; }
+
+uint32_t hal_step_idle_skipped(void) { return skipped_periods; }
+
+/* WFI, as on the board: QEMU then skips the idle time (with -icount ...,sleep=off it warps
+ * emulated time to the next timer event; without icount the host thread sleeps), so only
+ * the step's own instructions cost host time. But QEMU 7.2 under -icount sleep=off wakes a
+ * whole SysTick period (or more) after the deadline the WFI waited for, with one tick taken:
+ * a board woken by that tick would have stepped it. Those periods are QEMU's, not the
+ * firmware's, so they are taken off the step's clock (counted apart: `cpu`
+ * idle_skipped=); time the CPU spends running (a long step, a masked stretch) is not
+ * touched and slips as on the board. Called with PRIMASK set (the main loop's idle). */
+void hal_idle(void)
+{
+    bool on = stm32f4_step_running();
+    uint32_t load = SYSTICK->LOAD;
+    uint32_t val = SYSTICK->VAL;
+    bool pending = (SCB->ICSR & SCB_ICSR_PENDSTSET) != 0u;
+    uint32_t t0 = TIM2->CNT;
+    stm32f4_wfi();
+    uint32_t slept = TIM2->CNT - t0;
+    if (!on || pending) {
+        return;
+    }
+    /* SysTick counts the 168 MHz core clock: val cycles to the deadline, 125/21 ns each. */
+    uint32_t due = (uint32_t)((uint64_t)val * 125u / 21u);
+    uint32_t period = (uint32_t)((uint64_t)(load + 1u) * 125u / 21u);
+    /* Measured: 99 999 to 100 004 ns past the deadline, every time (QEMU's SysTick period is
+     * 1 ns short of TIM2's). The whole excess is taken off, so the step's clock reads the
+     * wake-up at the deadline, as on a board; the periods are counted rounded. */
+    if (slept > due + period / 2u) {
+        skipped_ns += slept - due;
+        skipped_periods += (slept - due + period / 2u) / period;
+    }
 }
 uint32_t hal_cycles_hz(void) { return QEMU_TIMER_HZ; }

@@ -2,16 +2,32 @@
  * both edges (CCxP = CCxNP = 1, RM0090 18.4.9), filter N = 8 at fCK_INT. TIM3/TIM4 count in
  * step with TIM2's low 16 bits (time.c), so a capture extends against TIM2 (timecalc.h).
  * Both interrupts share one priority, so they never preempt each other and the event queue
- * keeps a single producer. Not verifiable under QEMU (no input capture there). */
+ * keeps a single producer; a line whose event finds the queue full has its CCxIE off until
+ * the consumer has freed half of it (hal_capture.h). Not verifiable under QEMU (no input
+ * capture there); the virtual pin bus (hal/common/vpin.c) counts the same way. */
 #include "hal/common/ring.h"
 #include "hal/common/timecalc.h"
 #include "hal/hal_capture.h"
+#include "hal/hal_crit.h"
 #include "hal/stm32f4/regs.h"
 #include "hal/stm32f4/stm32f4.h"
 
 static hal_ring_t cap_ring;
 static hal_capture_event_t cap_queue[HAL_CAPTURE_QUEUE];
 static hal_capture_stats_t cap_stats;
+static volatile uint32_t masked_lines;   /* bit per line: capture interrupt off, queue was full */
+
+static tim_regs_t *line_timer(unsigned line) { return line < 4u ? TIM3 : TIM4; }
+
+static void queue_event(unsigned line, uint64_t tick)
+{
+    hal_capture_event_t *ev = &cap_queue[hal_ring_wr(&cap_ring)];
+    ev->tick = tick;
+    ev->line = (uint8_t)line;
+    ev->level = (uint8_t)stm32f4_pin_read(&stm32f4_capture_pins[line]);
+    hal_ring_push(&cap_ring, 1u);
+    cap_stats.events++;
+}
 
 /* Overcapture (RM0090 18.4.5): CCxOF is set when a capture arrives while CCxIF is still
  * set, and only reading CCR clears CCxIF. So the overcapture flag is read again after the
@@ -41,16 +57,45 @@ static void service(tim_regs_t *t, unsigned first_line)
     for (unsigned i = 0; i < n; i++) {
         unsigned line = first_line + which[i];
         if (hal_ring_space(&cap_ring) == 0u) {
+            /* Full: this line's interrupt off until the step has made room (unmask()). */
+            t->DIER &= ~TIM_DIER_CCIE(which[i]);
+            masked_lines |= 1u << line;
             cap_stats.dropped++;
+            cap_stats.masked++;
             continue;
         }
-        hal_capture_event_t *ev = &cap_queue[hal_ring_wr(&cap_ring)];
-        ev->tick = timecalc_since(timecalc_extend16(now, capture[i]), epoch);
-        ev->line = (uint8_t)line;
-        ev->level = (uint8_t)stm32f4_pin_read(&stm32f4_capture_pins[line]);
-        hal_ring_push(&cap_ring, 1u);
-        cap_stats.events++;
+        queue_event(line, timecalc_since(timecalc_extend16(now, capture[i]), epoch));
     }
+}
+
+/* From hal_capture_pop() once half the queue is free: each masked line's interrupt on again.
+ * An edge captured while it was off (CCxIF, and CCxOF for a second one) is lost: counted, its
+ * capture discarded (it may be older than the 16-bit extension reaches); then the line's level
+ * now, stamped now, so the application's level is right again (the edge that found the queue
+ * full was dropped too). Masked: the capture interrupts write DIER and masked_lines. */
+static void unmask(void)
+{
+    hal_crit_t c = hal_crit_enter();
+    uint64_t now = timecalc_since(stm32f4_timebase_now(), stm32f4_timebase_epoch());
+    for (unsigned line = 0; line < HAL_CAPTURE_MAX; line++) {
+        if (!(masked_lines & (1u << line))) {
+            continue;
+        }
+        tim_regs_t *t = line_timer(line);
+        unsigned ch = line % 4u;
+        if (t->SR & TIM_SR_CCIF(ch)) {
+            (void)t->CCR[ch];                    /* clears CCxIF */
+            cap_stats.dropped++;
+            if (t->SR & TIM_SR_CCOF(ch)) {
+                t->SR = ~TIM_SR_CCOF(ch);
+                cap_stats.dropped++;
+            }
+        }
+        queue_event(line, now);
+        t->DIER |= TIM_DIER_CCIE(ch);
+    }
+    masked_lines = 0u;
+    hal_crit_exit(c);
 }
 
 void TIM3_IRQHandler(void) { service(TIM3, 0u); }
@@ -65,6 +110,9 @@ bool hal_capture_pop(hal_capture_event_t *ev)
     }
     *ev = cap_queue[hal_ring_rd(&cap_ring)];
     hal_ring_pop(&cap_ring, 1u);
+    if (masked_lines != 0u && hal_ring_space(&cap_ring) >= HAL_CAPTURE_QUEUE / 2u) {
+        unmask();
+    }
     return true;
 }
 
@@ -79,6 +127,7 @@ void hal_capture_stats(hal_capture_stats_t *stats) { *stats = cap_stats; }
 void stm32f4_capture_init(void)
 {
     hal_ring_init(&cap_ring, HAL_CAPTURE_QUEUE);
+    masked_lines = 0u;
     tim_regs_t *const tims[2] = { TIM3, TIM4 };
     for (unsigned i = 0; i < 2u; i++) {
         tim_regs_t *t = tims[i];

@@ -11,6 +11,7 @@
 
 static volatile uint32_t step_count;
 static volatile uint32_t step_overruns;
+static volatile uint32_t step_slips;
 static volatile bool step_on;
 static uint32_t step_period;
 
@@ -50,6 +51,7 @@ uint32_t hal_step_start(uint32_t rate_hz)
     hal_crit_t c = hal_crit_enter();
     step_count = 0u;
     step_overruns = 0u;
+    step_slips = 0u;
     step_period = period;
     step_on = true;
     stm32f4_step_epoch();
@@ -69,6 +71,23 @@ void hal_step_stop(void)
 uint32_t hal_step_period_ticks(void) { return step_period; }
 uint32_t hal_step_count(void) { return step_count; }
 uint32_t hal_step_overruns(void) { return step_overruns; }
+uint32_t hal_step_slips(void) { return step_slips; }
+
+/* Step n (step_count after the increment) is due n periods after model tick 0. Taken a
+ * whole period or more later, the periods in between are lost (one SysTick pending bit
+ * holds one tick): count them and move model tick 0 on by as many periods. A step taken
+ * early (QEMU's SysTick runs 10 ppm fast against its TIM2) reads as "late" near 2^64 and
+ * counts nothing. */
+static void slip_check(void)
+{
+    uint64_t late = stm32f4_step_timer() - (uint64_t)step_count * step_period;
+    if ((int64_t)late < (int64_t)step_period) {
+        return;
+    }
+    uint32_t lost = late >> 32 ? UINT32_MAX / step_period : (uint32_t)late / step_period;
+    step_slips = step_slips + lost;
+    stm32f4_step_epoch_shift(lost * step_period);
+}
 
 void SysTick_Handler(void)
 {
@@ -77,6 +96,7 @@ void SysTick_Handler(void)
         return;
     }
     step_count = step_count + 1u;
+    slip_check();
     app_step_irq();
     /* The next tick arrived while this step ran: it will be taken late (or merged). */
     if (SCB->ICSR & SCB_ICSR_PENDSTSET) {

@@ -22,6 +22,11 @@ void stm32f4_fault_enable(void);
 /* step.c calls this with interrupts masked just before SysTick starts: the platform latches
  * model tick 0 (board: TIM2's extended count; QEMU: nothing). */
 void stm32f4_step_epoch(void);
+/* The step's check of time (step.c, from the step interrupt): ticks of the pulse and capture
+ * time base since model tick 0, and model tick 0 moved on by `ticks` after a slip (board:
+ * TIM2's extended count; QEMU: TIM2's emulated time in ticks). */
+uint64_t stm32f4_step_timer(void);
+void stm32f4_step_epoch_shift(uint32_t ticks);
 /* step.c: SysTick runs from hal_init() on. Between runs it ticks at STM32F4_IDLE_TICK_HZ
  * only to end the main loop's WFI, so the main loop (and with it the watchdog kick) runs at
  * least that often; hal_step_start() switches it to the step rate, hal_step_stop() back. */

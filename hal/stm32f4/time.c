@@ -70,6 +70,18 @@ uint64_t stm32f4_timebase_epoch(void) { return tb_epoch; }
 
 void stm32f4_step_epoch(void) { tb_epoch = stm32f4_timebase_now(); }
 
+uint32_t hal_step_idle_skipped(void) { return 0u; }
+
+uint64_t stm32f4_step_timer(void) { return stm32f4_timebase_now() - tb_epoch; }
+
+/* Masked: the capture and pulse interrupts read the epoch (64 bit, two words). */
+void stm32f4_step_epoch_shift(uint32_t ticks)
+{
+    hal_crit_t c = hal_crit_enter();
+    tb_epoch += ticks;
+    hal_crit_exit(c);
+}
+
 bool stm32f4_step_clock_ok(void)
 {
     const hal_clock_info_t *ci = hal_clock_info();

@@ -75,6 +75,24 @@ int main(void)
     hal_capture_stats_t cs;
     hal_capture_stats(&cs);
     CHECK(accepted == HAL_CAPTURE_QUEUE && cs.dropped == 5u);
+    /* The line that found the queue full is off (one `masked`) until half the queue is free;
+     * an edge meanwhile is lost too; then one event carries the level of its last edge. */
+    CHECK(cs.masked == 1u && hal_capture_level(2u));
+    CHECK(!hal_vpin_drive(2u, 100u, false) && !hal_capture_level(2u));
+    unsigned popped = 0u;
+    while (popped < HAL_CAPTURE_QUEUE / 2u - 1u && hal_capture_pop(&ev)) {
+        popped++;
+    }
+    CHECK(!hal_vpin_drive(2u, 101u, true));      /* still off: room for fewer than half */
+    hal_capture_event_t last = {0u, 0u, 0u};
+    while (hal_capture_pop(&ev)) {
+        popped++;
+        last = ev;
+    }
+    hal_capture_stats(&cs);
+    CHECK(popped == HAL_CAPTURE_QUEUE + 1u && last.line == 2u && last.tick == 101u &&
+          last.level == 1u && cs.dropped == 7u && cs.masked == 1u);
+    CHECK(hal_vpin_drive(2u, 102u, false) && hal_capture_pop(&ev) && ev.tick == 102u);
 
     hal_plat_outputs_safe();
     unsigned open = 0u;

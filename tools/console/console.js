@@ -8,7 +8,7 @@ const VALVE_COLORS = { F: "#c8e6c9", H: "#fff59d", V: "#ef9a9a" };
 const MAX_KEEP_S = 600;          // run time kept for the widest window
 const MAX_KEEP_N = 120000;       // and at most this many records (10 min at 200 Hz)
 const BITS = [[0x8, "OVERRUN"], [0x10, "LINE_FAULT"], [0x20, "WSP_WATCHDOG"],
-              [0x40, "TX_DROP"], [0x80, "FAULT_INJ"]];
+              [0x40, "TX_DROP"], [0x80, "FAULT_INJ"], [0x800, "SLIP"]];
 
 let state = null;                // the console's shared state (/api/state, `state` events)
 let params = [];
