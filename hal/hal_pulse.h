@@ -77,8 +77,44 @@ bool hal_pulse_push(unsigned out, uint64_t tick, bool level);
 void hal_pulse_set_open(unsigned out, bool open);
 bool hal_pulse_is_open(unsigned out);
 
-/* Drop every pending edge, drive every output low, clear open states and statistics. */
+/* Boot and self-tests: drop every pending edge, drive every output low, clear open states,
+ * statistics and pin records. */
 void hal_pulse_reset(void);
+
+/* What an output's pin shows (README "Outputs outside a run"). level: the level emitted last
+ * (board: the compare output's; kept while the pin is open); edges: level changes emitted
+ * since hal_pulse_begin() (queued edges once their compare matched, hal_pulse_set_level
+ * changes); last_tick: emission time of the last of them, in model ticks of the run (the
+ * hal_time.h time base; 0 if none). The virtual pin bus counts a queued edge from its push,
+ * stamped with its emission time, and a stop takes back those not due: after
+ * hal_pulse_flush() both platforms give the same figures. */
+typedef struct {
+    uint8_t level;
+    uint8_t open;
+    uint32_t edges;
+    uint64_t last_tick;
+} hal_pulse_pin_t;
+
+void hal_pulse_pin(unsigned out, hal_pulse_pin_t *pin);
+
+/* The emission ticks of output out's last level changes in this run, oldest first, at most
+ * max of them; returns how many. Each change flips the level, the newest one to
+ * hal_pulse_pin's level. The virtual pin bus keeps the last 2 x HAL_PULSE_QUEUE (a scope's view
+ * of a stop and a start); the board keeps none (0). */
+unsigned hal_pulse_recent(unsigned out, uint64_t *ticks, unsigned max);
+
+/* Stop: every edge not emitted by now (hal_ticks_now()) is dropped, so nothing more changes
+ * on the pins; each output keeps the level it shows and its open state. Call with the step
+ * stopped. */
+void hal_pulse_flush(void);
+
+/* The output takes `level` at once (a queued edge of it is dropped first): the stop state,
+ * a stuck fault outside runs, the priming at run start. Counted as an edge if it changes. */
+void hal_pulse_set_level(unsigned out, bool level);
+
+/* Start of a run: pending edges dropped, statistics and pin records cleared; every output
+ * keeps its level and open state (the run primes them with hal_pulse_set_level). */
+void hal_pulse_begin(void);
 
 /* HAL_PULSE_LATENCY_STEPS x hal_step_period_ticks(). */
 uint32_t hal_pulse_latency_ticks(void);

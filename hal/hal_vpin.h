@@ -22,10 +22,11 @@ typedef struct {
 } hal_vpin_edge_t;
 
 typedef struct {
-    uint8_t level;      /* level after the last edge pushed */
+    uint8_t level;      /* level after the last edge pushed (less those a stop took back) */
     uint8_t open;       /* hal_pulse_set_open() state */
-    uint32_t edges;     /* level changes pushed since the last hal_pulse_reset() */
-    uint64_t last_tick; /* emission time of the last edge */
+    uint32_t edges;     /* level changes since hal_pulse_reset() or hal_pulse_begin(): pushed
+                           ones (less those a stop took back) and hal_pulse_set_level ones */
+    uint64_t last_tick; /* emission time of the last of them */
 } hal_vpin_pin_t;
 
 /* Attach (queue edges for hal_vpin_pulse_pop) or detach (sink) the consumer; either way the

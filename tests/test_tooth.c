@@ -694,6 +694,17 @@ static void fault_setup(struct harness *h)
     drive(h, 20.0, 100);
 }
 
+/* tooth_level_due / tooth_open_due of output o against what a step without motion (a copy
+ * of the engine, the harness untouched) actually gives once it applies the change. */
+static void check_due(struct harness *h, uint32_t o)
+{
+    struct tooth_engine copy = h->e;
+    struct tooth_edge ed[TOOTH_MAX_OUTPUTS];
+    CHECK(tooth_step(&copy, h->e.angle, h->e.tick + 1u, ed, TOOTH_MAX_OUTPUTS) >= 0);
+    CHECK(tooth_level(&copy, o) == tooth_level_due(&h->e, o));
+    CHECK(tooth_is_open(&copy, o) == tooth_open_due(&h->e, o));
+}
+
 /* Each drive override: transition edge at the step start, no edges while set, open flag; then
  * clearing gives one transition back to the angle's level and exact edges again. */
 static void test_drive_faults(void)
@@ -705,7 +716,15 @@ static void test_drive_faults(void)
             fault_setup(h);
             struct tooth_fault f = {0};
             f.drive = modes[m];
+            uint8_t was = tooth_level(&h->e, o);
+            CHECK(tooth_level_due(&h->e, o) == was && !tooth_open_due(&h->e, o));
             CHECK(h_fault(h, o, &f) == 0);
+            /* set, not applied yet: tooth_level() still the old level, the _due ones what the
+             * next step's transition gives (a priming at run start sets the pin to these) */
+            CHECK(tooth_level(&h->e, o) == was);
+            CHECK(tooth_level_due(&h->e, o) == (modes[m] == TOOTH_DRIVE_STUCK_HIGH ? 1 : 0));
+            CHECK(tooth_open_due(&h->e, o) == (modes[m] == TOOTH_DRIVE_OPEN));
+            check_due(h, o);
             uint64_t before = tooth_edge_count(&h->e, o);
             drive(h, 20.0, 500);
             /* at most the one transition edge while the fault holds, 0.05 s at 20 rev/s */
@@ -715,6 +734,8 @@ static void test_drive_faults(void)
             /* the other outputs are unaffected: their edge counts match the reference */
             f.drive = TOOTH_DRIVE_NORMAL;
             CHECK(h_fault(h, o, &f) == 0);
+            CHECK(!tooth_open_due(&h->e, o));
+            check_due(h, o);
             drive(h, 20.0, 500);
             CHECK(!tooth_is_open(&h->e, o));
             CHECK(h->mismatches == 0);

@@ -75,7 +75,6 @@ extern uint32_t step_rate_hz;
 extern bool overrun_streak;      /* the last steps overran back to back ... */
 extern uint64_t streak_t0;       /* ... since this hal_uptime_us() */
 extern volatile bool guard_stopped;
-extern volatile bool prime;       /* next step is a run's first: set the pins' start levels */
 extern bool stepping;             /* main loop: the step interrupt is started */
 extern uint32_t open_want; /* open-circuit state computed by the last step, bit per output */
 extern uint32_t open_now;  /* as applied to the pins */
@@ -91,6 +90,8 @@ extern hal_uart_stats_t uart_base;
 static inline bool run_active(void) { return *(volatile int *)&sim.running != 0; }
 
 /* ---- step.c: the step and the telemetry snapshot handover ---------------------------------- */
+/* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B). */
+unsigned pulse_out(uint32_t o);
 /* Every pulse output's statistics in one: counts summed, arm_ticks_max the largest. */
 hal_pulse_stats_t pulse_totals(void);
 /* The drivers' loss counters since the capture and UART counters were c0 and u0 (the pulse
@@ -142,6 +143,10 @@ void say(const char *text);
 /* ---- the commands of the platform (main.c dispatches them) -------------------------------- */
 void cmd_cpu(void);                 /* cpu.c */
 void stop_stepping(void);           /* run.c */
+/* Outside runs: each output as its fault says (open, stuck high or low), else at the level it
+ * held when the last run stopped (run.c). */
+void idle_pins(void);
+void cmd_pins(bool recent);         /* run.c: `pins`, `pins recent` */
 void cmd_run(const char *line);     /* run.c */
 void cmd_at(const char *line);      /* run.c */
 /* Up to `max` blank-separated words of text into tok (in buf); returns the count (run.c). */

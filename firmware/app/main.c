@@ -59,6 +59,18 @@ static void exec_line(const char *line)
     }
     if (word_is(line, "selftest", false)) {
         cmd_selftest(line);
+        idle_pins();                      /* the self-test left the outputs low and driven */
+        return;
+    }
+    if (word_is(line, "pins", false)) {
+        char buf[CMD_LINE_MAX + 1];
+        char *tok[3];
+        int n = split_words(line, buf, sizeof buf, tok, 3);
+        if (n == 1 || (n == 2 && strcmp(tok[1], "recent") == 0)) {
+            cmd_pins(n == 2);
+        } else {
+            cmd_error(&uart_out, ERR_SYNTAX, "usage: pins | pins recent");
+        }
         return;
     }
     if (word_is(line, "run", true) && !run_active()) {
@@ -68,7 +80,8 @@ static void exec_line(const char *line)
     if (word_is(line, "help", true)) {
         say("platform: cpu (step cycle statistics of this run) | at T COMMAND (timed event of"
             " every run: set of a live parameter, stream, fault, stop) | at clear | at |"
-            " selftest loop (outputs jumpered to inputs) | selftest watchdog (resets)\n");
+            " selftest loop (outputs jumpered to inputs) | selftest watchdog (resets) | pins"
+            " [recent] (each output's level, open state, edges [, its last edges' ticks])\n");
     }
     /* Read-only on the configuration, long replies: no need to hold the step off. */
     if (word_is(line, "params", false) || word_is(line, "help", false) ||
@@ -86,6 +99,7 @@ static void exec_line(const char *line)
     reply_release();
     if (!run_active()) {
         stop_stepping();                  /* stop, reset: the step has nothing left to do */
+        idle_pins();                      /* fault, defaults, load: the pins follow at once */
     }
     if (rc == 0 && word_is(line, "reset", true)) {
         sim.overruns = 0u;                /* after stop_stepping() read the HAL's count */

@@ -1,4 +1,11 @@
-/* Run control (`run`, the step interrupt started and stopped) and timed events (`at`).
+/* Run control (`run`, the step interrupt started and stopped), the pins outside runs
+ * (`pins`) and timed events (`at`).
+ *
+ * The pins outside runs (README "Outputs outside a run"): at a stop every edge not emitted
+ * yet is dropped and each output holds the level it shows, as the sensor of a wheel that
+ * stands still; between runs each output is in the state its fault says at once (open,
+ * stuck high or low; cleared: driven again at that held level); `run` primes each output
+ * to the tooth engine's level at the start, straight from the held one.
  *
  * Timed events: `at T COMMAND` lines (as in scenario files) are queued before a run and run
  * by the step itself, before the model step at run time T, at every run from its start: so a
@@ -12,6 +19,7 @@
 
 uint32_t step_rate_hz;
 bool stepping;             /* main loop: the step interrupt is started */
+static uint8_t rest_level[HAL_PULSE_MAX];  /* each output's level when the last run stopped */
 
 /* ---- run control -------------------------------------------------------------------------- */
 
@@ -33,6 +41,13 @@ void stop_stepping(void)
         return;
     }
     hal_step_stop();
+    hal_pulse_flush();                    /* nothing queued leaves after the stop */
+    for (unsigned p = 0; p < hal_pulse_count(); p++) {
+        hal_pulse_pin_t pin;
+        hal_pulse_pin(p, &pin);
+        rest_level[p] = pin.level;
+    }
+    idle_pins();
     stepping = false;
     sim.overruns = hal_step_overruns();   /* the last step's, counted after it returned */
     losses_update(&sim);                  /* the run's final counts, for status and cpu */
@@ -43,13 +58,85 @@ void stop_stepping(void)
     }
 }
 
+void idle_pins(void)
+{
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        unsigned p = pulse_out(o);
+        if (p >= hal_pulse_count()) {
+            continue;
+        }
+        enum tooth_drive d = sim.faults[o].drive;
+        bool level = d == TOOTH_DRIVE_STUCK_HIGH ? true
+                     : d == TOOTH_DRIVE_STUCK_LOW ? false : rest_level[p] != 0u;
+        bool open = d == TOOTH_DRIVE_OPEN;
+        hal_pulse_set_level(p, level);
+        if (open != hal_pulse_is_open(p)) {
+            hal_pulse_set_open(p, open);
+        }
+        open_now = open ? open_now | (1u << o) : open_now & ~(1u << o);
+    }
+    open_want = open_now;
+}
+
+/* The run's first state, set at its epoch (model tick 0) with the step not yet running:
+ * each output straight from the level it holds to the tooth engine's at the start (faults
+ * of the configuration applied: the first step's transition edge then changes nothing),
+ * open or driven as the fault says. Edges of the run follow from tick 0 + the latency. */
+static void prime_pins(void)
+{
+    open_now = 0u;
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        unsigned p = pulse_out(o);
+        if (p >= hal_pulse_count()) {
+            continue;
+        }
+        bool open = tooth_open_due(&sim.tooth, o);
+        hal_pulse_set_level(p, tooth_level_due(&sim.tooth, o) != 0u);
+        if (open != hal_pulse_is_open(p)) {
+            hal_pulse_set_open(p, open);
+        }
+        open_now |= open ? 1u << o : 0u;
+    }
+    open_want = open_now;
+}
+
+/* `pins`: what each output shows (hal_pulse_pin), with `pins recent` the emission ticks of
+ * its last level changes (where the platform keeps them), then the time base's tick now. */
+void cmd_pins(bool recent)
+{
+    struct line l = {{0}, 0u};
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        unsigned p = pulse_out(o);
+        if (p >= hal_pulse_count()) {
+            continue;
+        }
+        hal_pulse_pin_t pin;
+        hal_pulse_pin(p, &pin);
+        put_kv(&l, "pin ", o / 2u + 1u);
+        put_str(&l, o % 2u ? "b" : "a");
+        put_kv(&l, " level=", pin.level);
+        put_kv(&l, " open=", pin.open);
+        put_kv(&l, " edges=", pin.edges);
+        put_kv(&l, " last_tick=", pin.last_tick);
+        if (recent) {
+            uint64_t t[HAL_PULSE_QUEUE];
+            unsigned n = hal_pulse_recent(p, t, HAL_PULSE_QUEUE);
+            put_str(&l, " recent=");
+            for (unsigned k = 0; k < n; k++) {
+                put_kv(&l, k ? "," : "", t[k]);
+            }
+        }
+        line_send(&l);
+    }
+    put_kv(&l, "OK pins now_tick=", hal_ticks_now());
+    line_send(&l);
+}
+
 /* After sim_start() succeeded, with the step stopped: pins, bench and counters for a new run,
  * then the step interrupt at the rate of sim.dt. false if the time base refused. */
 static bool start_run(uint32_t rate)
 {
-    hal_pulse_reset();
-    open_want = 0u;
-    open_now = 0u;
+    hal_pulse_begin();
     if (sim.cfg.wsp == WSP_REF) {
         /* The unit assumes the nominal diameter, as host-sim's (host-sim/bench.c). */
         hal_bench_config_t bc = {(uint32_t)sim.cfg.teeth, 2.0f * sim.cfg.wheel_radius,
@@ -77,13 +164,13 @@ static bool start_run(uint32_t rate)
     if (sim.stream_every) {
         telemetry(&sim);                  /* the state at t = 0 first, as host-sim --serve */
     }
-    prime = true;
     step_rate_hz = rate;
     /* Drive-line events from before this run are stale; lines already energised enter the
      * valve decoder as edges at tick 0 (valve.h). Flushed and sampled with every interrupt
      * masked up to the epoch latch in hal_step_start(): an edge serviced before is flushed,
      * one after is stamped against the new epoch (an edge captured in between, before the
      * latch, at 0: timecalc_since). */
+    hal_crit_t lk = hal_lock_enter();     /* the first step waits for the priming */
     hal_crit_t c = hal_crit_enter();
     hal_capture_event_t ev;
     while (hal_capture_pop(&ev)) {
@@ -95,6 +182,8 @@ static bool start_run(uint32_t rate)
     }
     uint32_t period = hal_step_start(rate);
     hal_crit_exit(c);
+    prime_pins();                         /* at the epoch, the step held off by the lock */
+    hal_lock_exit(lk);
     if (period == 0u) {
         return false;
     }

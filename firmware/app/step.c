@@ -22,7 +22,6 @@ uint32_t tlm_seq;
 bool overrun_streak;      /* the last steps overran back to back ... */
 uint64_t streak_t0;       /* ... since this hal_uptime_us() */
 volatile bool guard_stopped;
-volatile bool prime;       /* next step is a run's first: set the pins' start levels */
 uint32_t open_want; /* open-circuit state computed by the last step, bit per output */
 uint32_t open_now;  /* as applied to the pins */
 static char tlm_buf[TLM_LINE_MAX];
@@ -45,7 +44,7 @@ _Static_assert(offsetof(struct sim, faults) ==
                "struct sim: the telemetry snapshot skips edges only; faults must follow it");
 
 /* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B). */
-static unsigned pulse_out(uint32_t o)
+unsigned pulse_out(uint32_t o)
 {
     return o % 2u ? HAL_PULSE_CHANNEL_B(o / 2u) : HAL_PULSE_CHANNEL_A(o / 2u);
 }
@@ -140,18 +139,6 @@ static void apply_open_states(void)
     open_now = open_want;
 }
 
-/* A run's first step: the pins were reset low; drive each to the tooth engine's level at
- * angle 0, at model tick 0 (emitted after the pulse latency like every edge). */
-static void prime_pins(struct sim *s)
-{
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        if (tooth_output_active(&s->tooth, o) && tooth_level(&s->tooth, o) &&
-            !hal_pulse_push(pulse_out(o), 0u, true)) {
-            stats.pulse_refused++;
-        }
-    }
-}
-
 void telemetry(struct sim *s)
 {
     uint32_t seq = tlm_seq++;
@@ -220,10 +207,6 @@ void app_step_irq(void)
         return;
     }
     s->overruns = ov;
-    if (prime) {
-        prime_pins(s);
-        prime = false;
-    }
     /* Open-circuit changes of the last step, a step later: closer to when its edges leave
      * (they go out two steps after their model time). */
     apply_open_states();

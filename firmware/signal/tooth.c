@@ -719,6 +719,28 @@ uint8_t tooth_level(const struct tooth_engine *e, uint32_t output)
     return (e != NULL && output < TOOTH_MAX_OUTPUTS) ? e->out[output].level : 0u;
 }
 
+uint8_t tooth_level_due(const struct tooth_engine *e, uint32_t output)
+{
+    if (e == NULL || !active(&e->cfg, output)) {
+        return 0u;
+    }
+    const struct tooth_output *out = &e->out[output];
+    if (!out->changed) {
+        return out->level;
+    }
+    uint32_t a = (uint32_t)e->angle[output >> 1];
+    return target_level(&out->fault, locate(a, out->two_n, phase_of(output)), out->two_n >> 1);
+}
+
+bool tooth_open_due(const struct tooth_engine *e, uint32_t output)
+{
+    if (e == NULL || !active(&e->cfg, output)) {
+        return false;
+    }
+    const struct tooth_output *out = &e->out[output];
+    return out->changed ? out->fault.drive == TOOTH_DRIVE_OPEN : out->open;
+}
+
 uint32_t tooth_open_mask(const struct tooth_engine *e) { return e != NULL ? e->open_mask : 0u; }
 
 bool tooth_is_open(const struct tooth_engine *e, uint32_t output)

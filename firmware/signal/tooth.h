@@ -198,6 +198,11 @@ uint32_t tooth_edges_bound(uint32_t teeth, uint32_t outputs, uint64_t max_step_a
 /* Telemetry; an out-of-range or inactive output reads as level 0, not open, 0 edges. */
 uint8_t tooth_level(const struct tooth_engine *e, uint32_t output);
 bool tooth_is_open(const struct tooth_engine *e, uint32_t output);
+/* The level and open state output has once a fault change waiting for the next step is
+ * applied (at the present angle); tooth_level() and tooth_is_open() when none waits. A run's
+ * pins are primed with these, so the first step's transition edge finds them there already. */
+uint8_t tooth_level_due(const struct tooth_engine *e, uint32_t output);
+bool tooth_open_due(const struct tooth_engine *e, uint32_t output);
 /* Every output's tooth_is_open() as bit o (one read per step for the glue). */
 uint32_t tooth_open_mask(const struct tooth_engine *e);
 uint64_t tooth_edge_count(const struct tooth_engine *e, uint32_t output);

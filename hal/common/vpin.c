@@ -10,11 +10,18 @@
 
 #include <string.h>
 
+/* The pin's timeline: the emission ticks of the last VPIN_HIST level changes (each one flips
+ * the level), so a stop can take back those not emitted yet (an output never has more than
+ * its queue's HAL_PULSE_QUEUE pending) and still show the last HAL_PULSE_QUEUE emitted. */
+#define VPIN_HIST (2u * HAL_PULSE_QUEUE)
 typedef struct {
     hal_ring_t ring;
     hal_vpin_edge_t queue[HAL_PULSE_QUEUE];
     hal_vpin_pin_t pin;
     hal_pulse_stats_t stats;
+    uint64_t hist[VPIN_HIST];
+    uint32_t hist_n;        /* changes in hist (newest at pin.edges - 1) */
+    uint64_t hist_floor;    /* emission tick of the newest change that left hist */
 } vout_t;
 
 static vout_t vout[HAL_PULSE_MAX];
@@ -42,6 +49,20 @@ uint32_t hal_pulse_latency_ticks(void)
     return HAL_PULSE_LATENCY_STEPS * hal_step_period_ticks();
 }
 
+/* A level change on the pin's timeline at emission tick t. */
+static void change(vout_t *o, uint64_t t)
+{
+    if (o->hist_n == VPIN_HIST) {
+        o->hist_floor = o->hist[(o->pin.edges - VPIN_HIST) % VPIN_HIST];
+        o->hist_n--;
+    }
+    o->hist[o->pin.edges % VPIN_HIST] = t;
+    o->hist_n++;
+    o->pin.level ^= 1u;
+    o->pin.edges++;
+    o->pin.last_tick = t;
+}
+
 /* Called for every edge of every step: no set-up check (a ring is only used once
  * hal_vpin_attach() has set it up; before that the bus is a sink). */
 bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
@@ -67,10 +88,8 @@ bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
         e->level = lv;
         hal_ring_push(&o->ring, 1u);
     }
-    o->pin.level = lv;
-    o->pin.edges++;
-    o->pin.last_tick = emit;
     o->stats.pushed++;
+    change(o, emit);
     return true;
 }
 
@@ -92,6 +111,90 @@ void hal_pulse_reset(void)
     memset(vout, 0, sizeof vout);
     for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
         hal_ring_init(&vout[i].ring, HAL_PULSE_QUEUE);
+    }
+}
+
+/* Take back every change of output out emitted after tick now: from the pin's timeline and
+ * from the consumer's queue (its newest entries). */
+static void flush_out(vout_t *o, uint64_t now)
+{
+    while (o->hist_n != 0u && o->hist[(o->pin.edges - 1u) % VPIN_HIST] > now) {
+        o->hist_n--;
+        o->pin.edges--;
+        o->pin.level ^= 1u;
+    }
+    o->pin.last_tick = o->hist_n != 0u ? o->hist[(o->pin.edges - 1u) % VPIN_HIST]
+                                       : (o->pin.edges != 0u ? o->hist_floor : 0u);
+    uint32_t keep = 0u;
+    hal_ring_t *r = &o->ring;
+    while (keep < hal_ring_count(r) && o->queue[(r->tail + keep) & r->mask].tick <= now) {
+        keep++;
+    }
+    r->head = r->tail + keep;
+}
+
+void hal_pulse_flush(void)
+{
+    uint64_t now = hal_ticks_now();
+    for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
+        flush_out(&vout[i], now);
+    }
+}
+
+void hal_pulse_set_level(unsigned out, bool level)
+{
+    if (out >= HAL_PULSE_MAX) {
+        return;
+    }
+    vout_t *o = &vout[out];
+    uint64_t now = hal_ticks_now();
+    flush_out(o, now);
+    if ((uint8_t)level != o->pin.level) {
+        if (vattached && hal_ring_space(&o->ring) != 0u) {
+            hal_vpin_edge_t *e = &o->queue[hal_ring_wr(&o->ring)];
+            *e = (hal_vpin_edge_t){now, (uint8_t)out, (uint8_t)level};
+            hal_ring_push(&o->ring, 1u);
+        }
+        change(o, now);
+    }
+}
+
+void hal_pulse_begin(void)
+{
+    uint64_t now = hal_ticks_now();
+    for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
+        vout_t *o = &vout[i];
+        flush_out(o, now);
+        hal_ring_init(&o->ring, HAL_PULSE_QUEUE);
+        memset(&o->stats, 0, sizeof o->stats);
+        o->pin.edges = 0u;
+        o->pin.last_tick = 0u;
+        o->hist_n = 0u;
+        o->hist_floor = 0u;
+    }
+}
+
+unsigned hal_pulse_recent(unsigned out, uint64_t *ticks, unsigned max)
+{
+    if (out >= HAL_PULSE_MAX) {
+        return 0u;
+    }
+    const vout_t *o = &vout[out];
+    unsigned n = o->hist_n < max ? (unsigned)o->hist_n : max;
+    for (unsigned k = 0; k < n; k++) {
+        ticks[k] = o->hist[(o->pin.edges - n + k) % VPIN_HIST];
+    }
+    return n;
+}
+
+void hal_pulse_pin(unsigned out, hal_pulse_pin_t *pin)
+{
+    memset(pin, 0, sizeof *pin);
+    if (out < HAL_PULSE_MAX) {
+        pin->level = vout[out].pin.level;
+        pin->open = vout[out].pin.open;
+        pin->edges = vout[out].pin.edges;
+        pin->last_tick = vout[out].pin.last_tick;
     }
 }
 

@@ -7,7 +7,10 @@
  * writing CCR the counter is read again: if it is already at or past the compare and the
  * match flag is not set, the write landed too late (the match would come 2^32 ticks later),
  * so the level is forced at once and the edge counted late and forced. A channel with nothing
- * queued is parked in frozen mode with its interrupt off.
+ * queued is parked in forced mode at the level it shows (OCxREF unchanged: it already has that
+ * level), its interrupt off, so CCMR says what the pin holds. A stop drops what is queued and
+ * armed: the armed edge counts as emitted if its compare is reached by then (it was, or is
+ * within the few ticks of the flush), and the channel is parked at that level.
  * Not verifiable under QEMU (no output compare there): kept to the register sequence. */
 #include <string.h>
 
@@ -29,8 +32,12 @@ typedef struct {
     hal_ring_t ring;
     pulse_edge_t queue[HAL_PULSE_QUEUE];
     bool armed;                       /* CCR holds an edge not yet emitted */
+    bool armed_level;                 /* ... with this level */
     bool level;                       /* level after the last edge accepted */
+    bool shown;                       /* level emitted last: what OCxREF holds */
     bool open;
+    uint32_t edges;                   /* level changes emitted (hal_pulse_pin) */
+    uint32_t last_cnt;                /* counter at the last of them */
     hal_pulse_stats_t stats;
 } pulse_chan_t;
 
@@ -44,6 +51,18 @@ static void set_ocm(tim_regs_t *t, unsigned ch, uint32_t ocm)
     volatile uint32_t *ccmr = ch < 2u ? &t->CCMR1 : &t->CCMR2;
     unsigned shift = TIM_CCMR_SHIFT(ch);
     *ccmr = (*ccmr & ~(0xFFu << shift)) | (ocm << shift);   /* CCxS = 00: output; no preload */
+}
+
+static uint32_t force_ocm(bool level) { return level ? TIM_OCM_FORCE_HIGH : TIM_OCM_FORCE_LOW; }
+
+/* The pin record: `level` emitted at counter value cnt. */
+static void emitted(pulse_chan_t *c, bool level, uint32_t cnt)
+{
+    if (level != c->shown) {
+        c->shown = level;
+        c->edges++;
+        c->last_cnt = cnt;
+    }
 }
 
 /* Arm one edge: the channel takes `level` when the counter reaches `due`, or HAL_PULSE_LATE_MARGIN
@@ -67,8 +86,11 @@ static bool arm_edge(pulse_chan_t *c, tim_regs_t *t, unsigned ch, pulse_edge_t e
         c->stats.late++;
     }
     if (missed) {
-        set_ocm(t, ch, e.level ? TIM_OCM_FORCE_HIGH : TIM_OCM_FORCE_LOW);
+        set_ocm(t, ch, force_ocm(e.level));
         c->stats.forced++;
+        emitted(c, e.level, after);
+    } else {
+        c->armed_level = e.level;
     }
     return !missed;
 }
@@ -88,7 +110,7 @@ static void next_edge(unsigned out)
             return;
         }
     }
-    set_ocm(t, ch, TIM_OCM_FROZEN);      /* holds the level of the last edge */
+    set_ocm(t, ch, force_ocm(c->shown)); /* the level it has: parked, readable in CCMR */
     t->DIER &= ~TIM_DIER_CCIE(ch);
     c->armed = false;
 }
@@ -104,6 +126,10 @@ static void service(tim_regs_t *t, const uint8_t *outs)
     t->SR = ~flags;                      /* rc_w0: clears exactly these */
     for (unsigned ch = 0; ch < 4u; ch++) {
         if ((flags & TIM_SR_CCIF(ch)) && outs[ch] != 0xFFu) {
+            pulse_chan_t *c = &chans[outs[ch]];
+            if (c->armed) {
+                emitted(c, c->armed_level, t->CCR[ch]);   /* the match set the level */
+            }
             next_edge(outs[ch]);
         }
     }
@@ -194,8 +220,7 @@ void hal_pulse_reset(void)
         tim_regs_t *t = chan_tim(out);
         unsigned ch = chan_ch(out);
         t->DIER &= ~TIM_DIER_CCIE(ch);
-        set_ocm(t, ch, TIM_OCM_FORCE_LOW);   /* OCxREF low now ... */
-        set_ocm(t, ch, TIM_OCM_FROZEN);      /* ... and held there */
+        set_ocm(t, ch, TIM_OCM_FORCE_LOW);   /* OCxREF low now, parked there */
         t->SR = ~TIM_SR_CCIF(ch);
         memset(&chans[out], 0, sizeof chans[out]);
         hal_ring_init(&chans[out].ring, HAL_PULSE_QUEUE);
@@ -203,6 +228,88 @@ void hal_pulse_reset(void)
         stm32f4_pin_write(&stm32f4_connect_pins[out], true);
     }
     hal_crit_exit(s);
+}
+
+/* One output's queue dropped (with every interrupt masked): the armed edge is emitted if its
+ * compare is reached by now, else dropped; the channel parked at the level it then shows. The
+ * mode is frozen first, so no match changes the pin while this looks at it. */
+static void flush_out(unsigned out)
+{
+    pulse_chan_t *c = &chans[out];
+    tim_regs_t *t = chan_tim(out);
+    unsigned ch = chan_ch(out);
+    t->DIER &= ~TIM_DIER_CCIE(ch);
+    set_ocm(t, ch, TIM_OCM_FROZEN);
+    if (c->armed) {
+        uint32_t ccr = t->CCR[ch];
+        if ((t->SR & TIM_SR_CCIF(ch)) != 0u || (int32_t)(t->CNT - ccr) >= 0) {
+            emitted(c, c->armed_level, ccr);
+        }
+    }
+    set_ocm(t, ch, force_ocm(c->shown));
+    t->SR = ~TIM_SR_CCIF(ch);
+    hal_ring_init(&c->ring, HAL_PULSE_QUEUE);
+    c->armed = false;
+    c->level = c->shown;
+}
+
+void hal_pulse_flush(void)
+{
+    for (unsigned out = 0; out < stm32f4_pulse_pin_count; out++) {
+        hal_crit_t s = hal_crit_enter();
+        flush_out(out);
+        hal_crit_exit(s);
+    }
+}
+
+void hal_pulse_set_level(unsigned out, bool level)
+{
+    if (out < stm32f4_pulse_pin_count) {
+        hal_crit_t s = hal_crit_enter();
+        flush_out(out);
+        tim_regs_t *t = chan_tim(out);
+        set_ocm(t, chan_ch(out), force_ocm(level));
+        emitted(&chans[out], level, t->CNT);
+        chans[out].level = level;
+        hal_crit_exit(s);
+    }
+}
+
+void hal_pulse_begin(void)
+{
+    for (unsigned out = 0; out < stm32f4_pulse_pin_count; out++) {
+        hal_crit_t s = hal_crit_enter();
+        flush_out(out);
+        pulse_chan_t *c = &chans[out];
+        memset(&c->stats, 0, sizeof c->stats);
+        c->edges = 0u;
+        c->last_cnt = chan_tim(out)->CNT;
+        hal_crit_exit(s);
+    }
+}
+
+void hal_pulse_pin(unsigned out, hal_pulse_pin_t *pin)
+{
+    memset(pin, 0, sizeof *pin);
+    if (out < stm32f4_pulse_pin_count) {
+        hal_crit_t s = hal_crit_enter();
+        const pulse_chan_t *c = &chans[out];
+        uint64_t now = hal_ticks_now();
+        uint32_t ago = (uint32_t)(stm32f4_timebase_now()) - c->last_cnt;
+        pin->level = c->shown;
+        pin->open = c->open;
+        pin->edges = c->edges;
+        pin->last_tick = c->edges != 0u && ago <= now ? now - ago : 0u;
+        hal_crit_exit(s);
+    }
+}
+
+unsigned hal_pulse_recent(unsigned out, uint64_t *ticks, unsigned max)
+{
+    (void)out;
+    (void)ticks;
+    (void)max;
+    return 0u;                            /* no record kept: the counts are in hal_pulse_pin */
 }
 
 unsigned hal_pulse_pending(unsigned out)

@@ -1,7 +1,10 @@
 /* Virtual pin bus (hal/common/vpin.c) with a fake time source: edges come out stamped with
  * model tick + 2 step periods, in order per output; a level already set is not an edge; a
  * full queue refuses (counted) exactly as the board's; without a consumer the bus is a sink;
- * drive-line edges come back through hal_capture_pop(); the fault hook opens every output. */
+ * drive-line edges come back through hal_capture_pop(); the fault hook opens every output;
+ * a stop (hal_pulse_flush) takes back exactly the edges not emitted by its tick, from the pin
+ * and from the consumer's queue, and the pin holds the level of the last one emitted;
+ * hal_pulse_set_level changes the level at once (one edge, stamped now, or none). */
 #include "hal/common/hal_internal.h"
 #include "hal/hal_capture.h"
 #include "hal/hal_pulse.h"
@@ -9,8 +12,67 @@
 #include "hal/hal_vpin.h"
 #include "tests/check.h"
 
-/* fake hal_time.h: a 10 kHz step */
+/* fake hal_time.h: a 10 kHz step, and the time base's tick now */
 uint32_t hal_step_period_ticks(void) { return 8400u; }
+static uint64_t fake_now;
+uint64_t hal_ticks_now(void) { return fake_now; }
+
+/* Stop and start on output 4 with a consumer, then in the sink with more edges pending than
+ * the pin's timeline holds. */
+static void check_flush(void)
+{
+    hal_vpin_edge_t e;
+    hal_pulse_pin_t pin;
+    hal_vpin_attach(true);
+    hal_pulse_begin();
+    for (unsigned i = 0; i < 10u; i++) {             /* 1 0 1 0 ... at 0, 1000, ... 9000 */
+        CHECK(hal_pulse_push(4u, 1000u * i, (i & 1u) == 0u));
+    }
+    fake_now = 4500u + 16800u;                       /* emitted: model ticks 0..4000 */
+    hal_pulse_flush();
+    hal_pulse_pin(4u, &pin);
+    CHECK(pin.edges == 5u && pin.level == 1u && pin.last_tick == 4000u + 16800u);
+    unsigned n = 0u;
+    while (hal_vpin_pulse_pop(4u, &e)) {
+        CHECK(e.tick <= fake_now && e.tick == 1000u * n + 16800u);
+        n++;
+    }
+    CHECK(n == 5u);
+    CHECK(hal_pulse_push(4u, 4600u, true) == true);  /* the level it holds: redundant */
+    hal_pulse_stats_t st;
+    hal_pulse_stats(4u, &st);
+    CHECK(st.redundant == 1u);
+    hal_pulse_set_level(4u, false);                  /* one edge, now */
+    hal_pulse_pin(4u, &pin);
+    CHECK(pin.edges == 6u && pin.level == 0u && pin.last_tick == fake_now);
+    CHECK(hal_vpin_pulse_pop(4u, &e) && e.tick == fake_now && e.level == 0u);
+    hal_pulse_set_level(4u, false);                  /* no change, no edge */
+    hal_pulse_pin(4u, &pin);
+    CHECK(pin.edges == 6u && !hal_vpin_pulse_pop(4u, &e));
+    fake_now = 0u;                                   /* a new run: the level stays */
+    hal_pulse_begin();
+    hal_pulse_pin(4u, &pin);
+    CHECK(pin.edges == 0u && pin.level == 0u && pin.last_tick == 0u);
+    hal_pulse_stats(4u, &st);
+    CHECK(st.pushed == 0u && st.redundant == 0u);
+
+    hal_vpin_attach(false);
+    for (unsigned i = 0; i < 100u; i++) {            /* 1 0 1 0 ... at 0, 100, ... 9900 */
+        CHECK(hal_pulse_push(5u, 100u * i, (i & 1u) == 0u));
+    }
+    fake_now = 9000u + 16800u;                       /* the last 9 not emitted */
+    hal_pulse_flush();
+    hal_pulse_pin(5u, &pin);
+    CHECK(pin.edges == 91u && pin.level == 1u && pin.last_tick == 9000u + 16800u);
+    /* the record still has the last 32 emitted (edges 59..90), none taken back */
+    uint64_t rec[HAL_PULSE_QUEUE];
+    CHECK(hal_pulse_recent(5u, rec, HAL_PULSE_QUEUE) == HAL_PULSE_QUEUE);
+    for (unsigned k = 0; k < HAL_PULSE_QUEUE; k++) {
+        CHECK(rec[k] == 100u * (59u + k) + 16800u);
+    }
+    fake_now = 0u;
+    hal_pulse_reset();
+}
 
 int main(void)
 {
@@ -84,5 +146,6 @@ int main(void)
     CHECK(open == HAL_PULSE_MAX);
     hal_pulse_reset();
     CHECK(!hal_pulse_is_open(0u));
+    check_flush();
     return check_report("test_hal_vpin");
 }

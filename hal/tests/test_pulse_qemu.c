@@ -8,7 +8,14 @@
  *   with HAL_PULSE_LATE_MARGIN 2 ticks, shorter than the path) is forced to its level at
  *   once, counted late and forced, and the channel parked, with nothing left armed;
  * - the arming path (CNT read, compare computed, CCR written, CNT read) in instructions, the
- *   figure HAL_PULSE_LATE_MARGIN (64 ticks in the images) must exceed twice over. */
+ *   figure HAL_PULSE_LATE_MARGIN (64 ticks in the images) must exceed twice over;
+ * - a channel with nothing armed is parked in forced mode at the level it shows (so CCMR
+ *   says what the pin holds): at boot forced low;
+ * - a stop (hal_pulse_flush) leaves nothing armed or queued, the interrupt off, the channel
+ *   forced at the level of the last edge emitted: an armed edge whose compare the counter
+ *   has not reached is dropped, one it has reached counts as emitted;
+ * - hal_pulse_set_level forces the level at once, one edge or none; hal_pulse_begin keeps
+ *   every level (no forced-low step at a run's start) and clears the counts. */
 #include <stdio.h>
 
 #include "hal/hal_board.h"
@@ -30,6 +37,53 @@ void stm32f4_timebase_overflow_irq(void);
 
 static uint32_t oc1m(void) { return TIM2->CCMR1 & TIM_OCM_MASK; }
 static uint32_t oc2m(void) { return (TIM2->CCMR1 >> 8) & TIM_OCM_MASK; }
+static uint32_t oc3m(void) { return TIM2->CCMR2 & TIM_OCM_MASK; }
+
+/* Stop and start: output 0 has an edge armed 1 ms ahead and one queued, output 2 one armed
+ * whose compare the counter passes before the stop (QEMU sets no match flag: the counter
+ * says it). */
+static void check_stop_start(void)
+{
+    hal_pulse_pin_t pin;
+    hal_pulse_stats_t st;
+    hal_pulse_begin();
+    uint64_t now = stm32f4_timebase_now();
+    uint64_t tick = now + 1000000u;
+    CHECK(hal_pulse_push(0u, tick, true) && hal_pulse_push(0u, tick + 4200u, false));
+    uint64_t soon = now - hal_pulse_latency_ticks() + 20000u;    /* due 20000 ticks on */
+    CHECK(hal_pulse_push(2u, soon, true));
+    CHECK(oc1m() == TIM_OCM_ACTIVE && oc3m() == TIM_OCM_ACTIVE);
+    CHECK(TIM2->CCR[2] == (uint32_t)(soon + hal_pulse_latency_ticks()));
+    while (stm32f4_timebase_now() < now + 20100u) {
+    }
+    hal_pulse_flush();
+    CHECK(hal_pulse_pending(0u) == 0u && hal_pulse_pending(2u) == 0u);
+    CHECK((TIM2->DIER & (TIM_DIER_CCIE(0) | TIM_DIER_CCIE(2))) == 0u);
+    CHECK(oc1m() == TIM_OCM_FORCE_LOW);             /* not reached: dropped, still low */
+    hal_pulse_pin(0u, &pin);
+    CHECK(pin.level == 0u && pin.edges == 0u && pin.open == 0u);
+    CHECK(oc3m() == TIM_OCM_FORCE_HIGH);            /* reached: emitted, held high */
+    hal_pulse_pin(2u, &pin);
+    CHECK(pin.level == 1u && pin.edges == 1u);
+    /* The level held: pushing it again is redundant, arms nothing. */
+    CHECK(hal_pulse_push(2u, tick, true) && hal_pulse_pending(2u) == 0u);
+    CHECK(oc3m() == TIM_OCM_FORCE_HIGH);
+    /* Priming at a run's start: straight to the level, no forced-low step in between. */
+    hal_pulse_set_level(0u, true);
+    CHECK(oc1m() == TIM_OCM_FORCE_HIGH && hal_pulse_pending(0u) == 0u);
+    hal_pulse_set_level(0u, true);
+    hal_pulse_pin(0u, &pin);
+    CHECK(pin.level == 1u && pin.edges == 1u);
+    hal_pulse_begin();
+    CHECK(oc1m() == TIM_OCM_FORCE_HIGH && oc3m() == TIM_OCM_FORCE_HIGH);
+    hal_pulse_pin(0u, &pin);
+    hal_pulse_stats(2u, &st);
+    CHECK(pin.level == 1u && pin.edges == 0u && st.pushed == 0u && st.redundant == 0u);
+    /* The next edge arms from the held level: a falling one. */
+    CHECK(hal_pulse_push(0u, tick, false) && oc1m() == TIM_OCM_INACTIVE);
+    hal_pulse_flush();
+    CHECK(oc1m() == TIM_OCM_FORCE_HIGH);
+}
 
 int main(void)
 {
@@ -37,7 +91,7 @@ int main(void)
     stm32f4_pins_init();
     stm32f4_pulse_init();
     CHECK(hal_pulse_count() == 8u);                  /* the lqfp100 pinout: all outputs */
-    CHECK(oc1m() == TIM_OCM_FROZEN && oc2m() == TIM_OCM_FROZEN);
+    CHECK(oc1m() == TIM_OCM_FORCE_LOW && oc2m() == TIM_OCM_FORCE_LOW);
 
     /* An edge 1 ms ahead on output 0 (TIM2 CH1): armed at its own tick, set active. */
     uint64_t now = stm32f4_timebase_now();
@@ -79,9 +133,11 @@ int main(void)
     hal_pulse_stats(1u, &st);
     CHECK(st.pushed == 2u && st.forced == 1u);
 
-    /* Reset: every channel frozen, nothing pending, statistics cleared. */
+    check_stop_start();
+
+    /* Reset: every channel forced low, nothing pending, statistics cleared. */
     hal_pulse_reset();
-    CHECK(oc1m() == TIM_OCM_FROZEN && oc2m() == TIM_OCM_FROZEN);
+    CHECK(oc1m() == TIM_OCM_FORCE_LOW && oc2m() == TIM_OCM_FORCE_LOW);
     CHECK(hal_pulse_pending(0u) == 0u && hal_pulse_pending(1u) == 0u);
     hal_pulse_stats(0u, &st);
     CHECK(st.pushed == 0u && st.arm_ticks_max == 0u);

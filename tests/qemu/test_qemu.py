@@ -26,6 +26,7 @@
 8. Overrun guard: under -icount shift=5 a 50 kHz step takes about 4 periods; the guard
    stops the run after 0.2 s of overrunning time (not steps), before the watchdog, with the
    FINISHED line, `state=finished` and a `# run stopped` line.
+9. The outputs at stop, between runs and at run start (tests/qemu/test_pins.py).
 """
 import argparse
 import os
@@ -36,6 +37,7 @@ import zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
 import bench_fw  # noqa: E402  (FwLink, parse_telemetry, run_scenario)
+import test_pins  # noqa: E402
 
 SCEN = "host-sim/scenarios/"
 SCENARIOS = ["a_constant_6kN", "b_emergency_low_adhesion", "c_emergency_low_adhesion_wsp"]
@@ -465,7 +467,8 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     for t in (test_hostsim_identical, test_conversation, test_boot_report, test_fw_vs_hostsim,
-              test_icount_repeatable, test_watchdog, test_selftest_loop, test_overrun_guard):
+              test_icount_repeatable, test_watchdog, test_selftest_loop, test_overrun_guard,
+              lambda a: test_pins.test_stop_state(a, check)):
         try:
             t(a)
         except Exception as e:  # a crashed part is a failure, the others still run
