@@ -60,6 +60,18 @@ static void exec_line(const char *line)
     }
     if (word_is(line, "selftest", false)) {
         cmd_selftest(line);
+        idle_pins();                      /* the self-test left the outputs low and driven */
+        return;
+    }
+    if (word_is(line, "pins", false)) {
+        char buf[CMD_LINE_MAX + 1];
+        char *tok[3];
+        int n = split_words(line, buf, sizeof buf, tok, 3);
+        if (n == 1 || (n == 2 && strcmp(tok[1], "recent") == 0)) {
+            cmd_pins(n == 2);
+        } else {
+            cmd_error(&uart_out, ERR_SYNTAX, "usage: pins | pins recent");
+        }
         return;
     }
     if (word_is(line, "run", true) && !run_active()) {
@@ -70,7 +82,9 @@ static void exec_line(const char *line)
         say("platform: cpu (step cycle statistics of this run) | at T COMMAND (timed event of"
             " every run: set of a live parameter, stream, fault, stop) | at clear | at |"
             " selftest loop [fast] (outputs jumpered to inputs) | selftest watchdog (resets) |"
-            " selftest stall N (in a run: one step of N periods)\n");
+            " selftest stall N (in a run: one step of N periods) | pins [recent] (each output's"
+            " level, open state, edges [, its last edges' ticks])
+");
     }
     /* Read-only on the configuration, long replies: no need to hold the step off. */
     if (word_is(line, "params", false) || word_is(line, "help", false) ||
@@ -88,6 +102,7 @@ static void exec_line(const char *line)
     reply_release();
     if (!run_active()) {
         stop_stepping();                  /* stop, reset: the step has nothing left to do */
+        idle_pins();                      /* fault, defaults, load: the pins follow at once */
     }
     if (rc == 0 && word_is(line, "reset", true)) {
         sim.overruns = 0u;                /* after stop_stepping() read the HAL's count */
