@@ -23,6 +23,21 @@ HOST_LDLIBS := -lm
 .SECONDEXPANSION:
 .DEFAULT_GOAL := all
 
+# Objects, one per source and target: build/obj/<target>/<source>.o, each with the dependency
+# file the compiler writes (-MMD: every header it included, -MP: a header that goes away breaks
+# nothing), so a touched header rebuilds exactly the objects that include it, and a source
+# compiles once per target however many images link it. Every build (native, board, QEMU)
+# compiles through obj_rule: $(call obj_rule,TARGET,COMPILER,FLAGS,PREREQUISITES) is the rule
+# of build/obj/TARGET/ (the prerequisites: the makefiles that set its flags), and
+# $(call objs,TARGET,SOURCES) names the objects of SOURCES there, in their order.
+DEP_FLAGS := -MMD -MP
+define obj_rule
+$(BUILD)/obj/$(1)/%.o: %.c $(4)
+	@mkdir -p $$(@D)
+	$(2) $(3) $(DEP_FLAGS) -c -o $$@ $$<
+endef
+objs = $(patsubst %.c,$(BUILD)/obj/$(1)/%.o,$(2))
+
 # Platform fragments first: the board and QEMU builds (hal/qemu/family.mk brings in
 # hal/host/family.mk, the host HAL and its tests). host-sim links HOSTSIM_HAL_SRCS below.
 include hal/stm32f4/family.mk
@@ -41,27 +56,17 @@ HOSTSIM_SRCS  := $(sort $(wildcard host-sim/*.c))
 
 all: $(BUILD)/host-sim unit-build
 
-# host-sim drives the model loop itself: of the host HAL it needs only the stored configuration.
+# host-sim runs the firmware's emulator and link (firmware/ without app/) on its own bench: of
+# the host HAL it links only the stored configuration's NVM (a file), with the CRC and blob
+# format it uses.
 HOSTSIM_HAL_SRCS := hal/host/nvm.c hal/common/crc32.c hal/common/nvmfmt.c
 NATIVE_SRCS := $(HOSTSIM_SRCS) $(VASCU_SRCS) $(MODEL_SRCS) $(filter-out $(FW_APP_SRCS),$(FIRMWARE_SRCS)) \
                $(HOSTSIM_HAL_SRCS)
 
-# Native objects, one per source and target: build/obj/<target>/<source>.o, each with the
-# dependency file the compiler writes (-MMD: every header it included, -MP: a header that
-# goes away breaks nothing), so a touched header rebuilds exactly the objects that include
-# it. Targets: host-sim (HAL_HOST_CPPFLAGS) and the unit tests (sanitizers, TEST_CFLAGS).
-DEP_FLAGS := -MMD -MP
-HOSTSIM_OBJ := $(BUILD)/obj/host-sim
-TEST_OBJ    := $(BUILD)/obj/test
-HOSTSIM_OBJS := $(patsubst %.c,$(HOSTSIM_OBJ)/%.o,$(NATIVE_SRCS))
-
-$(HOSTSIM_OBJ)/%.o: %.c Makefile
-	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(HAL_HOST_CPPFLAGS) $(DEP_FLAGS) -c -o $@ $<
-
-$(TEST_OBJ)/%.o: %.c Makefile
-	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(TEST_CFLAGS) $(DEP_FLAGS) -c -o $@ $<
+# Native targets: host-sim (HAL_HOST_CPPFLAGS) and the unit tests (sanitizers, TEST_CFLAGS).
+$(eval $(call obj_rule,host-sim,$(CC),$(HOST_CFLAGS) $(HAL_HOST_CPPFLAGS),Makefile))
+$(eval $(call obj_rule,test,$(CC),$(HOST_CFLAGS) $(TEST_CFLAGS),Makefile))
+HOSTSIM_OBJS := $(call objs,host-sim,$(NATIVE_SRCS))
 
 $(BUILD)/host-sim: $(HOSTSIM_OBJS)
 	@mkdir -p $(@D)
@@ -75,15 +80,11 @@ include tests/tests.mk
 UNIT_BINS := $(addprefix $(BUILD)/tests/,$(UNIT_TESTS))
 
 # The objects of unit test $(1): its own and those of the production files it lists.
-unit_objs = $(patsubst %.c,$(TEST_OBJ)/%.o,tests/$(1).c $($(1)_SRCS))
-UNIT_OBJS := $(sort $(foreach t,$(UNIT_TESTS),$(call unit_objs,$(t))))
+unit_objs = $(call objs,test,tests/$(1).c $($(1)_SRCS))
 
 $(BUILD)/tests/%: $$(call unit_objs,$$*) tests/tests.mk
 	@mkdir -p $(@D)
 	$(CC) $(HOST_CFLAGS) $(TEST_CFLAGS) -o $@ $(call unit_objs,$*) $(HOST_LDLIBS)
-
--include $(HOSTSIM_OBJS:.o=.d) $(UNIT_OBJS:.o=.d)
-.SECONDARY: $(HOSTSIM_OBJS) $(UNIT_OBJS) # kept: the next build recompiles only what changed
 
 .PHONY: unit-build
 unit-build: $(UNIT_BINS)
@@ -92,7 +93,7 @@ unit-test: $(UNIT_BINS)
 	@fail=0; for t in $(UNIT_BINS); do $$t || fail=1; done; exit $$fail
 
 # ---- set-up: the Debian packages the native build and tests need ---------------------
-HOST_DEPS := gcc make python3
+HOST_DEPS := gcc make python3 $(if $(findstring clang,$(CC)),clang)
 # make test also cross-builds for the Cortex-M4F and runs the images under QEMU.
 TEST_DEPS := $(HOST_DEPS) gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 deps:
@@ -146,11 +147,25 @@ bench: test-deps
 	@$(MAKE) --no-print-directory -s bench-fw
 	@$(MAKE) --no-print-directory -s console-bench
 
+# Every image and binary make test builds: touching a header rebuilds exactly the objects whose
+# source includes it (tests/test_deps.py, against its own reading of the #include lines).
+DEPS_GOALS = $(BUILD)/host-sim $(UNIT_BINS) $(QEMU_UNIT_ELFS) $(QEMU_DIR)/wsp-plant.elf \
+             $(QEMU_DIR)/host-sim.elf $(QEMU_DIR)/selftest.elf $(FW_ELF) $(HAL_TEST_NATIVE_BINS) \
+             $(HAL_TEST_QEMU_ELFS) $(PULSE_QEMU_ELF) $(CLOCK_QEMU_ELF) $(HAL_HOST_OBJS)
+.PHONY: deps-test
+deps-test: $$(DEPS_GOALS)
+	$(PYTHON) tests/test_deps.py --make "$(MAKE)" $(DEPS_GOALS)
+
 # Fragments add their own test targets to TEST_TARGETS (tests/integration.mk, hal/*/family.mk).
-TEST_TARGETS += unit-test integration-test hal-test qemu-selftest qemu-unit
+TEST_TARGETS += unit-test integration-test hal-test qemu-selftest qemu-unit deps-test
 test: test-deps
 	@$(MAKE) --no-print-directory $(TEST_TARGETS)
 
 
 clean:
 	rm -rf $(BUILD)
+
+# What each object included when it was last compiled (none yet: it is built anyway).
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
+# Objects are kept (never removed as intermediates): the next build recompiles only what changed.
+.SECONDARY:

@@ -26,14 +26,21 @@ FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_SRCS := firmware/link/shell.c $(CMD_CORE_SRCS) $(HOSTSIM_HAL_SRCS)
 # The project's flags (float semantics, warnings) without -Werror: clang warns about other
 # things than gcc, and a warning must not stop a fuzzing run.
+# Objects in build/obj/fuzz/ (instrumented for the fuzzer: fuzzer-no-link), linked with
+# libFuzzer's main.
 FUZZ_CFLAGS := $(CSTD) -O1 -g $(FP_FLAGS) $(filter-out -Werror,$(WARN)) $(INC) \
-               $(HAL_HOST_CPPFLAGS) -fsanitize=fuzzer,address,undefined \
+               $(HAL_HOST_CPPFLAGS) -fsanitize=fuzzer-no-link,address,undefined \
                -fno-sanitize-recover=all -fno-omit-frame-pointer
+$(eval $(call obj_rule,fuzz,$(FUZZ_CC),$(FUZZ_CFLAGS),tests/integration.mk | fuzz-cc))
+FUZZ_OBJS := $(call objs,fuzz,tests/fuzz_cmd.c $(FUZZ_SRCS))
 
-$(FUZZ_DIR)/fuzz_cmd: tests/fuzz_cmd.c $(FUZZ_SRCS) $(wildcard */*.h firmware/*/*.h)
+.PHONY: fuzz-cc
+fuzz-cc:
 	@sh tools/setup-deps.sh clang
+
+$(FUZZ_DIR)/fuzz_cmd: $(FUZZ_OBJS)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ tests/fuzz_cmd.c $(FUZZ_SRCS) -lm
+	$(FUZZ_CC) -fsanitize=fuzzer,address,undefined -o $@ $(FUZZ_OBJS) -lm
 
 # A libFuzzer dictionary: the command words and every parameter name (from the registry).
 FUZZ_WORDS := set get run stop reset status params help version stream off fault clear save \

@@ -1,8 +1,9 @@
 # Host (native, POSIX) HAL: the HAL interface over POSIX, built and tested on its own
 # (hal/tests/hal_tests.mk links $(HAL_HOST_SRCS) into test_hal_host), and a compile check.
-#   make hal-host   compile every host HAL file with the host flags (build/hal-host/)
-# host-sim drives the model loop itself and links only the stored configuration of these
-# (HOSTSIM_HAL_SRCS in the Makefile), compiled with $(HAL_HOST_CPPFLAGS).
+#   make hal-host   compile every host HAL file with the host flags (build/obj/hal-host/)
+# host-sim links only the NVM of these (hal/host/nvm.c, with hal/common/crc32.c and nvmfmt.c:
+# HOSTSIM_HAL_SRCS in the Makefile), compiled with $(HAL_HOST_CPPFLAGS); its bench, time and
+# link are its own (host-sim/).
 ifndef HAL_HOST_FAMILY_MK
 HAL_HOST_FAMILY_MK := 1
 
@@ -15,14 +16,11 @@ HAL_HOST_FLAGS := -std=c11 $(HAL_HOST_CPPFLAGS) -O2 -g -Wall -Wextra -Werror -Wc
                   -Wdouble-promotion -Wshadow -fno-common -ffp-contract=off -fno-fast-math \
                   -fno-math-errno -I.
 
-HAL_HOST_OBJS := $(patsubst %.c,$(BUILD)/hal-host/%.o,$(HAL_HOST_SRCS))
+$(eval $(call obj_rule,hal-host,$(HAL_HOST_CC),$(HAL_HOST_FLAGS),hal/host/family.mk))
+HAL_HOST_OBJS := $(call objs,hal-host,$(HAL_HOST_SRCS))
 
 .PHONY: hal-host
 hal-host: $(HAL_HOST_OBJS)
 	@echo "hal-host: $(words $(HAL_HOST_OBJS)) host HAL files compile cleanly"
-
-$(BUILD)/hal-host/%.o: %.c $(wildcard hal/*.h hal/*/*.h) hal/host/family.mk
-	@mkdir -p $(@D)
-	$(HAL_HOST_CC) $(HAL_HOST_FLAGS) -c -o $@ $<
 
 endif

@@ -37,16 +37,22 @@ HAL_QEMU_TEST_SRCS := hal/stm32f4/startup.c hal/stm32f4/fault.c hal/qemu/fault_r
                       hal/qemu/semihost.c hal/common/crc32.c hal/common/fault_name.c
 QEMU_LDSCRIPT := linker/qemu-netduinoplus2.ld
 QEMU_DIR := $(BUILD)/qemu
-FW_APP ?= firmware/app/main.c
-QEMU_DEPS := $(HAL_HEADERS) $(LINKER_SCRIPTS) hal/qemu/family.mk hal/stm32f4/cross.mk
+# What a QEMU image's link depends on besides its objects.
+QEMU_DEPS := $(LINKER_SCRIPTS) hal/qemu/family.mk hal/stm32f4/cross.mk
+# QEMU's objects: build/obj/qemu/ (the images: ARM_CFLAGS), build/obj/qemu-test/ (the unit
+# tests, which compute references in double, as natively: TEST_CFLAGS in the top Makefile).
+QEMU_TEST_CFLAGS := -Wno-double-promotion -Wno-conversion
+$(eval $(call obj_rule,qemu,$(ARM_CC),$(ARM_CFLAGS),hal/qemu/family.mk hal/stm32f4/cross.mk))
+$(eval $(call obj_rule,qemu-test,$(ARM_CC),$(ARM_CFLAGS) $(QEMU_TEST_CFLAGS),hal/qemu/family.mk hal/stm32f4/cross.mk))
 
 .PHONY: qemu-selftest qemu-unit qemu-fw qemu-run
 
 # ---- bring-up selftest --------------------------------------------------------------------
-$(QEMU_DIR)/selftest.elf: hal/qemu/selftest.c $(HAL_QEMU_SRCS) $(QEMU_DEPS)
+SELFTEST_OBJS := $(call objs,qemu,hal/qemu/selftest.c $(HAL_QEMU_SRCS))
+$(QEMU_DIR)/selftest.elf: $(SELFTEST_OBJS) $(QEMU_DEPS)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
-	  -o $@ hal/qemu/selftest.c $(HAL_QEMU_SRCS) $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ $(SELFTEST_OBJS) $(ARM_LDLIBS)
 
 qemu-selftest: $(QEMU_DIR)/selftest.elf
 	$(call hal_size_report,$<)
@@ -58,17 +64,15 @@ qemu-selftest: $(QEMU_DIR)/selftest.elf
 # by the top Makefile after this file.
 QEMU_UNIT_ELFS = $(addprefix $(QEMU_DIR)/tests/,$(addsuffix .elf,$(UNIT_TESTS)))
 
-# Tests compute references in double, as natively (TEST_CFLAGS in the top Makefile).
-QEMU_TEST_CFLAGS := -Wno-double-promotion -Wno-conversion
-
 # The host NVM (a file, or a 128 KB memory image) is replaced by the QEMU one (4 KB of RAM):
 # the same contract, and it fits the image.
 qemu_test_srcs = $(patsubst hal/host/nvm.c,hal/qemu/nvm.c,$(filter-out $(HAL_QEMU_TEST_SRCS),$(1)))
+qemu_test_objs = $(call objs,qemu-test,tests/$(1).c $(call qemu_test_srcs,$($(1)_SRCS)) $(HAL_QEMU_TEST_SRCS))
 
-$(QEMU_DIR)/tests/%.elf: tests/%.c $$(call qemu_test_srcs,$$($$*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h firmware/*/*.h) $(QEMU_DEPS)
+$(QEMU_DIR)/tests/%.elf: $$(call qemu_test_objs,$$*) $(QEMU_DEPS) tests/tests.mk
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(QEMU_TEST_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
-	  -o $@ $< $(call qemu_test_srcs,$($*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ $(call qemu_test_objs,$*) $(ARM_LDLIBS)
 
 # Each test's main() return value is its exit status (newlib exit -> SYS_EXIT_EXTENDED).
 # $(1): the images, $(2): label for the report lines (default qemu-unit).
@@ -94,14 +98,13 @@ qemu-unit: $$(QEMU_UNIT_ELFS)
 # hal/stm32f4/bench.c: the real unit is on the pins).
 HAL_QEMU_APP_SRCS := $(HAL_QEMU_SRCS) hal/qemu/bench.c firmware/vascu/vascu.c
 
-# $$(MODEL_SRCS) $$(FIRMWARE_SRCS): the top Makefile defines them after including this file,
-# so they are expanded in the second phase (.SECONDEXPANSION).
-$(QEMU_DIR)/wsp-plant.elf: $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_QEMU_APP_SRCS) $(wildcard */*.h firmware/*/*.h) $(QEMU_DEPS)
-	@test -f $(FW_APP) || { \
-	  echo "make qemu-fw: $(FW_APP) (the application) does not exist yet" >&2; exit 1; }
+# Recursive (=) and $$: the top Makefile defines MODEL_SRCS and FIRMWARE_SRCS after including
+# this file, so the objects are named in the second phase (.SECONDEXPANSION).
+QEMU_FW_OBJS = $(call objs,qemu,$(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_QEMU_APP_SRCS))
+$(QEMU_DIR)/wsp-plant.elf: $$(QEMU_FW_OBJS) $(QEMU_DEPS)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) -o $@ \
-	  $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_QEMU_APP_SRCS) $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) -o $@ \
+	  $(QEMU_FW_OBJS) $(ARM_LDLIBS)
 
 qemu-fw: $(QEMU_DIR)/wsp-plant.elf
 	$(call hal_size_report,$<)
@@ -119,10 +122,11 @@ QEMU_HOSTSIM_SRCS = $(filter-out host-sim/serve.c,$(HOSTSIM_SRCS)) $(VASCU_SRCS)
 .PHONY: qemu-hostsim qemu-test bench-fw
 qemu-hostsim: $(QEMU_DIR)/host-sim.elf
 
-$(QEMU_DIR)/host-sim.elf: $$(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS) $(wildcard */*.h firmware/*/*.h) $(QEMU_DEPS)
+QEMU_HOSTSIM_OBJS = $(call objs,qemu,$(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS))
+$(QEMU_DIR)/host-sim.elf: $$(QEMU_HOSTSIM_OBJS) $(QEMU_DEPS)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
-	  -o $@ $(QEMU_HOSTSIM_SRCS) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ $(QEMU_HOSTSIM_OBJS) $(ARM_LDLIBS)
 
 # ---- QEMU integration tests and the firmware instruction-count benchmark -------------------------
 QEMU_TEST_TIMEOUT ?= 300

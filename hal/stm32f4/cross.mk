@@ -25,7 +25,6 @@ ARM_LDFLAGS_RDIMON := $(ARM_ARCH) --specs=rdimon.specs -Wl,--gc-sections \
                       -Wl,--no-warn-rwx-segments -Llinker
 ARM_LDLIBS := -lm
 
-HAL_HEADERS := $(wildcard hal/*.h hal/*/*.h)
 HAL_IMAGE_FLASH_KB := 896
 LINKER_SCRIPTS := $(wildcard linker/*.ld)
 

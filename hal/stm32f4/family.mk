@@ -52,13 +52,16 @@ HAL_STM32F4_SRCS := $(HAL_CORTEX_SRCS) hal/stm32f4/board.c hal/stm32f4/time.c \
                     hal/stm32f4/nvm.c hal/stm32f4/wdg.c hal/stm32f4/reset.c hal/stm32f4/bench.c
 FW_LDSCRIPT := $(BOARD_LDSCRIPT)
 
-FW_APP ?= firmware/app/main.c
 FW_DIR := $(BUILD)/fw
 FW_ELF := $(FW_DIR)/wsp-plant.elf
 BRINGUP_DIR := $(BUILD)/fw-bringup
 BRINGUP_ELF := $(BRINGUP_DIR)/bringup.elf
 
 .PHONY: fw fw-bringup flash openocd gdb board-test
+
+# The board's objects, per board (its pinout and clock flags): build/obj/fw-BOARD/.
+FW_OBJ_DIR := fw-$(BOARD)
+$(eval $(call obj_rule,$(FW_OBJ_DIR),$(ARM_CC),$(ARM_CFLAGS) $(FW_PINOUT_FLAGS),hal/stm32f4/family.mk hal/stm32f4/cross.mk $(BOARD_MK)))
 
 # The images depend on BOARD: a stamp per board in the image's directory (the others deleted)
 # rebuilds them when it changes.
@@ -73,28 +76,24 @@ fw fw-bringup: HAL_IMAGE_FLASH_KB := $(shell echo $$(( ($(BOARD_NVM_ADDR) - 0x08
 fw: $(FW_ELF) $(FW_DIR)/wsp-plant.bin $(FW_DIR)/wsp-plant.hex
 	$(call hal_size_report,$(FW_ELF))
 
-# $$(MODEL_SRCS) $$(FIRMWARE_SRCS): the top Makefile defines them after including this file,
-# so they are expanded in the second phase (.SECONDEXPANSION).
-$(FW_ELF): $$(MODEL_SRCS) $$(FIRMWARE_SRCS) $(HAL_STM32F4_SRCS) $(wildcard */*.h firmware/*/*.h) $(HAL_HEADERS) \
-           $(LINKER_SCRIPTS) hal/stm32f4/family.mk hal/stm32f4/cross.mk $(BOARD_MK) \
+# Recursive (=) and $$: the top Makefile defines MODEL_SRCS and FIRMWARE_SRCS after including
+# this file, so the objects are named in the second phase (.SECONDEXPANSION).
+FW_OBJS = $(call objs,$(FW_OBJ_DIR),$(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_STM32F4_SRCS))
+$(FW_ELF): $$(FW_OBJS) $(LINKER_SCRIPTS) hal/stm32f4/family.mk hal/stm32f4/cross.mk $(BOARD_MK) \
            $(FW_PINOUT_STAMP)
-	@test -f $(FW_APP) || { \
-	  echo "make fw: $(FW_APP) (the application, with int main(void) and app_step_irq())" \
-	       "does not exist yet; nothing to link" >&2; exit 1; }
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(FW_PINOUT_FLAGS) $(ARM_LDFLAGS) $(FW_KEEP) -T $(FW_LDSCRIPT) \
-	  -Wl,-Map=$(FW_DIR)/wsp-plant.map -o $@ \
-	  $(MODEL_SRCS) $(FIRMWARE_SRCS) $(HAL_STM32F4_SRCS) $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS) $(FW_KEEP) -T $(FW_LDSCRIPT) -Wl,-Map=$(FW_DIR)/wsp-plant.map -o $@ \
+	  $(FW_OBJS) $(ARM_LDLIBS)
 
 fw-bringup: $(BRINGUP_ELF) $(BRINGUP_DIR)/bringup.bin
 	$(call hal_size_report,$(BRINGUP_ELF))
 
-$(BRINGUP_ELF): hal/stm32f4/bringup.c $(HAL_STM32F4_SRCS) $(HAL_HEADERS) $(LINKER_SCRIPTS) \
-                hal/stm32f4/family.mk hal/stm32f4/cross.mk $(FW_PINOUT_STAMP)
+BRINGUP_OBJS := $(call objs,$(FW_OBJ_DIR),hal/stm32f4/bringup.c $(HAL_STM32F4_SRCS))
+$(BRINGUP_ELF): $(BRINGUP_OBJS) $(LINKER_SCRIPTS) hal/stm32f4/family.mk hal/stm32f4/cross.mk \
+                $(FW_PINOUT_STAMP)
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(FW_PINOUT_FLAGS) $(ARM_LDFLAGS) -T $(FW_LDSCRIPT) \
-	  -Wl,-Map=$(BRINGUP_DIR)/bringup.map -o $@ hal/stm32f4/bringup.c $(HAL_STM32F4_SRCS) \
-	  $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS) -T $(FW_LDSCRIPT) -Wl,-Map=$(BRINGUP_DIR)/bringup.map -o $@ \
+	  $(BRINGUP_OBJS) $(ARM_LDLIBS)
 
 $(BUILD)/%.bin: $(BUILD)/%.elf
 	$(ARM_OBJCOPY) -O binary $< $@

@@ -18,35 +18,40 @@ test_hal_host_SRCS = $(HAL_HOST_SRCS)
 HAL_TEST_NATIVE_BINS := $(addprefix $(BUILD)/hal-tests/,$(HAL_UNIT_TESTS) $(HAL_NATIVE_ONLY_TESTS))
 HAL_TEST_QEMU_ELFS := $(addprefix $(BUILD)/qemu/hal-tests/,$(addsuffix .elf,$(HAL_UNIT_TESTS)))
 
-$(BUILD)/hal-tests/%: hal/tests/%.c $$($$*_SRCS) tests/check.h $(HAL_HEADERS) hal/tests/hal_tests.mk
-	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) $(SAN_FLAGS) -D_POSIX_C_SOURCE=200809L -o $@ $< $($*_SRCS) $(HOST_LDLIBS)
+# Natively: build/obj/hal-test/ (sanitizers, POSIX); under QEMU the images' objects
+# (build/obj/qemu/), and the pulse driver's own (build/obj/qemu-pulse/, its pinout and margin).
+$(eval $(call obj_rule,hal-test,$(CC),$(HOST_CFLAGS) $(SAN_FLAGS) -D_POSIX_C_SOURCE=200809L,Makefile hal/tests/hal_tests.mk))
+hal_test_objs = $(call objs,hal-test,hal/tests/$(1).c $($(1)_SRCS))
+hal_qemu_test_objs = $(call objs,qemu,hal/tests/$(1).c $(filter-out $(HAL_QEMU_TEST_SRCS),$($(1)_SRCS)) \
+                       $(HAL_QEMU_TEST_SRCS))
 
-$(BUILD)/qemu/hal-tests/%.elf: hal/tests/%.c $$($$*_SRCS) $(HAL_QEMU_TEST_SRCS) tests/check.h $(QEMU_DEPS) hal/tests/hal_tests.mk
+$(BUILD)/hal-tests/%: $$(call hal_test_objs,$$*) hal/tests/hal_tests.mk
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
-	  -o $@ $< $(filter-out $(HAL_QEMU_TEST_SRCS),$($*_SRCS)) $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+	$(CC) $(HOST_CFLAGS) $(SAN_FLAGS) -o $@ $(call hal_test_objs,$*) $(HOST_LDLIBS)
+
+$(BUILD)/qemu/hal-tests/%.elf: $$(call hal_qemu_test_objs,$$*) $(QEMU_DEPS) hal/tests/hal_tests.mk
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -Wl,-Map=$(@:.elf=.map) \
+	  -o $@ $(call hal_qemu_test_objs,$*) $(ARM_LDLIBS)
 
 # The board's pulse driver on QEMU's TIM2 under -icount (CNT = instructions; QEMU models no
 # compare match, so the arming sequence is what is checked), built with a 2-tick margin to
 # reach the forced path and with the lqfp100 pinout (all 8 outputs).
 PULSE_QEMU_ELF := $(BUILD)/qemu/hal-tests/test_pulse_qemu.elf
 PULSE_QEMU_SRCS := hal/stm32f4/pulse.c hal/stm32f4/pins.c hal/stm32f4/time.c hal/stm32f4/crit.c
-$(PULSE_QEMU_ELF): hal/tests/test_pulse_qemu.c $(PULSE_QEMU_SRCS) $(HAL_QEMU_TEST_SRCS) \
-                   tests/check.h $(QEMU_DEPS) hal/tests/hal_tests.mk
+$(eval $(call obj_rule,qemu-pulse,$(ARM_CC),$(ARM_CFLAGS) -DHAL_PINOUT_LQFP100 -DHAL_PULSE_LATE_MARGIN=2u,hal/stm32f4/cross.mk hal/tests/hal_tests.mk))
+PULSE_QEMU_OBJS := $(call objs,qemu-pulse,hal/tests/test_pulse_qemu.c $(PULSE_QEMU_SRCS) $(HAL_QEMU_TEST_SRCS))
+$(PULSE_QEMU_ELF): $(PULSE_QEMU_OBJS) $(QEMU_DEPS) hal/tests/hal_tests.mk
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) -DHAL_PINOUT_LQFP100 -DHAL_PULSE_LATE_MARGIN=2u \
-	  $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -o $@ $< $(PULSE_QEMU_SRCS) \
-	  $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -o $@ $(PULSE_QEMU_OBJS) $(ARM_LDLIBS)
 
 # The board's clock code on QEMU (RCC not modeled: the no-crystal, no-PLL path), ending with
 # an NMI that must take the fault path (exit status HAL_FAULT_EXIT_BASE + 2).
 CLOCK_QEMU_ELF := $(BUILD)/qemu/hal-tests/test_clock_qemu.elf
-$(CLOCK_QEMU_ELF): hal/tests/test_clock_qemu.c hal/stm32f4/clock.c $(HAL_QEMU_TEST_SRCS) \
-                   tests/check.h $(QEMU_DEPS) hal/tests/hal_tests.mk
+CLOCK_QEMU_OBJS := $(call objs,qemu,hal/tests/test_clock_qemu.c hal/stm32f4/clock.c $(HAL_QEMU_TEST_SRCS))
+$(CLOCK_QEMU_ELF): $(CLOCK_QEMU_OBJS) $(QEMU_DEPS) hal/tests/hal_tests.mk
 	@mkdir -p $(@D)
-	$(ARM_CC) $(ARM_CFLAGS) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -o $@ $< \
-	  hal/stm32f4/clock.c $(HAL_QEMU_TEST_SRCS) $(ARM_LDLIBS)
+	$(ARM_CC) $(ARM_LDFLAGS_RDIMON) -T $(QEMU_LDSCRIPT) -o $@ $(CLOCK_QEMU_OBJS) $(ARM_LDLIBS)
 
 .PHONY: hal-test
 hal-test: $(HAL_TEST_NATIVE_BINS) $(HAL_TEST_QEMU_ELFS) $(PULSE_QEMU_ELF) $(CLOCK_QEMU_ELF)
