@@ -83,8 +83,7 @@ static void exec_line(const char *line)
             " every run: set of a live parameter, stream, fault, stop) | at clear | at |"
             " selftest loop [fast] (outputs jumpered to inputs) | selftest watchdog (resets) |"
             " selftest stall N (in a run: one step of N periods) | pins [recent] (each output's"
-            " level, open state, edges [, its last edges' ticks])
-");
+            " level, open state, edges [, its last edges' ticks])\n");
     }
     /* Read-only on the configuration, long replies: no need to hold the step off. */
     if (word_is(line, "params", false) || word_is(line, "help", false) ||
