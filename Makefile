@@ -41,10 +41,13 @@ HOSTSIM_SRCS  := $(sort $(wildcard host-sim/*.c))
 
 all: $(BUILD)/host-sim unit-build
 
-# host-sim drives the model loop itself: of the host HAL it needs only the stored configuration.
+# host-sim drives the model loop itself: of the host HAL it needs only the stored configuration;
+# its pins are the virtual pin bus the QEMU image's are (HOSTSIM_BUS_SRCS), with the virtual
+# bench (VASCU_SRCS) on them.
 HOSTSIM_HAL_SRCS := hal/host/nvm.c hal/common/crc32.c hal/common/nvmfmt.c
+HOSTSIM_BUS_SRCS := hal/common/vpin.c
 NATIVE_SRCS := $(HOSTSIM_SRCS) $(VASCU_SRCS) $(MODEL_SRCS) $(filter-out $(FW_APP_SRCS),$(FIRMWARE_SRCS)) \
-               $(HOSTSIM_HAL_SRCS)
+               $(HOSTSIM_HAL_SRCS) $(HOSTSIM_BUS_SRCS)
 
 # Native objects, one per source and target: build/obj/<target>/<source>.o, each with the
 # dependency file the compiler writes (-MMD: every header it included, -MP: a header that

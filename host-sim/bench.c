@@ -1,59 +1,84 @@
 #include "host-sim/bench.h"
 
-static int sig_output(uint32_t output) { return (int)output; } /* axleN_a/b first */
-static int sig_line(uint32_t line) { return (int)TOOTH_MAX_OUTPUTS + (int)line; }
+#include "firmware/vascu/bench.h"
+#include "hal/hal_capture.h"
+#include "hal/hal_time.h"
+#include "hal/hal_vpin.h"
 
-void bench_init(struct bench *b, const struct sim *s)
+/* host-sim is its own time base: it steps the model itself, at any sim.dt and --timer-hz
+ * (the host HAL's step timer, hal/host/time.c, takes only the whole rates a board runs), so
+ * the pulse latency of the pin bus is two of the sim's own steps. */
+static uint32_t step_ticks;
+
+uint32_t hal_step_period_ticks(void) { return step_ticks; }
+
+/* VCD signals: axleN_a, axleN_b (tooth-engine output order), then valveN_hold, valveN_vent. */
+static int sig_of_pulse(unsigned out)
 {
-    *b = (struct bench){0};
-    b->n_valves = (uint32_t)s->consts.n_cyl;
-    struct vascu_config ac;
-    vascu_default_config(&ac, s->timer_hz, (uint32_t)s->cfg.teeth, 2.0f * s->cfg.wheel_radius,
-                         b->n_valves);
-    vascu_init(&b->ascu, &ac, s->cfg.v0_kmh / 3.6f);
+    return out >= HAL_PULSE_CHANNEL_B(0u) ? 2 * (int)(out - HAL_PULSE_CHANNEL_B(0u)) + 1
+                                          : 2 * (int)out;
 }
 
-int bench_vcd_open(struct bench *b, struct vcd *v, const struct sim *s, const char *path,
-                   uint64_t timescale_ps)
+static void record(void *ctx, enum vbench_pin kind, unsigned index, uint64_t tick,
+                   uint8_t level)
+{
+    struct vcd *v = ctx;
+    int sig = kind == VBENCH_PULSE ? sig_of_pulse(index) : (int)TOOTH_MAX_OUTPUTS + (int)index;
+    vcd_change(v, tick, sig, level);
+}
+
+int bench_init(struct bench *b, struct sim *s, struct vcd *vcd, const char *path,
+               uint64_t timescale_ps)
 {
     static const char *const all[] = {
         "axle1_a", "axle1_b", "axle2_a", "axle2_b", "axle3_a", "axle3_b", "axle4_a", "axle4_b",
         "valve1_hold", "valve1_vent", "valve2_hold", "valve2_vent",
         "valve3_hold", "valve3_vent", "valve4_hold", "valve4_vent"};
+    *b = (struct bench){0};
+    step_ticks = (uint32_t)s->ticks_per_step;
+    /* The recorder goes on the bus before it is connected (with wsp off it alone takes the
+     * edges); it writes nothing until the trace is open. */
+    vbench_tap(vcd ? record : NULL, vcd);
+    pins_connect(s);
+    pins_capture_start(s);
+    if (!vcd) {
+        return 0;
+    }
+    /* The pins' levels at the run's start: the outputs as reset (the first step primes
+     * them, an edge after the latency), the lines as the unit left them. */
     uint8_t init[VCD_MAX_SIGNALS] = {0};
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) init[o] = tooth_level(&s->tooth, o);
-    int n = (int)TOOTH_MAX_OUTPUTS + 2 * s->consts.n_cyl;
     const char *names[VCD_MAX_SIGNALS];
+    int n = (int)TOOTH_MAX_OUTPUTS + 2 * s->consts.n_cyl;
     for (int i = 0; i < n; i++) {
         /* channel B outputs only with tooth.channel_b 1 */
         names[i] = i < (int)TOOTH_MAX_OUTPUTS && i % 2 && !s->cfg.channel_b ? NULL : all[i];
+        if (i < (int)TOOTH_MAX_OUTPUTS) {
+            hal_vpin_pin_t pin;
+            hal_vpin_pulse_pin(pins_pulse_out((uint32_t)i), &pin);
+            init[i] = pin.level;
+        } else {
+            init[i] = hal_capture_level((unsigned)(i - (int)TOOTH_MAX_OUTPUTS));
+        }
     }
-    if (vcd_open(v, path, s->timer_hz, timescale_ps, n, names, init) != 0) return -1;
-    b->vcd = v;
+    if (vcd_open(vcd, path, s->timer_hz, timescale_ps, n, names, init) != 0) {
+        vbench_tap(NULL, NULL);  /* connected again without it */
+        pins_connect(s);
+        pins_capture_start(s);
+        return -1;
+    }
     return 0;
 }
 
-static void drive(struct bench *b, struct sim *s, uint32_t line, uint64_t t, uint8_t *cur,
-                  uint8_t want)
+int bench_step(struct bench *b, struct sim *s, struct scenario *sc, const struct cmd_out *out)
 {
-    if (*cur == want) return;
-    *cur = want;
-    sim_drive_edge(s, line, t, want);
-    if (b->vcd) vcd_change(b->vcd, t, sig_line(line), want);
-}
-
-void bench_step(struct bench *b, struct sim *s)
-{
-    for (int k = 0; k < s->n_edges; k++) {
-        const struct tooth_edge *e = &s->edges[k];
-        if (b->vcd) vcd_change(b->vcd, e->tick, sig_output(e->output), e->level);
-        if (e->level && e->output % 2u == 0u) vascu_pulse(&b->ascu, e->output / 2u, e->tick);
+    if (!b->primed) {
+        pins_prime(s, &b->counts);
+        b->primed = 1;
     }
-    if (s->cfg.wsp == WSP_REF && vascu_update(&b->ascu, sim_tick(s))) {
-        uint64_t t = b->ascu.line_tick;
-        for (uint32_t v = 0; v < b->n_valves; v++) {
-            drive(b, s, VDEC_LINE_HOLD(v), t, &b->hold[v], b->ascu.hold_line[v]);
-            drive(b, s, VDEC_LINE_VENT(v), t, &b->vent[v], b->ascu.vent_line[v]);
-        }
-    }
+    pins_in(s, &b->counts);
+    scenario_dispatch(sc, s, out);
+    int rc = sim_step(s);
+    pins_out(s, &b->counts);
+    pins_bench(s);
+    return rc;
 }

@@ -20,6 +20,8 @@
 #include "firmware/link/scenario.h"
 #include "firmware/emu/sim.h"
 #include "firmware/link/telemetry.h"
+#include "hal/hal_bench.h"
+#include "hal/hal_capture.h"
 #include "host-sim/bench.h"
 #include "host-sim/serve.h"
 
@@ -134,8 +136,13 @@ static void print_summary(const struct sim *s, const struct bench *b, const char
         printf("valve%d_vent_time_s=%.3f\n", k + 1, (double)r->vent_steps[k] * dt);
         printf("valve%d_vent_cycles=%lu\n", k + 1, r->vent_cycles[k]);
     }
-    printf("wsp_watchdog_trips=%lu\n", (unsigned long)b->ascu.watchdog_trips);
+    printf("wsp_watchdog_trips=%lu\n", (unsigned long)hal_bench_watchdog_trips());
     printf("drive_line_fault_steps=%lu\n", (unsigned long)s->fault_steps);
+    hal_capture_stats_t cs;
+    hal_capture_stats(&cs);
+    printf("pulse_refused=%lu\n", (unsigned long)b->counts.pulse_refused);
+    printf("capture_dropped=%lu\n", (unsigned long)cs.dropped);
+    printf("events_ahead=%lu\n", (unsigned long)b->counts.capture_ahead);
     printf("sim_dt_s=%g\n", dt);
     printf("sim_steps=%lu\n", r->steps);
     printf("wall_time_s=%.3f\n", wall);
@@ -323,8 +330,7 @@ int main(int argc, char **argv)
     }
     static struct bench bench;
     static struct vcd vcd;
-    bench_init(&bench, &s);
-    if (vcd_path && bench_vcd_open(&bench, &vcd, &s, vcd_path, serve.vcd_timescale_ps) != 0) {
+    if (bench_init(&bench, &s, vcd_path ? &vcd : NULL, vcd_path, serve.vcd_timescale_ps) != 0) {
         fprintf(stderr, "host-sim: cannot write %s\n", vcd_path);
         return 2;
     }
@@ -359,18 +365,17 @@ int main(int argc, char **argv)
         fwrite(tlm_line, 1, n, tlm);
     }
     while (s.running) {
-        scenario_dispatch(&sc, &s, &events_out);
-        if (sim_step(&s) != 0) {
+        if (bench_step(&bench, &s, &sc, &events_out) != 0) {
             fprintf(stderr, "host-sim: tooth engine error at t=%g s\n", (double)sim_time_s(&s));
             return 1;
         }
-        bench_step(&bench, &s);
         int log_now = s.state.step % log_every == 0 || !s.running;
         if (csv && log_now) {
             csv_row(csv, &s);
         }
         if (tlm && log_now) {
-            size_t n = tlm_format(&s, tlm_seq++, 0, tlm_line, sizeof tlm_line);
+            uint32_t extra = hal_bench_watchdog_trips() ? TLM_WSP_WATCHDOG : 0u;
+            size_t n = tlm_format(&s, tlm_seq++, extra, tlm_line, sizeof tlm_line);
             fwrite(tlm_line, 1, n, tlm);
         }
     }

@@ -293,7 +293,7 @@ static void emit_tlm(struct server *sv, int last)
     uint32_t seq = sv->seq++;
     if (!connected(sv)) return;
     char line[TLM_LINE_MAX];
-    uint32_t extra = sv->bench.ascu.watchdog_trips ? TLM_WSP_WATCHDOG : 0u;
+    uint32_t extra = hal_bench_watchdog_trips() ? TLM_WSP_WATCHDOG : 0u;
     size_t n = tlm_format(sv->s, seq, extra, line, sizeof line);
     if (n == 0) return;
     size_t limit = last ? OUTQ_CAP : OUTQ_TLM_LIMIT;
@@ -310,12 +310,10 @@ static void run_started(struct server *sv, double now)
     sv->sc->next = 0;
     s->overruns = 0;
     s->tx_drops = 0;
-    bench_init(&sv->bench, s);
-    if (sv->o->vcd_path) {
-        (void)vcd_end(&sv->vcd, 0); /* already ended with its run; never left open */
-        if (bench_vcd_open(&sv->bench, &sv->vcd, s, sv->o->vcd_path, sv->o->vcd_timescale_ps) != 0) {
-            fprintf(stderr, "host-sim: cannot write %s\n", sv->o->vcd_path);
-        }
+    (void)vcd_end(&sv->vcd, 0); /* already ended with its run; never left open */
+    if (bench_init(&sv->bench, s, sv->o->vcd_path ? &sv->vcd : NULL, sv->o->vcd_path,
+                   sv->o->vcd_timescale_ps) != 0) {
+        fprintf(stderr, "host-sim: cannot write %s\n", sv->o->vcd_path);
     }
     sv->period = (double)s->consts.p.dt / sv->o->speed;
     sv->t0 = now;
@@ -357,12 +355,10 @@ static void run_steps(struct server *sv, double now)
     }
     for (uint64_t i = 0; i < n && s->running; i++) {
         if (s->state.step + 1 <= late_target && s->overruns < UINT32_MAX) s->overruns++;
-        scenario_dispatch(sv->sc, s, &sv->event_out);
-        if (sim_step(s) != 0) {
+        if (bench_step(&sv->bench, s, sv->sc, &sv->event_out) != 0) {
             fprintf(stderr, "host-sim: tooth engine error at t=%g s, run stopped\n",
                     (double)sim_time_s(s));
         }
-        bench_step(&sv->bench, s);
         if (!s->running) {
             if (s->stream_every) emit_tlm(sv, 1);
             run_ended(sv);

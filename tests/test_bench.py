@@ -4,9 +4,13 @@ ASCU -> drive lines -> valve decoder -> pneumatics.
 
   scenario (c): wheelset 1 locked under 0.5 s, at least two vent/refill cycles on the front
   bogie valve, the car stops; scenario (b) still locks over a second;
-  the VCD: rising edges of each axle's channel A equal tooth count x wheel revolutions (the
-  model's angle, which includes slip) within one edge, and for an axle that rolls without
-  sliding, distance / circumference x teeth within its creepage; channel B the same;
+  the VCD (the pins: edges as they leave the outputs): the A/B pair of each axle decoded as a
+  quadrature encoder gives 4 x tooth count x wheel revolutions (the model's angle, which
+  includes slip) within two quarter-teeth (the start phase), also for a wheel that rocks
+  back and forth near standstill; for an axle that rolls without sliding, rising edges of
+  each channel equal teeth x revolutions within one and distance / circumference x teeth
+  within its creepage; the first edges leave two steps (200 us) after their model time; the
+  drive lines change at the unit's own cycle ticks, 37 us into a step; nothing is lost;
   the VCD names its signals axleN_a, axleN_b, valveN_hold, valveN_vent;
   --timer-hz: scenario (b) (no WSP, so nothing depends on the clock but the time quantum)
   gives the same edges at 100 MHz as at 84 MHz, each within the two clocks' rounding
@@ -103,11 +107,37 @@ check(c["stopped"] == "1", "(c) the car stops")
 check(float(c["axle1_locked_time_s"]) < 0.5, "(c) axle 1 locked under 0.5 s")
 check(int(c["valve1_vent_cycles"]) >= 2, "(c) at least two vent/refill cycles on valve 1")
 check(c["drive_line_fault_steps"] == "0", "(c) no drive-line fault")
+check(c["pulse_refused"] == c["capture_dropped"] == c["events_ahead"] == "0",
+      "(c) nothing lost on the pin bus (pulse_refused, capture_dropped, events_ahead 0)")
 b = summary(SCEN + "b_emergency_low_adhesion.wsp")
 check(float(b["axle1_locked_time_s"]) > 1.0, "(b) still locks over a second")
 check(b["valve1_vent_cycles"] == "0", "(b) valves stay in fill without WSP")
 
+def quadrature(a, b, t0):
+    """Net quarter-teeth of an A/B pair (B 90 degrees behind A), from their edge times after
+    t0 (the levels the outputs are primed to at the run's start)."""
+    order = {(0, 0): 0, (1, 0): 1, (1, 1): 2, (0, 1): 3}
+    la = lb = net = 0
+    bad = 0
+    for x, ch in sorted([(x, "a") for x in a] + [(x, "b") for x in b]):
+        before = order[(la, lb)]
+        if ch == "a":
+            la ^= 1
+        else:
+            lb ^= 1
+        if x <= t0:
+            continue
+        d = (order[(la, lb)] - before) % 4
+        net += {1: 1, 3: -1}.get(d, 0)
+        bad += d in (0, 2)
+    return net, bad
+
+
 rising, edges = read_vcd(OUT + "/c.vcd")
+times, _ = vcd_edge_times(OUT + "/c.vcd")
+prime_ps = 2 * 100e-6 * 1e12  # the outputs' start levels leave two 100 us steps after t = 0
+check(min(min(times[f"axle{i}_a"] + times[f"axle{i}_b"]) for i in range(1, 5)) >= prime_ps,
+      "no pulse edge leaves the pins before two steps (200 us)")
 for name in ("axle1_a", "axle1_b", "valve1_hold", "valve1_vent", "valve2_hold", "valve2_vent"):
     check(name in rising, f"VCD declares {name}")
 dist = float(c["stop_distance_m"])
@@ -115,14 +145,25 @@ diam = 0.86
 for i in range(1, 5):
     revs = float(c[f"axle{i}_revs"])
     expect = math.floor(revs * teeth)
+    net, bad = quadrature(times[f"axle{i}_a"], times[f"axle{i}_b"], prime_ps)
+    print(f"axle{i}: quadrature {net} quarter-teeth, 4 x teeth x revs = {4 * revs * teeth:.1f}")
+    check(abs(net - 4 * revs * teeth) <= 2 and bad == 0,
+          f"axle{i} A/B quadrature count within two quarter-teeth of 4 x teeth x revs")
     for ch in ("a", "b"):
         got = rising[f"axle{i}_{ch}"]
         print(f"axle{i}_{ch}: {got} rising edges, teeth x revs = {revs * teeth:.2f}, "
               f"distance/circumference x teeth = {dist / (math.pi * diam) * teeth:.1f}")
-        check(abs(got - expect) <= 1, f"axle{i}_{ch} rising edges within one of teeth x revs")
+        if i > 1:
+            check(abs(got - expect) <= 1, f"axle{i}_{ch} rising edges within one of teeth x revs")
     if i > 1:  # rolling axles: creepage below 1e-3 over the stop
         check(abs(rising[f"axle{i}_a"] - dist / (math.pi * diam) * teeth) <= 1e-3 * rising[f"axle{i}_a"] + 1,
               f"axle{i} edges match distance / circumference")
 check(rising["valve1_vent"] == int(c["valve1_vent_cycles"]), "VCD vent pulses = vent cycles")
+# The unit's control cycle runs on its own clock (firmware/vascu/bench.h, VBENCH_PHASE_US =
+# 1237 us): its line changes are stamped inside steps, 37 us after a 100 us step boundary.
+line_edges = [t for n in ("valve1_hold", "valve1_vent") for t in times[n]]
+check(len(line_edges) > 100 and all(t % 10 ** 8 == 37 * 10 ** 6 for t in line_edges),
+      f"(c) every drive-line edge ({len(line_edges)}) 37 us into its 100 us step, not on a "
+      "step boundary")
 
 report("test_bench")

@@ -48,3 +48,7 @@ test_loopcheck_SRCS := firmware/app/loopcheck.c
 
 UNIT_TESTS += test_adhesion
 test_adhesion_SRCS := model/adhesion.c model/hanvit200.c model/contact.c model/fmath.c
+
+# The virtual bench (the QEMU image's and host-sim's) on the virtual pin bus.
+UNIT_TESTS += test_vbench
+test_vbench_SRCS := firmware/vascu/bench.c firmware/vascu/vascu.c hal/common/vpin.c

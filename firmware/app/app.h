@@ -21,6 +21,7 @@
 
 #include "firmware/link/cmd.h"
 #include "firmware/emu/config.h"
+#include "firmware/emu/pins.h"
 #include "firmware/link/lineout.h"
 #include "firmware/app/loopcheck.h"
 #include "firmware/link/scenario.h"
@@ -64,9 +65,7 @@ struct step_stats {
     uint32_t tlm_lines;    /* telemetry lines formatted */
     uint64_t tlm_sum;      /* counts spent formatting and queueing them */
     uint32_t tlm_max;
-    uint32_t pulse_refused;   /* hal_pulse_push refusals (queue full, output not on this pinout) */
-    uint32_t capture_events;  /* drive-line events handed to the valve decoder */
-    uint32_t capture_ahead;   /* drive-line events refused: stamped > 2 steps ahead */
+    struct pins_counts pins;  /* pulse edges refused, drive-line events in and refused */
 };
 
 extern struct step_stats stats;

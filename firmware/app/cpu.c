@@ -34,8 +34,8 @@ void cmd_cpu(void)
     put_kv(&l, " tlm_lines=", st.tlm_lines);
     put_ratio(&l, " tlm_mean=", st.tlm_sum, st.tlm_lines);
     put_kv(&l, " tlm_max=", st.tlm_max);
-    put_kv(&l, " pulse_refused=", st.pulse_refused);
-    put_kv(&l, " capture_events=", st.capture_events);
+    put_kv(&l, " pulse_refused=", st.pins.pulse_refused);
+    put_kv(&l, " capture_events=", st.pins.capture_events);
     put_kv(&l, " overruns=", overruns);
     put_kv(&l, " reply_drops=", sim.reply_drops);
     put_kv(&l, " edges_late=", lo.edges_late);

@@ -47,17 +47,9 @@ void stop_stepping(void)
  * then the step interrupt at the rate of sim.dt. false if the time base refused. */
 static bool start_run(uint32_t rate)
 {
-    hal_pulse_reset();
+    pins_connect(&sim);
     open_want = 0u;
     open_now = 0u;
-    if (sim.cfg.wsp == WSP_REF) {
-        /* The unit assumes the nominal diameter, as host-sim's (host-sim/bench.c). */
-        hal_bench_config_t bc = {(uint32_t)sim.cfg.teeth, 2.0f * sim.cfg.wheel_radius,
-                                 (uint32_t)sim.consts.n_cyl, sim.cfg.v0_kmh / 3.6f};
-        (void)hal_bench_start(&bc);      /* false on the board: the real unit is on the pins */
-    } else {
-        hal_bench_stop();
-    }
     memset(&stats, 0, sizeof stats);
     hal_capture_stats(&cap_base);
     hal_uart_stats(&uart_base);
@@ -85,14 +77,7 @@ static bool start_run(uint32_t rate)
      * one after is stamped against the new epoch (an edge captured in between, before the
      * latch, at 0: timecalc_since). */
     hal_crit_t c = hal_crit_enter();
-    hal_capture_event_t ev;
-    while (hal_capture_pop(&ev)) {
-    }
-    for (uint32_t line = 0; line < hal_capture_count(); line++) {
-        if (hal_capture_level(line)) {
-            sim_drive_edge(&sim, line, 0u, 1u);
-        }
-    }
+    pins_capture_start(&sim);
     uint32_t period = hal_step_start(rate);
     hal_crit_exit(c);
     if (period == 0u) {

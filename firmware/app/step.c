@@ -44,12 +44,6 @@ _Static_assert(offsetof(struct sim, faults) ==
                    offsetof(struct sim, edges) + sizeof ((struct sim *)0)->edges,
                "struct sim: the telemetry snapshot skips edges only; faults must follow it");
 
-/* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B). */
-static unsigned pulse_out(uint32_t o)
-{
-    return o % 2u ? HAL_PULSE_CHANNEL_B(o / 2u) : HAL_PULSE_CHANNEL_A(o / 2u);
-}
-
 /* Every pulse output's statistics in one: counts summed, arm_ticks_max the largest. */
 hal_pulse_stats_t pulse_totals(void)
 {
@@ -92,7 +86,7 @@ struct sim_losses losses_since(const hal_capture_stats_t *c0, const hal_uart_sta
 void losses_update(struct sim *s)
 {
     s->losses = losses_since(&cap_base, &uart_base);
-    s->losses.events_ahead = stats.capture_ahead;
+    s->losses.events_ahead = stats.pins.capture_ahead;
 }
 
 /* ---- the step ----------------------------------------------------------------------------- */
@@ -134,22 +128,10 @@ static void apply_open_states(void)
     uint32_t change = open_want ^ open_now;
     for (uint32_t o = 0; change != 0u; o++, change >>= 1) {
         if (change & 1u) {
-            hal_pulse_set_open(pulse_out(o), (open_want >> o) & 1u);
+            hal_pulse_set_open(pins_pulse_out(o), (open_want >> o) & 1u);
         }
     }
     open_now = open_want;
-}
-
-/* A run's first step: the pins were reset low; drive each to the tooth engine's level at
- * angle 0, at model tick 0 (emitted after the pulse latency like every edge). */
-static void prime_pins(struct sim *s)
-{
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        if (tooth_output_active(&s->tooth, o) && tooth_level(&s->tooth, o) &&
-            !hal_pulse_push(pulse_out(o), 0u, true)) {
-            stats.pulse_refused++;
-        }
-    }
 }
 
 void telemetry(struct sim *s)
@@ -221,37 +203,21 @@ void app_step_irq(void)
     }
     s->overruns = ov;
     if (prime) {
-        prime_pins(s);
+        pins_prime(s, &stats.pins);
         prime = false;
     }
     /* Open-circuit changes of the last step, a step later: closer to when its edges leave
      * (they go out two steps after their model time). */
     apply_open_states();
-    /* An event stamped more than two steps ahead of the model cannot be real (a stale or
-     * wrapped stamp): refused and counted, so the valve decoder never jumps ahead. */
-    uint64_t ahead = sim_tick(s) + 2u * s->ticks_per_step;
-    hal_capture_event_t ev;
-    while (hal_capture_pop(&ev)) {
-        if (ev.tick > ahead) {
-            stats.capture_ahead++;
-            continue;
-        }
-        sim_drive_edge(s, ev.line, ev.tick, ev.level);
-        stats.capture_events++;
-    }
+    pins_in(s, &stats.pins);
     if (events.next < events.count) {
         scenario_dispatch(&events, s, &event_out);  /* as host-sim: due events, then the step */
     }
     (void)sim_step(s);                    /* a refused step stops the run (sim.h) */
-    for (int k = 0; k < s->n_edges; k++) {
-        const struct tooth_edge *e = &s->edges[k];
-        if (!hal_pulse_push(pulse_out(e->output), e->tick, e->level != 0u)) {
-            stats.pulse_refused++;
-        }
-    }
+    pins_out(s, &stats.pins);
     open_want = tooth_open_mask(&s->tooth);
     uint32_t c1 = hal_cycles();
-    hal_bench_step(sim_tick(s));
+    pins_bench(s);
     uint32_t c2 = hal_cycles();
     uint32_t d = c1 - c0;
     stats.bench_sum += c2 - c1;

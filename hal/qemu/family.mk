@@ -6,7 +6,7 @@
 #   make qemu-unit      cross-build every test in tests/tests.mk (UNIT_TESTS, <name>_SRCS)
 #                       with newlib rdimon and run each under QEMU; fails if any fails
 #   make qemu-fw        build/qemu/wsp-plant.elf: the application on the QEMU HAL, with the
-#                       virtual ASCU on the virtual pin bus (hal/qemu/bench.c)
+#                       virtual ASCU on the virtual pin bus (firmware/vascu/bench.c)
 #   make qemu-run       run it, USART2 on this terminal
 #   make qemu-hostsim   build/qemu/host-sim.elf: the batch runner host-sim/main.c cross-built
 #                       with newlib rdimon (files and argv through semihosting)
@@ -90,9 +90,9 @@ qemu-unit: $$(QEMU_UNIT_ELFS)
 	$(if $(strip $(UNIT_TESTS)),$(call hal_qemu_run_tests,$(QEMU_UNIT_ELFS)),@echo "qemu-unit: UNIT_TESTS is empty")
 
 # ---- the application on the QEMU HAL -----------------------------------------------------------
-# The QEMU image's bench: the virtual ASCU on the virtual pin bus (the board links
-# hal/stm32f4/bench.c: the real unit is on the pins).
-HAL_QEMU_APP_SRCS := $(HAL_QEMU_SRCS) hal/qemu/bench.c firmware/vascu/vascu.c
+# The QEMU image's bench: the virtual ASCU on the virtual pin bus, as host-sim's (the board
+# links hal/stm32f4/bench.c: the real unit is on the pins).
+HAL_QEMU_APP_SRCS := $(HAL_QEMU_SRCS) firmware/vascu/bench.c firmware/vascu/vascu.c
 
 # $$(MODEL_SRCS) $$(FIRMWARE_SRCS): the top Makefile defines them after including this file,
 # so they are expanded in the second phase (.SECONDEXPANSION).
@@ -114,6 +114,7 @@ qemu-run: $(QEMU_DIR)/wsp-plant.elf
 # points are stubbed, tests/qemu/serve_stub.c) and the host NVM (the QEMU one instead).
 QEMU_HOSTSIM_SRCS = $(filter-out host-sim/serve.c,$(HOSTSIM_SRCS)) $(VASCU_SRCS) $(MODEL_SRCS) \
                     $(filter-out $(FW_APP_SRCS),$(FIRMWARE_SRCS)) hal/qemu/nvm.c hal/common/nvmfmt.c \
+                    $(HOSTSIM_BUS_SRCS) \
                     $(if $(wildcard host-sim/serve.h),tests/qemu/serve_stub.c)
 
 .PHONY: qemu-hostsim qemu-test bench-fw

@@ -11,10 +11,11 @@
    the ASCU vents), status, cpu, save/defaults/load.
 3. Boot report: a fault record and a stored configuration planted in RAM before boot
    (-device loader) are reported and loaded.
-4. Firmware against host-sim: scenario (b) (no WSP) and tests/qemu/track_patch.wsp (a track
-   profile with adhesion recovery, no WSP) sent over the UART to the firmware under
-   -icount; its telemetry stream (with each axle's mu) must equal host-sim's --telemetry file
-   line for line, both from the state at t = 0 with seq 0.
+4. Firmware against host-sim: scenarios (a), (b), (c) (the virtual ASCU on the pins: both run
+   the same pin path, pulse latency, capture queue and stamps) and tests/qemu/track_patch.wsp
+   (a track profile with adhesion recovery) sent over the UART to the firmware under -icount,
+   two images at a time; its telemetry stream (with each axle's mu) must equal host-sim's
+   --telemetry file line for line, both from the state at t = 0 with seq 0.
 5. Instruction counts under -icount are exact: two runs of scenario (c) (3 s) give the same
    per-step counts (sum, max and where) and the same telemetry.
 6. Watchdog (the QEMU platform counts it down in emulated time): 5 s idle and a 2 s run of
@@ -28,6 +29,7 @@
    FINISHED line, `state=finished` and a `# run stopped` line.
 """
 import argparse
+import concurrent.futures
 import os
 import struct
 import subprocess
@@ -250,37 +252,58 @@ def test_boot_report(a):
 
 
 # ---- 4 -------------------------------------------------------------------------------------
+FW_VS_HOSTSIM = [(SCEN + "a_constant_6kN.wsp", "a", 1000),
+                 (SCEN + "b_emergency_low_adhesion.wsp", "b", 1000),
+                 (SCEN + "c_emergency_low_adhesion_wsp.wsp", "c", 4000),
+                 ("tests/qemu/track_patch.wsp", "track_patch", 500)]
+
+
 def test_fw_vs_hostsim(a):
-    # (b): fixed friction per axle; the track patch: the profile with adhesion recovery, so
-    # the mu field of every line is the model's own (cleaned rail, expf) on both targets.
-    for s, name, n_min in ((SCEN + "b_emergency_low_adhesion.wsp", "b", 1000),
-                           ("tests/qemu/track_patch.wsp", "track_patch", 500)):
-        fw_vs_hostsim(a, s, name, n_min)
+    # (a) and (b): no WSP, the pins go nowhere; (c): the virtual ASCU on the pins closes the
+    # loop (pulse latency, capture queue, stamps inside steps); the track patch: the profile
+    # with adhesion recovery, so the mu field of every line is the model's own (cleaned rail,
+    # expf) on both targets. Two firmware images at a time (each is one QEMU process).
+    print("== firmware image (icount) against host-sim: %s telemetry" %
+          ", ".join(name for _, name, _ in FW_VS_HOSTSIM))
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        runs = [(name, n_min, pool.submit(fw_run, a, s, name)) for s, name, n_min in FW_VS_HOSTSIM]
+        for name, n_min, run in runs:
+            fw_vs_hostsim(name, n_min, *run.result())
 
 
-def fw_vs_hostsim(a, s, name, n_min):
-    print("== firmware image (icount) against host-sim: %s telemetry" % name)
+def fw_run(a, s, name):
+    """host-sim's --telemetry lines of s, and the firmware's stream at 100 Hz and cpu figures
+    (or the error of the firmware run)."""
     ntlm = os.path.join(a.out, "native_%s_100hz.tlm" % name)
     subprocess.run([a.native, s, "--telemetry", ntlm], capture_output=True, check=True)
     with open(ntlm) as f:
         want = [l.rstrip("\r\n") for l in f]
-    link = None
     try:
         cpu, link = bench_fw.run_scenario(a.fw_elf, s, qemu=a.qemu, stream="100", timeout=600)
-        got = link.telemetry
-        with open(os.path.join(a.out, "fw_%s_100hz.tlm" % name), "w") as f:
-            f.write("\n".join(got) + "\n")
-        # Both start with the state at t = 0 (seq 0): the same lines, byte for byte.
-        first = bench_fw.parse_telemetry(got[0]) if got else None
-        check(first is not None and first[0] == 0 and first[1][2] == "0",
-              "%s: firmware stream starts with seq 0 at t = 0" % name)
-        check(got == want and len(want) > n_min,
-              "%s: firmware stream at 100 Hz equals host-sim --telemetry line for line, "
-              "sequence numbers included (%d lines)%s" %
-              (name, len(want), "" if got == want else ": " + first_difference(want, got)))
-        check(cpu.get("overruns") == "0", "%s: no overruns under icount" % name)
     except RuntimeError as e:
-        check(False, "%s over the UART: %s" % (name, e))
+        return want, None, None, str(e)
+    with open(os.path.join(a.out, "fw_%s_100hz.tlm" % name), "w") as f:
+        f.write("\n".join(link.telemetry) + "\n")
+    return want, link.telemetry, cpu, None
+
+
+def fw_vs_hostsim(name, n_min, want, got, cpu, error):
+    if error is not None:
+        check(False, "%s over the UART: %s" % (name, error))
+        return
+    # Both start with the state at t = 0 (seq 0): the same lines, byte for byte.
+    first = bench_fw.parse_telemetry(got[0]) if got else None
+    check(first is not None and first[0] == 0 and first[1][2] == "0",
+          "%s: firmware stream starts with seq 0 at t = 0" % name)
+    check(got == want and len(want) > n_min,
+          "%s: firmware stream at 100 Hz equals host-sim --telemetry line for line, "
+          "sequence numbers included (%d lines)%s" %
+          (name, len(want), "" if got == want else ": " + first_difference(want, got)))
+    check(cpu.get("overruns") == "0", "%s: no overruns under icount" % name)
+    if name == "c":
+        check(int(cpu.get("capture_events", "0")) > 100 and cpu.get("pulse_refused") == "0",
+              "c: the unit's drive-line edges reached the valve decoder through the capture "
+              "queue (%s events), no pulse edge refused" % cpu.get("capture_events"))
 
 
 # ---- 5 -------------------------------------------------------------------------------------

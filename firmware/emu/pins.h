@@ -1,0 +1,48 @@
+/* The step's pins: what lies between the model step and the platform's pulse outputs
+ * (hal_pulse.h), drive-line captures (hal_capture.h) and bench (hal_bench.h). The board and
+ * QEMU application (firmware/app/) and host-sim (host-sim/bench.c) run this one path, so the
+ * pulse latency, the queues and the capture stamps are the same everywhere.
+ *
+ * A run, with the step stopped: pins_connect() after sim_start() (outputs reset, the bench
+ * connected), then pins_capture_start() where the time base's epoch is latched (capture
+ * queue emptied, lines already energised into the valve decoder at tick 0). Each step, in
+ * this order:
+ *   pins_prime()   a run's first step only: each output to the tooth engine's level at 0
+ *   pins_in()      the drive-line events captured so far into the valve decoder
+ *   (the timed events, sim_step())
+ *   pins_out()     the step's tooth edges to the pulse outputs
+ *   pins_bench()   the bench (the virtual ASCU, where there is one) up to when the next step
+ *                  runs: what a unit on the pins has done by then is what that step reads */
+#ifndef WSP_FIRMWARE_PINS_H
+#define WSP_FIRMWARE_PINS_H
+
+#include <stdint.h>
+
+#include "firmware/emu/sim.h"
+#include "hal/hal_pulse.h"
+
+struct pins_counts {
+    uint32_t pulse_refused;   /* hal_pulse_push refusals (queue full, output not on this pinout) */
+    uint32_t capture_events;  /* drive-line events handed to the valve decoder */
+    uint32_t capture_ahead;   /* drive-line events refused: stamped > 2 steps ahead */
+};
+
+/* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B). */
+static inline unsigned pins_pulse_out(uint32_t o)
+{
+    return o % 2u ? HAL_PULSE_CHANNEL_B(o / 2u) : HAL_PULSE_CHANNEL_A(o / 2u);
+}
+
+/* Outputs reset (low, nothing pending, statistics cleared) and the bench connected for the
+ * run: with `wsp ref` the virtual ASCU where the platform has one (hal_bench_start), else
+ * nothing (hal_bench_stop). The unit assumes the nominal diameter, 2 x wheel.radius. */
+void pins_connect(const struct sim *s);
+/* Capture events from before the run dropped; lines already high enter the valve decoder as
+ * edges at tick 0 (valve.h). */
+void pins_capture_start(struct sim *s);
+void pins_prime(struct sim *s, struct pins_counts *c);
+void pins_in(struct sim *s, struct pins_counts *c);
+void pins_out(const struct sim *s, struct pins_counts *c);
+void pins_bench(const struct sim *s);
+
+#endif

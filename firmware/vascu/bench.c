@@ -1,0 +1,148 @@
+/* The virtual bench (bench.h): the virtual ASCU on the virtual pin bus, or the self-test's
+ * loopback. Every pulse edge reaches the unit at its emission time (the model tick plus the
+ * pulse latency, when a real unit would see it on the pin), once that time has come; edges
+ * and the unit's control cycles are taken in time order, so a cycle measures only the edges
+ * that came before it; only channel A rising edges matter to it (period measurement). Its
+ * valve lines come back as drive-line events stamped with the cycle's tick, which the
+ * application drains with hal_capture_pop() at the next step, as on the board. */
+#include <string.h>
+
+#include "firmware/vascu/bench.h"
+#include "firmware/vascu/vascu.h"
+#include "hal/hal_capture.h"
+#include "hal/hal_pulse.h"
+#include "hal/hal_vpin.h"
+
+static struct vascu ascu;
+static bool unit;           /* the virtual ASCU is on the pins */
+static bool loopback;       /* outputs wired to drive lines one to one, not to the unit */
+static uint32_t n_valves;
+static uint8_t hold[VASCU_VALVES], vent[VASCU_VALVES];   /* levels driven so far */
+static vbench_tap_fn tap;
+static void *tap_ctx;
+/* Per output, the oldest edge popped from the bus and not yet taken. */
+static hal_vpin_edge_t head[HAL_PULSE_MAX];
+static bool has_head[HAL_PULSE_MAX];
+
+void vbench_tap(vbench_tap_fn fn, void *ctx)
+{
+    tap = fn;
+    tap_ctx = ctx;
+}
+
+/* The unit lets go of every coil: lines it left high at the end of the last run go low (the
+ * application drains these events before the next run starts). */
+static void release_lines(void)
+{
+    for (unsigned line = 0; line < 2u * VASCU_VALVES; line++) {
+        if (hal_capture_level(line)) {
+            (void)hal_vpin_drive(line, 0u, false);
+        }
+    }
+    memset(hold, 0, sizeof hold);
+    memset(vent, 0, sizeof vent);
+}
+
+static void connect(bool with_unit, bool with_loopback)
+{
+    release_lines();
+    memset(has_head, 0, sizeof has_head);
+    unit = with_unit;
+    loopback = with_loopback;
+    hal_vpin_attach(unit || loopback || tap != NULL);
+}
+
+bool hal_bench_start(const hal_bench_config_t *cfg)
+{
+    struct vascu_config vc;
+    n_valves = cfg->valves == 0u ? 1u : (cfg->valves < VASCU_VALVES ? cfg->valves : VASCU_VALVES);
+    vascu_default_config(&vc, cfg->timer_hz, cfg->teeth, cfg->diameter_m, n_valves);
+    vascu_init(&ascu, &vc, cfg->v0_mps);
+    ascu.next_cycle += (uint64_t)VBENCH_PHASE_US * (cfg->timer_hz / 1000000u);
+    connect(true, false);
+    return true;
+}
+
+bool hal_bench_loopback(void)
+{
+    connect(false, true);
+    return true;
+}
+
+void hal_bench_stop(void) { connect(false, false); }
+
+static void drive(uint32_t line, uint64_t tick, uint8_t *cur, uint8_t want)
+{
+    if (*cur != want) {
+        *cur = want;
+        (void)hal_vpin_drive(line, tick, want != 0u);   /* a full queue is counted there */
+        if (tap) {
+            tap(tap_ctx, VBENCH_LINE, line, tick, want);
+        }
+    }
+}
+
+static void take_edge(const hal_vpin_edge_t *e)
+{
+    if (tap) {
+        tap(tap_ctx, VBENCH_PULSE, e->index, e->tick, e->level);
+    }
+    if (loopback) {
+        if (e->index < hal_capture_count()) {
+            (void)hal_vpin_drive(e->index, e->tick, e->level != 0u);  /* full: counted there */
+        }
+    } else if (unit && e->level && e->index < HAL_PULSE_CHANNEL_B(0u)) {  /* A: axle = index */
+        vascu_pulse(&ascu, e->index, e->tick);
+    }
+}
+
+/* One control cycle of the unit, at its own tick t; changed lines are driven at t. */
+static void cycle(uint64_t t)
+{
+    if (vascu_update(&ascu, t)) {
+        for (uint32_t v = 0; v < n_valves; v++) {
+            drive(2u * v, t, &hold[v], ascu.hold_line[v]);
+            drive(2u * v + 1u, t, &vent[v], ascu.vent_line[v]);
+        }
+    }
+}
+
+void hal_bench_step(uint64_t now)
+{
+    if (!unit && !loopback && tap == NULL) {
+        return;
+    }
+    /* Every output's queue is drained as its edges come due (channel B too), so no push is
+     * ever refused. */
+    for (;;) {
+        unsigned first = HAL_PULSE_MAX;
+        for (unsigned o = 0; o < HAL_PULSE_MAX; o++) {
+            if (!has_head[o]) {
+                has_head[o] = hal_vpin_pulse_pop(o, &head[o]);
+            }
+            if (has_head[o] && head[o].tick <= now &&
+                (first == HAL_PULSE_MAX || head[o].tick < head[first].tick)) {
+                first = o;
+            }
+        }
+        uint64_t next_cycle = unit ? ascu.next_cycle : UINT64_MAX;
+        if (first < HAL_PULSE_MAX && head[first].tick <= next_cycle) {
+            take_edge(&head[first]);
+            has_head[first] = false;
+        } else if (next_cycle <= now) {
+            cycle(next_cycle);
+        } else {
+            return;
+        }
+    }
+}
+
+uint32_t hal_bench_watchdog_trips(void)
+{
+    return unit ? ascu.watchdog_trips : 0u;
+}
+
+const char *hal_bench_name(void)
+{
+    return unit ? "virtual ascu" : loopback ? "virtual loopback" : "none";
+}
