@@ -58,10 +58,12 @@ all: $(BUILD)/host-sim unit-build
 
 # host-sim runs the firmware's emulator and link (firmware/ without app/) on its own bench: of
 # the host HAL it links only the stored configuration's NVM (a file), with the CRC and blob
-# format it uses.
+# format it uses; its pins are the virtual pin bus the QEMU image's are (HOSTSIM_BUS_SRCS),
+# with the virtual bench (VASCU_SRCS) on them.
 HOSTSIM_HAL_SRCS := hal/host/nvm.c hal/common/crc32.c hal/common/nvmfmt.c
+HOSTSIM_BUS_SRCS := hal/common/vpin.c
 NATIVE_SRCS := $(HOSTSIM_SRCS) $(VASCU_SRCS) $(MODEL_SRCS) $(filter-out $(FW_APP_SRCS),$(FIRMWARE_SRCS)) \
-               $(HOSTSIM_HAL_SRCS)
+               $(HOSTSIM_HAL_SRCS) $(HOSTSIM_BUS_SRCS)
 
 # Native targets: host-sim (HAL_HOST_CPPFLAGS) and the unit tests (sanitizers, TEST_CFLAGS).
 $(eval $(call obj_rule,host-sim,$(CC),$(HOST_CFLAGS) $(HAL_HOST_CPPFLAGS),Makefile))

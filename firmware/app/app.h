@@ -21,6 +21,7 @@
 
 #include "firmware/link/cmd.h"
 #include "firmware/emu/config.h"
+#include "firmware/emu/pins.h"
 #include "firmware/link/lineout.h"
 #include "firmware/app/loopcheck.h"
 #include "firmware/link/scenario.h"
@@ -64,19 +65,8 @@ struct step_stats {
     uint32_t tlm_lines;    /* telemetry lines formatted */
     uint64_t tlm_sum;      /* counts spent formatting and queueing them */
     uint32_t tlm_max;
-    uint32_t pulse_refused;   /* hal_pulse_push refusals (queue full, output not on this pinout) */
-    uint32_t capture_events;  /* drive-line events handed to the valve decoder */
-    uint32_t capture_ahead;   /* drive-line events refused: stamped > 2 steps ahead */
-    uint32_t capture_deferred; /* steps that took APP_CAPTURE_PER_STEP events, leaving the rest */
-    uint32_t capture_late;    /* events taken a step or more after their own step period */
+    struct pins_counts pins;  /* pulse edges refused, drive-line events in, refused, deferred */
 };
-
-/* Drive-line events the step takes at most: while it drains, the capture interrupts may
- * refill the queue (a chattering line), so the drain stops after one queue's worth and leaves
- * the rest for the next step; a line whose event finds the queue full is turned off meanwhile
- * (hal_capture.h), so the step and the interrupts stay bounded whatever the lines do. 64 a
- * step is 640,000 edges/s over all lines: every line's coil drive chopped at 40 kHz. */
-#define APP_CAPTURE_PER_STEP HAL_CAPTURE_QUEUE
 
 extern struct step_stats stats;
 extern uint32_t tlm_seq;
@@ -100,7 +90,6 @@ static inline bool run_active(void) { return *(volatile int *)&sim.running != 0;
 
 /* ---- step.c: the step and the telemetry snapshot handover ---------------------------------- */
 /* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B). */
-unsigned pulse_out(uint32_t o);
 /* Every pulse output's statistics in one: counts summed, arm_ticks_max the largest. */
 hal_pulse_stats_t pulse_totals(void);
 /* The drivers' loss counters since the capture and UART counters were c0 and u0 (the pulse

@@ -35,13 +35,13 @@ void cmd_cpu(void)
     put_kv(&l, " tlm_lines=", st.tlm_lines);
     put_ratio(&l, " tlm_mean=", st.tlm_sum, st.tlm_lines);
     put_kv(&l, " tlm_max=", st.tlm_max);
-    put_kv(&l, " pulse_refused=", st.pulse_refused);
-    put_kv(&l, " capture_events=", st.capture_events);
+    put_kv(&l, " pulse_refused=", st.pins.pulse_refused);
+    put_kv(&l, " capture_events=", st.pins.capture_events);
     hal_capture_stats_t cap;
     hal_capture_stats(&cap);
     put_kv(&l, " capture_masked=", cap.masked - cap_base.masked);
-    put_kv(&l, " capture_deferred=", st.capture_deferred);
-    put_kv(&l, " capture_late=", st.capture_late);
+    put_kv(&l, " capture_deferred=", st.pins.capture_deferred);
+    put_kv(&l, " capture_late=", st.pins.capture_late);
     put_kv(&l, " overruns=", overruns);
     put_kv(&l, " slips=", slips);
     put_kv(&l, " idle_skipped=", hal_step_idle_skipped());

@@ -68,7 +68,7 @@ void stop_stepping(void)
 void idle_pins(void)
 {
     for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        unsigned p = pulse_out(o);
+        unsigned p = pins_pulse_out(o);
         if (p >= hal_pulse_count()) {
             continue;
         }
@@ -85,35 +85,13 @@ void idle_pins(void)
     open_want = open_now;
 }
 
-/* The run's first state, set at its epoch (model tick 0) with the step not yet running:
- * each output straight from the level it holds to the tooth engine's at the start (faults
- * of the configuration applied: the first step's transition edge then changes nothing),
- * open or driven as the fault says. Edges of the run follow from tick 0 + the latency. */
-static void prime_pins(void)
-{
-    open_now = 0u;
-    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        unsigned p = pulse_out(o);
-        if (p >= hal_pulse_count()) {
-            continue;
-        }
-        bool open = tooth_open_due(&sim.tooth, o);
-        hal_pulse_set_level(p, tooth_level_due(&sim.tooth, o) != 0u);
-        if (open != hal_pulse_is_open(p)) {
-            hal_pulse_set_open(p, open);
-        }
-        open_now |= open ? 1u << o : 0u;
-    }
-    open_want = open_now;
-}
-
 /* `pins`: what each output shows (hal_pulse_pin), with `pins recent` the emission ticks of
  * its last level changes (where the platform keeps them), then the time base's tick now. */
 void cmd_pins(bool recent)
 {
     struct line l = {{0}, 0u};
     for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
-        unsigned p = pulse_out(o);
+        unsigned p = pins_pulse_out(o);
         if (p >= hal_pulse_count()) {
             continue;
         }
@@ -143,15 +121,7 @@ void cmd_pins(bool recent)
  * then the step interrupt at the rate of sim.dt. false if the time base refused. */
 static bool start_run(uint32_t rate)
 {
-    hal_pulse_begin();
-    if (sim.cfg.wsp == WSP_REF) {
-        /* The unit assumes the nominal diameter, as host-sim's (host-sim/bench.c). */
-        hal_bench_config_t bc = {(uint32_t)sim.cfg.teeth, 2.0f * sim.cfg.wheel_radius,
-                                 (uint32_t)sim.consts.n_cyl, sim.cfg.v0_kmh / 3.6f};
-        (void)hal_bench_start(&bc);      /* false on the board: the real unit is on the pins */
-    } else {
-        hal_bench_stop();
-    }
+    pins_connect(&sim);
     memset(&stats, 0, sizeof stats);
     hal_capture_stats(&cap_base);
     hal_uart_stats(&uart_base);
@@ -180,17 +150,11 @@ static bool start_run(uint32_t rate)
      * latch, at 0: timecalc_since). */
     hal_crit_t lk = hal_lock_enter();     /* the first step waits for the priming */
     hal_crit_t c = hal_crit_enter();
-    hal_capture_event_t ev;
-    while (hal_capture_pop(&ev)) {
-    }
-    for (uint32_t line = 0; line < hal_capture_count(); line++) {
-        if (hal_capture_level(line)) {
-            sim_drive_edge(&sim, line, 0u, 1u);
-        }
-    }
+    pins_capture_start(&sim);
     uint32_t period = hal_step_start(rate);
     hal_crit_exit(c);
-    prime_pins();                         /* at the epoch, the step held off by the lock */
+    open_now = pins_prime(&sim);          /* at the epoch, the step held off by the lock */
+    open_want = open_now;
     hal_lock_exit(lk);
     if (period == 0u) {
         return false;

@@ -17,4 +17,6 @@ void hal_bench_step(uint64_t now) { (void)now; }
 
 uint32_t hal_bench_watchdog_trips(void) { return 0u; }
 
+uint32_t hal_bench_sensor_faults(void) { return 0u; }
+
 const char *hal_bench_name(void) { return "ascu pins"; }

@@ -1,0 +1,88 @@
+#include "firmware/emu/pins.h"
+
+#include "hal/hal_bench.h"
+#include "hal/hal_capture.h"
+
+void pins_connect(const struct sim *s)
+{
+    hal_pulse_begin();
+    if (s->cfg.wsp == WSP_REF) {
+        hal_bench_config_t bc = {(uint32_t)s->cfg.teeth, 2.0f * s->cfg.wheel_radius,
+                                 (uint32_t)s->consts.n_cyl, s->cfg.v0_kmh / 3.6f, s->timer_hz};
+        (void)hal_bench_start(&bc);      /* false on the board: the real unit is on the pins */
+    } else {
+        hal_bench_stop();
+    }
+}
+
+void pins_capture_start(struct sim *s)
+{
+    hal_capture_event_t ev;
+    while (hal_capture_pop(&ev)) {
+    }
+    for (uint32_t line = 0; line < hal_capture_count(); line++) {
+        if (hal_capture_level(line)) {
+            sim_drive_edge(s, line, 0u, 1u);
+        }
+    }
+}
+
+uint32_t pins_prime(const struct sim *s)
+{
+    uint32_t open_mask = 0u;
+    for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+        unsigned p = pins_pulse_out(o);
+        if (p >= hal_pulse_count()) {
+            continue;
+        }
+        bool open = tooth_open_due(&s->tooth, o);
+        hal_pulse_set_level(p, tooth_level_due(&s->tooth, o) != 0u);
+        if (open != hal_pulse_is_open(p)) {
+            hal_pulse_set_open(p, open);
+        }
+        open_mask |= open ? 1u << o : 0u;
+    }
+    return open_mask;
+}
+
+/* An event stamped more than two steps ahead of the model cannot be real (a stale or wrapped
+ * stamp): refused and counted, so the valve decoder never jumps ahead. */
+void pins_in(struct sim *s, struct pins_counts *c)
+{
+    uint64_t ahead = sim_tick(s) + 2u * s->ticks_per_step;
+    hal_capture_event_t ev;
+    uint32_t taken = 0u;
+    while (taken < PINS_CAPTURE_PER_STEP && hal_capture_pop(&ev)) {
+        taken++;
+        if (ev.tick > ahead) {
+            c->capture_ahead++;
+            continue;
+        }
+        /* Of a period before the last one: it waited in the queue (the valve decoder takes
+         * it as arriving now, valve.h). */
+        c->capture_late += ev.tick + s->ticks_per_step < sim_tick(s) ? 1u : 0u;
+        sim_drive_edge(s, ev.line, ev.tick, ev.level);
+        c->capture_events++;
+    }
+    c->capture_deferred += taken == PINS_CAPTURE_PER_STEP ? 1u : 0u;
+}
+
+void pins_out(const struct sim *s, struct pins_counts *c)
+{
+    for (int k = 0; k < s->n_edges; k++) {
+        const struct tooth_edge *e = &s->edges[k];
+        if (!hal_pulse_push(pins_pulse_out(e->output), e->tick, e->level != 0u)) {
+            c->pulse_refused++;
+        }
+    }
+}
+
+/* Step k runs when its model interval [kP, (k+1)P) ends (hal_time.h), so the next step runs
+ * one period after this step's end tick and reads what the unit drove up to then, as a board's
+ * step drains what its capture timer stamped before it. After a run's last step there is no
+ * next one: the unit is run to the run's end. */
+void pins_bench(const struct sim *s)
+{
+    uint64_t now = sim_tick(s);
+    hal_bench_step(s->running ? now + s->ticks_per_step : now);
+}
