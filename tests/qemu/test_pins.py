@@ -3,12 +3,12 @@
 2-step latency), and `pins` reports per output the level it shows, its open state, the edges
 emitted in the run and the tick of the last one, with the time base's tick now.
 
-Reference: host-sim's --vcd of the same configuration (the tooth engine's edges at model
-time, written by host-sim's own bench, not through the pin bus). After a stop at tick F the
-pin must show the reference's level at F - latency, with exactly the reference's changes up
-to F - latency (plus the priming at the run start, where the held level differs from the
-start level), the last of them at or before F; nothing changes while idle; `fault` between
-runs acts on the pins at once; a run starting with an output held high has no low glitch.
+Reference: host-sim's --vcd of the same configuration, recorded on host-sim's virtual pin
+bus (the same pin path as the firmware's: its ticks are emission ticks, the latency
+included). After a stop at tick F the pin must show the reference's level at F, with exactly
+the reference's changes up to F (plus the priming at the run start, where the held level
+differs from the start level); nothing changes while idle; `fault` between runs acts on the
+pins at once; a run starting with an output held high has no low glitch.
 Used by test_qemu.py (section 9)."""
 import os
 import shutil
@@ -20,7 +20,6 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import bench_fw  # noqa: E402
 
 TICK_HZ = 84000000
-LATENCY = 2 * 8400           # HAL_PULSE_LATENCY_STEPS x the 10 kHz step, ticks
 OUTS = ["1a", "2a", "3a", "4a"]
 
 
@@ -67,19 +66,19 @@ def pins(link, recent=False):
 
 
 def check_recent(check, ref, got, now, held, what):
-    """The pin bus's record of each output's last changes against host-sim's edges + latency:
+    """The pin bus's record of each output's last changes against host-sim's pin edges:
     the same ticks, none after the stop; a priming edge at the start only where the held
     level differs from the start level, then none until host-sim's first edge."""
     for o in OUTS:
         init, ch = ref["axle%s_a" % o[0]]
-        want = [t + LATENCY for t, lv in ch if t + LATENCY <= now]
+        want = [t for t, lv in ch if t <= now]
         rec = got[o]["recent"]
         prime = held[o] != init
         if prime and len(want) < 32:
             check(len(rec) > 0 and rec[0] < 1000, "%s: %s primed at the run's epoch (tick %s, "
                   "held %d, starts %d)" % (what, o, rec[:1], held[o], init))
             want = rec[:1] + want
-        check(rec == want[-32:], "%s: %s last %d edges at host-sim's ticks + latency, none "
+        check(rec == want[-32:], "%s: %s last %d edges at host-sim's ticks, none "
               "after the stop tick %d%s" % (what, o, len(rec), now,
                                               "" if rec == want[-32:] else
                                               ": got %s, want %s" % (rec[-4:], want[-4:])))
@@ -131,7 +130,7 @@ def expected(ref, out, held, now):
     """What output `out` (1a..4a) shows at tick now of a run that started from level `held`:
     (level, edges, last emission tick)."""
     init, ch = ref["axle%s_a" % out[0]]
-    emitted = [(t + LATENCY, lv) for t, lv in ch if t + LATENCY <= now]
+    emitted = [(t, lv) for t, lv in ch if t <= now]
     prime = 1 if held != init else 0
     level = emitted[-1][1] if emitted else init
     last = emitted[-1][0] if emitted else 0
@@ -147,7 +146,7 @@ def compare(check, ref, got, now, held, what, skip=()):
         check(g.get("last_tick", now + 1) <= now,
               "%s: %s no edge after the stop tick %d (last %s)" % (what, o, now, g.get("last_tick")))
         check((g.get("level"), g.get("edges"), g.get("last_tick")) == (lv, n, last),
-              "%s: %s level %d, %d edges, the last at %d as host-sim's tooth edges + latency "
+              "%s: %s level %d, %d edges, the last at %d as host-sim's pin edges "
               "up to the stop (got %s)" % (what, o, lv, n, last, g))
 
 
