@@ -56,6 +56,7 @@ BOARDS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "hal
 QEMU = "qemu-system-arm"
 ICOUNT = ["-icount", "shift=0,align=off,sleep=off"]
 TLM_FINISHED = 0x0002
+TLM_SLIP = 0x0800              # step periods lost in this run (firmware/link/telemetry.h)
 
 
 def crc16_ccitt(data: bytes) -> int:

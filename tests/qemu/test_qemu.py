@@ -176,7 +176,19 @@ def test_conversation(a):
         check(any(v[0] == "V" for v in valves[30:]),
               "the virtual ASCU vents valve 1 after axle 1 loses adhesion (%s)" %
               "".join(sorted(set(v[0] for v in valves))))
-        check(all(v[0] == "F" for v in valves[:25]), "valve 1 fills before the drop")
+        # Without icount QEMU runs on the host's clock: on a loaded host steps are lost, the
+        # pulses pause for those periods and the unit may dump on the pause, as a real unit
+        # would. Such a run must say it is not real time; only a real-time run is judged.
+        slipped = [i for i, p in enumerate(parsed) if p[2] & bench_fw.TLM_SLIP]
+        if slipped and slipped[0] < 25:
+            if not any(l.startswith("# run not in real time") for l in link.info):
+                link.wait_for(lambda l: l.startswith("# run not in real time"), 10)
+            check(parsed[-1][2] & bench_fw.TLM_SLIP and
+                  any(l.startswith("# run not in real time") for l in link.info),
+                  "steps lost before the drop (line %d): the run says it is not real time"
+                  % slipped[0])
+        else:
+            check(all(v[0] == "F" for v in valves[:25]), "valve 1 fills before the drop")
         reply = expect(link, "status", "OK state=finished *", "status after the run")
         reply = expect(link, "cpu", "OK cpu *")
         cpu = bench_fw.kv(reply or "")
