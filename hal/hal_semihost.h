@@ -15,7 +15,7 @@ void hal_semihost_write0(const char *text);
 void hal_semihost_exit(int status) __attribute__((noreturn));
 
 /* The text given with -append (QEMU), without the program name; "" if none. Returns its
- * length, or -1 if unavailable. */
+ * length, or HAL_ERR_PARAM (size 0) or HAL_ERR_IO (no semihosting: the board, the host). */
 int hal_semihost_cmdline(char *buf, size_t size);
 
 #endif

@@ -20,6 +20,8 @@
 
 #include <stdint.h>
 
+#include "hal/hal_status.h"
+
 /* A board build takes the timer clock from its board file (BOARD_TIMCLK_HZ,
  * hal/stm32f4/boards/NAME/board.mk); QEMU's STM32F405 model and the host run at 84 MHz. */
 #ifdef BOARD_TIMCLK_HZ
@@ -37,9 +39,11 @@ void app_step_irq(void);
 
 /* Start the step interrupt at rate_hz and set model tick 0 to now. rate_hz must divide
  * HAL_TICK_HZ exactly (so the step is a whole number of ticks) and lie in
- * [HAL_STEP_RATE_MIN_HZ, HAL_STEP_RATE_MAX_HZ]. Returns the period in ticks (8400 at 10 kHz),
- * or 0 if refused (bad rate, or the degraded HSI clock). Restarting resets the step count. */
-uint32_t hal_step_start(uint32_t rate_hz);
+ * [HAL_STEP_RATE_MIN_HZ, HAL_STEP_RATE_MAX_HZ]. Returns HAL_OK (the period in ticks, 8400 at
+ * 10 kHz, from hal_step_period_ticks()), HAL_ERR_PARAM for a bad rate or HAL_ERR_CLOCK on the
+ * degraded HSI clock (nothing started, the last period kept). Restarting resets the step
+ * count. */
+int hal_step_start(uint32_t rate_hz);
 
 /* Stop the step interrupt (an interrupt already running completes). */
 void hal_step_stop(void);

@@ -318,7 +318,7 @@ int main(int argc, char **argv)
     const char *why = "";
     int start_rc = sim_start(&s, &why);
     if (start_rc != 0) {
-        fprintf(stderr, "host-sim: ERR %02d %s\n", start_rc, why);
+        fprintf(stderr, "host-sim: ERR %02d %s\n", -start_rc, why);
         return 2;
     }
     static struct bench bench;

@@ -26,14 +26,14 @@ int adhesion_prepare(const struct adh_params *p, const struct plant_params *pp,
 {
     if (!(p->cell > 0.0f) || !(p->e_clean > 0.0f)) {
         *why = "track.cell and adhesion.e_clean must be > 0";
-        return -1;
+        return ERR_INVALID;
     }
     float reach = adhesion_reach_m(p, pp);
     for (int i = 0; i < p->n_stretch; i++) {
         if (p->stretch[i].x1 > reach) {
             *why = "a track stretch ends beyond the cells (4096 x track.cell from 1 car length "
                    "behind the start): longer cells or a shorter profile";
-            return -1;
+            return ERR_INVALID;
         }
     }
     struct adh_consts k = {0};

@@ -97,7 +97,7 @@ struct adh_axles {
 };
 
 /* Consts from the parameters and the car's geometry (wheelset k is 2 l2 or 2 l1 ... behind
- * wheelset 1). Returns 0, or -1 with *why when a stretch lies beyond the cells. */
+ * wheelset 1). Returns 0, or ERR_INVALID with *why when a stretch lies beyond the cells. */
 int adhesion_prepare(const struct adh_params *p, const struct plant_params *pp,
                      struct adh_consts *c, const char **why);
 /* The farthest track coordinate the cells reach, m (a stretch must end before it). */

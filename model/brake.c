@@ -17,7 +17,7 @@ int brake_prepare(const struct brake_params *p, float dt, struct brake_consts *c
 {
     if (!(dt > 0.0f) || !(p->tau_fill > 0.0f) || !(p->tau_vent > 0.0f) || !(p->t_dead >= 0.0f) ||
         !(p->p_max > 0.0f) || !(p->a_piston > 0.0f) || p->n_disk < 0 || !(p->r_disk > 0.0f)) {
-        return -1;
+        return ERR_INVALID;
     }
     float gain = p->mu_pad * p->lever * p->eta;
     float k, offset;
@@ -30,7 +30,7 @@ int brake_prepare(const struct brake_params *p, float dt, struct brake_consts *c
     }
     float f_max = p->p_max * k - offset;
     if (!(k > 0.0f) || !(f_max > 0.0f)) {
-        return -1; /* the return spring would beat the piston at every pressure */
+        return ERR_INVALID; /* the return spring would beat the piston at every pressure */
     }
     c->force_per_pa = k;
     c->force_offset = offset;

@@ -24,6 +24,8 @@
 
 #include <stdint.h>
 
+#include "model/status.h"
+
 #define BRAKE_MAX_CYL 4
 #define BRAKE_QUEUE 8 /* pending demand changes inside the dead time, per cylinder set */
 
@@ -66,7 +68,7 @@ struct brake_state {
     uint8_t head, count;
 };
 
-/* Returns -1 (consts untouched) for non-physical parameters. */
+/* Returns 0, or ERR_INVALID (consts untouched) for non-physical parameters. */
 int brake_prepare(const struct brake_params *p, float dt, struct brake_consts *c);
 void brake_reset(struct brake_state *s, float p_start);
 /* Advance the pressures of n_cyl cylinders by one step taken at step number `step`. */

@@ -170,16 +170,16 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     if (!(p->dt > 0.0f) || !(p->m_body > 0.0f) || !(p->m_bogie > 0.0f) || !(p->m_ws > 0.0f) ||
         !(p->i_body > 0.0f) || !(p->i_bogie > 0.0f) || !(p->i_ws > 0.0f) || !(p->g >= 0.0f) ||
         !(p->contact.v_reg > 0.0f) || !(p->contact.e_young > 0.0f)) {
-        return -1;
+        return ERR_INVALID;
     }
     for (int i = 0; i < PLANT_AXLES; i++) {
         if (!(p->r_wheel[i] > 0.0f)) {
-            return -1;
+            return ERR_INVALID;
         }
     }
     struct brake_consts bc;
     if (brake_prepare(&p->brake, p->dt, &bc) != 0) {
-        return -1;
+        return ERR_INVALID;
     }
     c->p = *p;
     c->brake = bc;

@@ -114,7 +114,7 @@ struct plant_inputs {
     enum valve_state valve[BRAKE_MAX_CYL]; /* dump valve state per cylinder */
 };
 
-/* Fill consts from params; returns 0, or -1 if the parameters are not physical
+/* Fill consts from params; returns 0, or ERR_INVALID if the parameters are not physical
  * (non-positive masses, steps, radii ...), leaving consts untouched. */
 int plant_prepare(const struct plant_params *p, struct plant_consts *c);
 

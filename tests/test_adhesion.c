@@ -152,7 +152,7 @@ int main(void)
     CHECK(adhesion_reach_m(&d.ap, &d.pp) > 4000.0f);
     d.ap.stretch[0].x1 = 5000.0f;
     struct adh_consts before = d.c;
-    CHECK(adhesion_prepare(&d.ap, &d.pp, &d.c, &why) == -1 && strlen(why) > 10);
+    CHECK(adhesion_prepare(&d.ap, &d.pp, &d.c, &why) == ERR_INVALID && strlen(why) > 10);
     CHECK(memcmp(&before, &d.c, sizeof before) == 0);
     return check_report("test_adhesion");
 }

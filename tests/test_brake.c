@@ -83,6 +83,6 @@ int main(void)
     /* Non-physical parameters are refused. */
     struct brake_params bad = *p;
     bad.f_spring = 1e6f;
-    CHECK(brake_prepare(&bad, dt, &c) == -1);
+    CHECK(brake_prepare(&bad, dt, &c) == ERR_INVALID);
     return check_report("test_brake");
 }

@@ -93,9 +93,9 @@ static bool start_run(uint32_t rate)
             sim_drive_edge(&sim, line, 0u, 1u);
         }
     }
-    uint32_t period = hal_step_start(rate);
+    int started = hal_step_start(rate);
     hal_crit_exit(c);
-    if (period == 0u) {
+    if (started != HAL_OK) {
         return false;
     }
     stepping = true;

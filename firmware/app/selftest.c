@@ -62,7 +62,7 @@ static void selftest_loop(void)
     loop_steps = 0u;
     loop_refused = 0u;
     loop_active = true;
-    if (hal_step_start(rate) == 0u) {
+    if (hal_step_start(rate) != HAL_OK) {
         loop_active = false;
         hal_bench_stop();
         cmd_error(&uart_out, ERR_STATE, "selftest loop: step timer refused: the clock is not at"

@@ -13,6 +13,7 @@
 
 #include "model/adhesion.h"
 #include "model/plant.h"
+#include "model/status.h"
 
 /* The emulator's top speed, km/h: train.v0's upper limit, and the speed the step's edge buffer
  * is sized for (sim_start), so no configuration can outrun the buffer. */
@@ -61,17 +62,8 @@ struct param_desc {
     const char *desc;
 };
 
-/* Error codes of the command language, shared by every reply. */
-enum wsp_err {
-    ERR_UNKNOWN_COMMAND = 1,
-    ERR_UNKNOWN_PARAM = 2,
-    ERR_BAD_VALUE = 3,
-    ERR_RANGE = 4,
-    ERR_BUSY = 5,    /* refused while a run is going */
-    ERR_SYNTAX = 6,  /* missing or extra arguments, bad line */
-    ERR_STATE = 7,   /* not possible in the current state */
-    ERR_INVALID = 8, /* parameter set rejected as a whole (non-physical combination) */
-};
+/* Errors: the command language's ERR_* codes of model/status.h (negative, `ERR nn` on the
+ * wire with nn = -code), with a reason in *why. */
 
 void config_defaults(struct wsp_config *cfg);
 
@@ -79,7 +71,7 @@ size_t param_count(void);
 const struct param_desc *param_at(size_t i);
 const struct param_desc *param_find(const char *name);
 
-/* Parse and store a value. Returns 0, or an enum wsp_err with a reason in *why; on error the
+/* Parse and store a value. Returns 0, or an ERR_* code with a reason in *why; on error the
  * configuration is unchanged. `running` refuses parameters without PARAM_LIVE. */
 int param_set(struct wsp_config *cfg, const char *name, const char *value, int running,
               const char **why);
@@ -87,7 +79,7 @@ int param_set(struct wsp_config *cfg, const char *name, const char *value, int r
 /* param_set in its parts, for a value parsed once and stored later (timed events) or stored
  * through the sim (sim_set_param): param_writable refuses (ERR_BUSY) a parameter without
  * PARAM_LIVE while running; param_parse checks the text against d's type and range into *pv
- * (0 or an enum wsp_err with *why); param_resolve is the name lookup and both checks, in
+ * (0 or an ERR_* code with *why); param_resolve is the name lookup and both checks, in
  * param_set's order; param_store writes a parsed value, which cannot fail. */
 struct param_value {
     const struct param_desc *d;
@@ -126,7 +118,7 @@ float config_brake_demand(const struct wsp_config *cfg, const struct plant_const
 /* The configuration as text, `NAME VALUE\n` for every parameter (the stored form of
  * firmware/emu/store.h): config_serialize returns the length written (0 if cap is too small);
  * config_deserialize validates every line on a copy and changes nothing unless all are
- * accepted (names this build does not know are skipped). 0 or an enum wsp_err with *why. */
+ * accepted (names this build does not know are skipped). 0 or an ERR_* code with *why. */
 size_t config_serialize(const struct wsp_config *cfg, char *buf, size_t cap);
 int config_deserialize(struct wsp_config *cfg, const char *text, size_t len, const char **why);
 
@@ -139,9 +131,8 @@ int config_deserialize(struct wsp_config *cfg, const char *text, size_t len, con
  * Integer parameters and arguments take the same numbers when they are whole (`100`,
  * `1e2`, `100.0`; `1.5` is NUM_NOT_WHOLE); whole values beyond 31 bits saturate to
  * +-2147483647, so a range check that ends below that refuses them. Deterministic on every
- * target (no strtod). Return NUM_OK (0) or a negative enum num_err; num_error() says why,
+ * target (no strtod). Return NUM_OK (0) or a negative NUM_* code (model/status.h); num_error() says why,
  * for ERR 03. */
-enum num_err { NUM_OK = 0, NUM_SYNTAX = -1, NUM_RANGE = -2, NUM_NOT_WHOLE = -3 };
 int parse_float(const char *s, float *out);
 int parse_int(const char *s, long *out);
 const char *num_error(int rc);

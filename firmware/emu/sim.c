@@ -48,30 +48,30 @@ static int car_check(const struct plant_params *p, const char **why)
     float d_max = 2.0f * r_max;
     if (!(2.0f * p->l2 > d_max)) {
         *why = "a bogie's wheels overlap: 2 car.l2 (wheelbase) must exceed the wheel diameter";
-        return -1;
+        return ERR_INVALID;
     }
     if (!(2.0f * (p->l1 - p->l2) > d_max)) {
         *why = "the bogies' inner wheelsets overlap: 2 (car.l1 - car.l2) must exceed the wheel"
                " diameter";
-        return -1;
+        return ERR_INVALID;
     }
     if (!(p->h_body > p->h_as && p->h_body > p->h_yd && p->h_body > p->h_tl)) {
         *why = "car.h_body must be above susp.h_as, susp.h_yd and susp.h_tl (the carbody rests"
                " on them)";
-        return -1;
+        return ERR_INVALID;
     }
     if (!(p->brake.r_disk < r_min)) {
         *why = "disk.radius must be below the wheel's rolling radius";
-        return -1;
+        return ERR_INVALID;
     }
     if (!(p->i_ws <= p->m_ws * r_max * r_max)) {
         *why = "wheelset.inertia exceeds car.m_wheelset x wheel radius^2 (more than all its"
                " mass at the rim)";
-        return -1;
+        return ERR_INVALID;
     }
     if (!(p->brake.a_piston * p->brake.p_max > p->brake.f_spring)) {
         *why = "brake.f_spring beats the piston: brake.a_piston x brake.p_max must exceed it";
-        return -1;
+        return ERR_INVALID;
     }
     return 0;
 }
@@ -213,7 +213,7 @@ int sim_step(struct sim *s)
     if (n < 0) {
         s->running = 0;
         s->finished = 1;
-        return -1;
+        return n;
     }
     s->n_edges = n;
     vdec_update(&s->dec, now);

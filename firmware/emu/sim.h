@@ -81,8 +81,8 @@ void sim_stop(struct sim *s);
  * model inputs follow at once, from the next step on. Every change of s->cfg while a run is
  * prepared must come through here. */
 void sim_set_param(struct sim *s, const struct param_value *pv);
-/* One model step of the running sim. Returns 0, or -1 if the tooth engine refused the step
- * (the run stops; cannot happen within the checked configuration). */
+/* One model step of the running sim. Returns 0, or the tooth engine's TOOTH_ERR_* if it
+ * refused the step (the run stops; cannot happen within the checked configuration). */
 int sim_step(struct sim *s);
 /* A drive-line edge (line 2v = hold of valve v, 2v+1 = vent) at a model tick. Inline: the
  * step drains every captured edge through it. */

@@ -18,8 +18,8 @@ int cmd_error(const struct cmd_out *out, int code, const char *reason)
     size_t n = 0;
     const char *head = "ERR ";
     while (*head) buf[n++] = *head++;
-    buf[n++] = (char)('0' + code / 10 % 10);
-    buf[n++] = (char)('0' + code % 10);
+    buf[n++] = (char)('0' - code / 10 % 10); /* code < 0: ERR nn with nn = -code */
+    buf[n++] = (char)('0' - code % 10);
     buf[n++] = ' ';
     while (*reason && n < sizeof buf - 2) buf[n++] = *reason++;
     buf[n++] = '\n';

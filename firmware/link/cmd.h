@@ -22,7 +22,8 @@ struct cmd_out {
     void *ctx;
 };
 
-/* Execute one line (without CR/LF). Returns 0 for OK or the enum wsp_err code replied. */
+/* Execute one line (without CR/LF). Returns 0 for OK or the ERR_* code replied (negative,
+ * model/status.h). */
 int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out);
 
 /* Timed events' commands resolved ahead of their time: `set NAME VALUE` and `fault ...` are

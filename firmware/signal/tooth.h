@@ -82,6 +82,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "model/status.h"
+
 #define TOOTH_ONE_REV ((int64_t)1 << 32) /* angle units per revolution */
 #define TOOTH_MAX_AXLES 4u
 #define TOOTH_MAX_OUTPUTS (2u * TOOTH_MAX_AXLES)
@@ -94,11 +96,7 @@
 #define TOOTH_MAX_STEP_TICKS ((uint64_t)1 << 24)
 #define TOOTH_JITTER_MAX ((uint32_t)1 << 24) /* ticks; 0.2 s at 84 MHz */
 
-/* Return codes (negative); a failing call changes nothing. */
-#define TOOTH_ERR_ARG (-1)      /* null pointer, bad output index, bad config or fault values */
-#define TOOTH_ERR_TIME (-2)     /* step end tick not after the previous one, or step too long */
-#define TOOTH_ERR_RANGE (-3)    /* an angle moved more than TOOTH_MAX_STEP_ANGLE in one step */
-#define TOOTH_ERR_CAPACITY (-4) /* edge array too small for this step (see tooth_step_need) */
+/* Return codes: TOOTH_ERR_* of model/status.h (negative); a failing call changes nothing. */
 
 struct tooth_config {
     uint32_t axles;                  /* 1..TOOTH_MAX_AXLES */

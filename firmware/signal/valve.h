@@ -46,6 +46,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "model/status.h"
+
 #define VDEC_MAX_VALVES 4u
 #define VDEC_MAX_LINES (2u * VDEC_MAX_VALVES)
 #define VDEC_LINE_HOLD(v) (2u * (v))
@@ -54,7 +56,8 @@
 #define VDEC_DEFAULT_T_OFF_US 2000u
 #define VDEC_MAX_FILTER_TICKS ((uint64_t)1 << 40) /* 3.6 h at 84 MHz; keeps sums in 64 bits */
 
-#define VDEC_ERR_ARG (-1) /* null pointer, bad line index or bad config; nothing changed */
+/* Return code: VDEC_ERR_ARG of model/status.h (null pointer, bad line index or bad config;
+ * nothing changed). */
 
 enum vdec_state { VDEC_FILL = 0, VDEC_HOLD = 1, VDEC_VENT = 2, VDEC_FAULT = 3 };
 

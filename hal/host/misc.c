@@ -37,5 +37,5 @@ int hal_semihost_cmdline(char *buf, size_t size)
     if (size > 0u) {
         buf[0] = '\0';
     }
-    return -1;
+    return HAL_ERR_IO;
 }

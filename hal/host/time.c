@@ -9,16 +9,16 @@ static uint32_t step_period;
 static uint32_t step_count;
 static bool step_running;
 
-uint32_t hal_step_start(uint32_t rate_hz)
+int hal_step_start(uint32_t rate_hz)
 {
     if (rate_hz < HAL_STEP_RATE_MIN_HZ || rate_hz > HAL_STEP_RATE_MAX_HZ ||
         HAL_TICK_HZ % rate_hz != 0u) {
-        return 0u;
+        return HAL_ERR_PARAM;
     }
     step_period = HAL_TICK_HZ / rate_hz;
     step_count = 0u;
     step_running = true;
-    return step_period;
+    return HAL_OK;
 }
 
 void hal_step_stop(void) { step_running = false; }

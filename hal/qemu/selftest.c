@@ -119,8 +119,9 @@ static void wait_calls(uint32_t n)
 static void test_step(uint32_t rate, uint32_t expect_ns)
 {
     isr_calls = 0u;
-    uint32_t period = hal_step_start(rate);
-    check(period == HAL_TICK_HZ / rate, "step start returns the period in ticks");
+    check(hal_step_start(rate) == HAL_OK, "step start accepts the rate");
+    uint32_t period = hal_step_period_ticks();
+    check(period == HAL_TICK_HZ / rate, "step period in ticks");
     wait_calls(STAMPS);
     hal_step_stop();
     uint32_t lo = 0xFFFFFFFFu, hi = 0u;
@@ -147,9 +148,9 @@ static void test_step(uint32_t rate, uint32_t expect_ns)
 static void test_time_base(void)
 {
     say("time base\n");
-    check(hal_step_start(7u) == 0u, "rate below the minimum refused");
-    check(hal_step_start(9000u) == 0u, "rate not dividing 84 MHz refused");
-    check(hal_step_start(60000u) == 0u, "rate above the maximum refused");
+    check(hal_step_start(7u) == HAL_ERR_PARAM, "rate below the minimum refused");
+    check(hal_step_start(9000u) == HAL_ERR_PARAM, "rate not dividing 84 MHz refused");
+    check(hal_step_start(60000u) == HAL_ERR_PARAM, "rate above the maximum refused");
     test_step(10000u, 100000u);
     test_step(20000u, 50000u);
 

@@ -5,6 +5,7 @@
 #include <stdint.h>
 
 #include "hal/hal_semihost.h"
+#include "hal/hal_status.h"
 
 #define SYS_WRITE0 0x04
 #define SYS_GET_CMDLINE 0x15
@@ -37,7 +38,7 @@ void hal_semihost_exit(int status)
 int hal_semihost_cmdline(char *buf, size_t size)
 {
     if (size == 0u) {
-        return -1;
+        return HAL_ERR_PARAM;
     }
     struct {
         char *buf;
@@ -45,7 +46,7 @@ int hal_semihost_cmdline(char *buf, size_t size)
     } block = { buf, (int)size };
     if (semihost_call(SYS_GET_CMDLINE, &block) != 0) {
         buf[0] = '\0';
-        return -1;
+        return HAL_ERR_IO;
     }
     /* QEMU passes "<kernel file> <-append text>": drop the program name. */
     int i = 0;

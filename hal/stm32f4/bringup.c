@@ -137,8 +137,9 @@ int main(void)
     put_x(hal_reset_flags());
     put(rc == HAL_OK ? "\r\n" : " (degraded clock: no step)\r\n");
     report_fault();
-    uint32_t period = hal_step_start(HAL_STEP_RATE_DEFAULT_HZ);
-    put("step period ");
+    int started = hal_step_start(HAL_STEP_RATE_DEFAULT_HZ);
+    uint32_t period = hal_step_period_ticks();
+    put(started == HAL_OK ? "step period " : "step refused, period ");
     put_u(period);
     put(" ticks, pulse latency ");
     put_u(hal_pulse_latency_ticks());

@@ -37,11 +37,14 @@ void stm32f4_idle_tick_start(void)
 
 bool stm32f4_step_running(void) { return step_on; }
 
-uint32_t hal_step_start(uint32_t rate_hz)
+int hal_step_start(uint32_t rate_hz)
 {
     if (rate_hz < HAL_STEP_RATE_MIN_HZ || rate_hz > HAL_STEP_RATE_MAX_HZ ||
-        HAL_TICK_HZ % rate_hz != 0u || !stm32f4_step_clock_ok()) {
-        return 0u;
+        HAL_TICK_HZ % rate_hz != 0u) {
+        return HAL_ERR_PARAM;
+    }
+    if (!stm32f4_step_clock_ok()) {
+        return HAL_ERR_CLOCK;
     }
     uint32_t period = HAL_TICK_HZ / rate_hz;
     uint32_t cycles_per_tick = hal_clock_info()->sysclk_hz / HAL_TICK_HZ;
@@ -55,7 +58,7 @@ uint32_t hal_step_start(uint32_t rate_hz)
     stm32f4_step_epoch();
     systick_run(cycles_per_tick * period - 1u);
     hal_crit_exit(c);
-    return period;
+    return HAL_OK;
 }
 
 void hal_step_stop(void)

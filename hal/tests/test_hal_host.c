@@ -69,8 +69,8 @@ int main(void)
     CHECK(hal_nvm_load(back, sizeof back, &len) == HAL_OK && len == 77u);
 
     CHECK(!hal_host_step());                       /* not started */
-    CHECK(hal_step_start(9000u) == 0u);
-    CHECK(hal_step_start(10000u) == 8400u);
+    CHECK(hal_step_start(9000u) == HAL_ERR_PARAM);
+    CHECK(hal_step_start(10000u) == HAL_OK && hal_step_period_ticks() == 8400u);
     for (unsigned i = 0; i < 25u; i++) {
         CHECK(hal_host_step());
     }
