@@ -84,7 +84,7 @@ int main(void)
     int kinds = 0;
     for (int i = 0; table[i].line; i++) {
         const char *reply = exec(table[i].line);
-        char want[16];
+        char want[24]; /* "ERR %02d " of any int */
         snprintf(want, sizeof want, "ERR %02d ", -table[i].code);
         int ok = strncmp(reply, want, 7) == 0 && strchr(reply, '\n') == reply + strlen(reply) - 1;
         if (!ok) printf("line %d %.40s -> %s", i, table[i].line, reply);
@@ -356,7 +356,7 @@ int main(void)
         outlen = 0;
         outbuf[0] = '\0';
         int rc = scenario_line(&sc, &s, timed[i].line, &out);
-        char want[16];
+        char want[24]; /* "ERR %02d " of any int */
         snprintf(want, sizeof want, "ERR %02d ", -timed[i].code);
         int ok = rc == timed[i].code && strncmp(outbuf, want, 7) == 0 &&
                  strncmp(outbuf + 7, timed[i].reason, strlen(timed[i].reason)) == 0;
