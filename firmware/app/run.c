@@ -151,12 +151,12 @@ static bool start_run(uint32_t rate)
     hal_crit_t lk = hal_lock_enter();     /* the first step waits for the priming */
     hal_crit_t c = hal_crit_enter();
     pins_capture_start(&sim);
-    uint32_t period = hal_step_start(rate);
+    int started = hal_step_start(rate);
     hal_crit_exit(c);
     open_now = pins_prime(&sim);          /* at the epoch, the step held off by the lock */
     open_want = open_now;
     hal_lock_exit(lk);
-    if (period == 0u) {
+    if (started != HAL_OK) {
         return false;
     }
     stepping = true;
