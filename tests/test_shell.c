@@ -2,7 +2,9 @@
  * and mixed, also split across reads; backspace/DEL; the length limit exactly at
  * CMD_LINE_MAX; non-printable bytes; binary garbage. Each discarded line gets exactly one
  * ERR 06 reply, changes nothing (the whole `params` listing is compared), and the next line
- * works. */
+ * works. Bytes lost in reception (shell_lost: where the UART driver reports a gap) refuse the
+ * line they fall in with one ERR at once and discard it to its end, so no line spliced from
+ * two pieces is executed; a platform's own line executor (sh.exec) gets every line. */
 #include <string.h>
 
 #include "firmware/link/shell.h"
@@ -64,6 +66,18 @@ static int count_lines(const char *text, const char *prefix)
 }
 
 static char before[8192], after[8192];
+
+/* A platform's own executor: counts the lines it is given. */
+static int execs;
+static char last_exec[CMD_LINE_MAX + 1];
+static int exec_count(struct sim *sim, const char *text, const struct cmd_out *o)
+{
+    (void)sim;
+    (void)o;
+    execs++;
+    strcpy(last_exec, text);
+    return 0;
+}
 
 static void params(char *dst)
 {
@@ -174,6 +188,55 @@ int main(void)
     params(after);
     CHECK(strcmp(before, after) == 0);
     CHECK(feeds("get train.v0\n") == 1 && strcmp(outbuf, "OK train.v0 65 km/h\n") == 0);
+
+    /* ---- bytes lost in reception ------------------------------------------------------- */
+    static const char lost_err[] = "ERR 06 bytes lost in reception (receive overflow or line "
+                                   "error): line refused; resend what has no reply\n";
+    params(before);
+    /* "set train.v0 1" | lost | "2.4\n": the splice "set train.v0 12.4" would be valid */
+    CHECK(feeds("set train.v0 1") == 0 && outlen == 0);
+    outlen = 0;
+    shell_lost(&sh, &out);
+    CHECK(strcmp(outbuf, lost_err) == 0);       /* refused at once */
+    CHECK(sh.lines_lost == 1u);
+    CHECK(feeds("2.4\n") == 0 && outlen == 0);  /* the rest of the line: no second reply */
+    params(after);
+    CHECK(strcmp(before, after) == 0);
+    CHECK(feeds("get train.v0\n") == 1 && strcmp(outbuf, "OK train.v0 65 km/h\n") == 0);
+    /* two losses in one line: one reply; the CR before the loss does not pair with a LF
+     * after it (that LF ends the damaged line, the next line runs) */
+    feeds("set train.v0 3");
+    outlen = 0;
+    shell_lost(&sh, &out);
+    shell_lost(&sh, &out);
+    CHECK(count_lines(outbuf, "ERR 06") == 1 && sh.lines_lost == 2u);
+    CHECK(feeds("0\r") == 0 && outlen == 0);
+    outlen = 0;
+    shell_lost(&sh, &out);                      /* lost right after a line end */
+    CHECK(sh.lines_lost == 3u && count_lines(outbuf, "ERR 06") == 1);
+    CHECK(feeds("\nget train.v0\n") == 1 && strcmp(outbuf, "OK train.v0 65 km/h\n") == 0);
+    /* a loss on an empty line still answers (whole lines may have vanished in it), and
+     * characters after it up to the line end are not executed */
+    outlen = 0;
+    shell_lost(&sh, &out);
+    CHECK(strcmp(outbuf, lost_err) == 0);
+    CHECK(feeds("set train.v0 99\n") == 0 && outlen == 0);
+    params(after);
+    CHECK(strcmp(before, after) == 0);
+    /* backspaces and overlong text after the loss do not revive the line */
+    outlen = 0;
+    shell_lost(&sh, &out);
+    memset(line, 'x', CMD_LINE_MAX + 5);
+    line[CMD_LINE_MAX + 5] = '\b';
+    line[CMD_LINE_MAX + 6] = '\n';
+    CHECK(feed(line, CMD_LINE_MAX + 7) == 0 && outlen == 0);
+    CHECK(feeds("get train.v0\n") == 1 && strcmp(outbuf, "OK train.v0 65 km/h\n") == 0);
+
+    /* ---- the platform's executor --------------------------------------------------------- */
+    sh.exec = exec_count;
+    CHECK(feeds("anything at all\r\nversion\n") == 2 && execs == 2 &&
+          strcmp(last_exec, "version") == 0 && outlen == 0);
+    sh.exec = cmd_exec;
 
     /* ---- refused lines change nothing ---------------------------------------------------- */
     params(before);

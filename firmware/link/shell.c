@@ -6,6 +6,9 @@ void shell_init(struct shell *sh)
     sh->too_long = 0;
     sh->bad_byte = 0;
     sh->after_cr = 0;
+    sh->lost = 0;
+    sh->exec = cmd_exec;
+    sh->lines_lost = 0;
     sh->line[0] = '\0';
 }
 
@@ -37,7 +40,18 @@ enum shell_event shell_feed(struct shell *sh, uint8_t byte)
         return SHELL_NONE; /* the LF of a CRLF */
     }
     if (byte == '\r' || byte == '\n') {
+        if (sh->lost) {
+            sh->lost = 0;                 /* already refused by shell_lost() */
+            sh->too_long = 0;
+            sh->bad_byte = 0;
+            sh->len = 0;
+            sh->line[0] = '\0';
+            return SHELL_NONE;
+        }
         return end_line(sh);
+    }
+    if (sh->lost) {
+        return SHELL_NONE;
     }
     if (byte == 0x08 || byte == 0x7f) {
         if (sh->len > 0 && !sh->too_long) sh->len--;
@@ -65,7 +79,7 @@ int shell_input(struct shell *sh, struct sim *s, const uint8_t *bytes, size_t n,
     for (size_t i = 0; i < n; i++) {
         switch (shell_feed(sh, bytes[i])) {
         case SHELL_LINE:
-            cmd_exec(s, sh->line, out);
+            sh->exec(s, sh->line, out);
             lines++;
             break;
         case SHELL_TOO_LONG:
@@ -81,4 +95,19 @@ int shell_input(struct shell *sh, struct sim *s, const uint8_t *bytes, size_t n,
         }
     }
     return lines;
+}
+
+void shell_lost(struct shell *sh, const struct cmd_out *out)
+{
+    /* A byte after the loss is never the LF of a CR before it: the CRLF state starts over. */
+    sh->after_cr = 0;
+    if (sh->lost) {
+        return;
+    }
+    sh->lost = 1;
+    if (sh->lines_lost < UINT32_MAX) {
+        sh->lines_lost++;
+    }
+    cmd_error(out, ERR_SYNTAX, "bytes lost in reception (receive overflow or line error):"
+                               " line refused; resend what has no reply");
 }
