@@ -4,14 +4,18 @@
  * A write that does not fit entirely is dropped entirely (a telemetry line is never cut), and
  * its bytes are counted. Safe from any context (main loop and step interrupt).
  * RX: the RXNE interrupt fills an RX ring; bytes arriving with the ring full are dropped and
- * counted, as are hardware overruns.
- * QEMU: the USART model has no TXE interrupt and an infinitely fast transmitter, so queued
- * bytes are written out at once (a write fails only if it is larger than the ring).
+ * counted, as are hardware overruns and bytes received with a framing or noise error (not
+ * delivered). Where bytes were lost the stream has a gap: hal_uart_read() stops before it and
+ * hal_uart_rx_gap() reports it once, so the reader knows the line it falls in is damaged.
+ * QEMU: the USART model has no TXE interrupt and takes every write at once; the platform
+ * paces the ring's bytes out at the configured baud rate (hal/qemu/uart_pace.c), so the link
+ * carries what the board's does.
  * Host: writes go synchronously to a file descriptor and are never dropped (batch output must
  * be deterministic); reads poll a descriptor (hal/host/hal_host.h). */
 #ifndef WSP_HAL_UART_H
 #define WSP_HAL_UART_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -23,7 +27,7 @@ typedef struct {
     uint32_t tx_dropped;     /* bytes refused by hal_uart_write() */
     uint32_t rx_dropped;     /* bytes lost: RX ring full */
     uint32_t rx_overrun;     /* hardware overruns (ORE: the interrupt came too late) */
-    uint32_t rx_errors;      /* framing / noise / parity errors (the byte is still delivered) */
+    uint32_t rx_errors;      /* framing / noise / parity errors (the byte is not delivered) */
 } hal_uart_stats_t;
 
 /* (Re)configure the UART at baud (8N1); hal_init() already did it at 115200. Clears rings. */
@@ -32,8 +36,13 @@ int hal_uart_init(uint32_t baud);
 /* Queue n bytes; returns n, or 0 (nothing queued, n counted as dropped) if they do not fit. */
 size_t hal_uart_write(const void *data, size_t n);
 
-/* Copy up to n received bytes into buf; returns how many (0 if none). Never blocks. */
+/* Copy up to n received bytes into buf; returns how many (0 if none). Never blocks. Stops
+ * before a gap (bytes lost there): see hal_uart_rx_gap(). */
 size_t hal_uart_read(void *buf, size_t n);
+
+/* True, once, if bytes were lost right after the last byte hal_uart_read() returned (ring
+ * full, receiver overrun, a damaged byte); the next read continues after the gap. */
+bool hal_uart_rx_gap(void);
 
 /* Free space in the TX ring, in bytes. */
 size_t hal_uart_tx_free(void);

@@ -49,6 +49,7 @@
 #define APP_REPLY_CAP 1024u
 
 extern struct sim sim;
+extern struct shell shell;         /* the link's line assembly (main.c) */
 extern struct scenario events;     /* `at T COMMAND`: run by the step, at every run */
 
 /* ---- step statistics: written by the step, read by the main loop with interrupts masked -- */
@@ -113,6 +114,12 @@ extern uint32_t loop_refused;
 /* One whole line to the UART, waiting (main loop, outside any critical section) for room.
  * Returns false if the UART refused it (all or nothing; the HAL counts the bytes). */
 bool uart_put(const char *p, size_t n);
+/* An information line from the step ('#', ending in '\n'): queued for the main loop, which
+ * sends it with send_info(); counted in info_drops if the queue is full. */
+#define APP_INFO_MAX (CMD_LINE_MAX + 16u)
+void info_put(const char *p, size_t n);
+void send_info(void);
+extern uint32_t info_drops;
 extern bool tlm_after_reply;   /* `run`: its OK goes out before the t = 0 telemetry line */
 /* A reply line (lineout.h's sink); a telemetry line already due goes first, so lines keep
  * their order. False if the UART did not take it whole: lineout counts it as dropped. */

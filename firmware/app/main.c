@@ -19,7 +19,7 @@
 #include "firmware/app/app.h"
 
 struct sim sim;
-static struct shell shell;
+struct shell shell;
 struct scenario events;     /* `at T COMMAND`: run by the step, at every run */
 
 /* ---- command dispatch --------------------------------------------------------------------- */
@@ -95,21 +95,13 @@ static void exec_line(const char *line)
     }
 }
 
-static void input_byte(uint8_t byte)
+/* The shell's line executor (shell.h): every command line through exec_line(). */
+static int shell_exec(struct sim *s, const char *line, const struct cmd_out *out)
 {
-    switch (shell_feed(&shell, byte)) {
-    case SHELL_LINE:
-        exec_line(shell.line);
-        break;
-    case SHELL_TOO_LONG:
-        cmd_error(&uart_out, ERR_SYNTAX, "line too long");
-        break;
-    case SHELL_BAD_BYTE:
-        cmd_error(&uart_out, ERR_SYNTAX, "non-printable character");
-        break;
-    case SHELL_NONE:
-        break;
-    }
+    (void)s;
+    (void)out;
+    exec_line(line);
+    return 0;
 }
 
 /* ---- boot --------------------------------------------------------------------------------- */
@@ -188,6 +180,7 @@ int main(void)
     sim_init(&sim);
     lineout_init(&reply, uart_line, NULL, &sim.reply_drops);
     shell_init(&shell);
+    shell.exec = shell_exec;
     scenario_init(&events);
     report_reset_and_fault();
     report_clock(init_rc);
@@ -207,13 +200,15 @@ int main(void)
          * the WFI at least every 10 ms, so the kick below runs while nothing else happens. */
         hal_crit_t c = hal_crit_enter();
         size_t n = hal_uart_read(rx, sizeof rx);
-        if (n == 0u && !snap_full && !(stepping && !run_active())) {
+        bool gap = n < sizeof rx && hal_uart_rx_gap();   /* bytes lost after these */
+        if (n == 0u && !gap && !snap_full && !(stepping && !run_active())) {
             hal_idle();
         }
         hal_crit_exit(c);
         send_telemetry();
-        for (size_t i = 0; i < n; i++) {
-            input_byte(rx[i]);
+        (void)shell_input(&shell, &sim, rx, n, &uart_out);
+        if (gap) {
+            shell_lost(&shell, &uart_out);
         }
         if (stepping && !run_active()) {
             stop_stepping();

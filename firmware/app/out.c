@@ -12,15 +12,70 @@
 /* ---- output ------------------------------------------------------------------------------- */
 
 /* One whole line to the UART, waiting (main loop, outside any critical section) for room.
- * Returns false if the UART refused it (all or nothing; the HAL counts the bytes). */
+ * Returns false if the UART refused it (all or nothing; the HAL counts the bytes). The room
+ * is checked and taken under the lock, so nothing the step writes can take it in between. */
 bool uart_put(const char *p, size_t n)
 {
     uint32_t t0 = hal_cycles();
     uint32_t limit = hal_cycles_hz() / 1000u * APP_TX_WAIT_MS;
-    while (hal_uart_tx_free() < n && hal_cycles() - t0 < limit) {
+    do {
+        hal_crit_t c = hal_lock_enter();
+        if (hal_uart_tx_free() >= n) {
+            bool ok = hal_uart_write(p, n) == n;
+            hal_lock_exit(c);
+            return ok;
+        }
+        hal_lock_exit(c);
+        /* Sleep until an interrupt (the board's TXE, the step, the idle tick: each may have
+         * made room), checked with every interrupt masked so none is missed in between; the
+         * receive interrupt meanwhile keeps taking bytes. */
+        c = hal_crit_enter();
+        if (hal_uart_tx_free() < n) {
+            hal_idle();
+        }
+        hal_crit_exit(c);
         hal_wdg_kick();
+    } while (hal_cycles() - t0 < limit);
+    return hal_uart_write(p, n) == n;    /* the transmitter is stuck: refused and counted */
+}
+
+/* Information lines of the step (a timed event refused): the step cannot wait for the UART,
+ * so they wait here and the main loop sends them (send_info(), before each reply and in
+ * every pass of the loop; never before `OK run`). One that finds the queue full is counted
+ * in info_drops. */
+#define INFO_LINES 4u
+static char info_text[INFO_LINES][APP_INFO_MAX];
+static size_t info_len[INFO_LINES];
+static volatile uint32_t info_head, info_tail;
+uint32_t info_drops;
+
+void info_put(const char *p, size_t n)
+{
+    if (info_head - info_tail >= INFO_LINES) {
+        info_drops = info_drops + 1u;
+        return;
     }
-    return hal_uart_write(p, n) == n;
+    uint32_t i = info_head % INFO_LINES;
+    n = n < APP_INFO_MAX ? n : APP_INFO_MAX;
+    memcpy(info_text[i], p, n);
+    if (info_text[i][n - 1u] != '\n') {
+        info_text[i][n - 1u] = '\n';   /* a line cut to the slot still ends as one */
+    }
+    info_len[i] = n;
+    __asm__ volatile("" ::: "memory");  /* the slot before the index that publishes it */
+    info_head = info_head + 1u;
+}
+
+void send_info(void)
+{
+    while (info_tail != info_head) {
+        uint32_t i = info_tail % INFO_LINES;
+        if (!uart_put(info_text[i], info_len[i])) {
+            info_drops = info_drops + 1u;
+        }
+        __asm__ volatile("" ::: "memory");
+        info_tail = info_tail + 1u;
+    }
 }
 
 bool tlm_after_reply;   /* `run`: its OK goes out before the t = 0 telemetry line */

@@ -174,7 +174,7 @@ void telemetry(struct sim *s)
 }
 
 /* Replies of timed events (in the step): OK dropped, an ERR reported as one '#' line (an
- * error reply is always one write starting with ERR: cmd.h). */
+ * error reply is always one write starting with ERR: cmd.h), queued for the main loop. */
 static void event_write(void *ctx, const char *text, size_t n)
 {
     static const char prefix[] = "# at: ";
@@ -182,11 +182,11 @@ static void event_write(void *ctx, const char *text, size_t n)
     if (n < 3u || memcmp(text, "ERR", 3u) != 0) {
         return;
     }
-    char line[sizeof prefix + CMD_LINE_MAX];
-    n = n < CMD_LINE_MAX ? n : CMD_LINE_MAX;
+    char line[APP_INFO_MAX];
+    n = n < sizeof line - (sizeof prefix - 1u) ? n : sizeof line - (sizeof prefix - 1u);
     memcpy(line, prefix, sizeof prefix - 1u);
     memcpy(line + sizeof prefix - 1u, text, n);
-    (void)hal_uart_write(line, sizeof prefix - 1u + n);   /* one write: stays whole */
+    info_put(line, sizeof prefix - 1u + n);
 }
 
 static const struct cmd_out event_out = {event_write, NULL};
@@ -277,6 +277,7 @@ void app_step_irq(void)
  * the step found the snapshot busy. */
 void send_telemetry(void)
 {
+    send_info();                          /* the step's '#' lines first: they are older */
     if (snap_full) {
         size_t n = tlm_format(&snap, snap_seq, snap_extra, tlm_buf, sizeof tlm_buf);
         snap_full = false;                /* the snapshot is free once formatted */

@@ -63,6 +63,9 @@ size_t hal_uart_read(void *buf, size_t n)
     return r > 0 ? (size_t)r : 0u;
 }
 
+/* A descriptor loses nothing. */
+bool hal_uart_rx_gap(void) { return false; }
+
 size_t hal_uart_tx_free(void) { return HAL_UART_TX_RING; }
 int hal_uart_flush(uint32_t timeout_ms)
 {

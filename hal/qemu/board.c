@@ -34,9 +34,6 @@ int hal_init(void)
     return HAL_OK;
 }
 
-/* QEMU 7.2's USART raises no TXE interrupt and takes every DR write at once: drain now. */
-void stm32f4_uart_tx_start(void) { stm32f4_uart_tx_poll(); }
-
 const hal_clock_info_t *hal_clock_info(void) { return &qemu_clock; }
 uint32_t hal_reset_flags(void) { return reset_flags; }
 const char *hal_platform(void) { return "qemu"; }

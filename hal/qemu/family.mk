@@ -31,7 +31,8 @@ QEMU_UNIT_TIMEOUT ?= 120
 QEMU_SELFTEST_TIMEOUT ?= 60
 
 HAL_QEMU_SRCS := $(HAL_CORTEX_SRCS) hal/qemu/board.c hal/qemu/time.c hal/qemu/nvm.c \
-                 hal/qemu/wdg.c hal/qemu/reset.c hal/qemu/semihost.c hal/qemu/fault_report.c hal/common/vpin.c
+                 hal/qemu/wdg.c hal/qemu/reset.c hal/qemu/semihost.c hal/qemu/fault_report.c hal/common/vpin.c \
+                 hal/qemu/uart_pace.c
 # what a unit-test image needs besides its own sources: startup, fault report, semihosting
 HAL_QEMU_TEST_SRCS := hal/stm32f4/startup.c hal/stm32f4/fault.c hal/qemu/fault_report.c hal/qemu/reset.c \
                       hal/qemu/semihost.c hal/common/crc32.c hal/common/fault_name.c

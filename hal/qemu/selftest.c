@@ -333,22 +333,41 @@ static void test_uart_tx(void)
     static const char line[] = "#fill-fill-fill-fill-fill-fill-fill-fill-fill-fill-fill-fill\r\n";
     static char big[HAL_UART_TX_RING + 1u];
     hal_uart_stats_t us;
+    (void)hal_uart_flush(1000u);
     hal_uart_stats(&us);
     uint32_t dropped0 = us.tx_dropped;
     unsigned lines = 0u;
-    /* QEMU takes each byte at once, so even with interrupts masked nothing piles up. */
+    /* The platform paces TX at 115200 baud (hal/qemu/uart_pace.c): with interrupts masked
+     * the ring takes what fits and refuses the rest, each line whole. */
+    uint32_t t0 = hal_cycles();
     hal_crit_t c = hal_crit_enter();
     for (unsigned i = 0; i < 100u; i++) {
         lines += hal_uart_write(line, sizeof line - 1u) == sizeof line - 1u ? 1u : 0u;
     }
     hal_crit_exit(c);
-    check(lines == 100u, "100 lines written with interrupts masked (QEMU: synchronous TX)");
+    say_u("  lines taken of 100: ", lines);
+    say("\n");
+    check(lines >= HAL_UART_TX_RING / (sizeof line - 1u) && lines < 100u,
+          "the ring takes what fits, the rest is refused (QEMU: TX at the baud rate)");
+    hal_uart_stats(&us);
+    check(us.tx_dropped == dropped0 + (100u - lines) * (sizeof line - 1u), "refused bytes counted");
     memset(big, '#', sizeof big);
     check(hal_uart_write(big, sizeof big) == 0u, "a write larger than the ring is refused");
-    hal_uart_stats(&us);
-    check(us.tx_dropped == dropped0 + sizeof big, "refused bytes counted");
     check(hal_uart_flush(1000u) == HAL_OK, "flush");
+    /* Under -icount TIM2 counts emulated ns exactly: the last byte starts (bytes - 1) frames
+     * after the first, a frame being 10 bits at 42 MHz / BRR 365 = 86904.76 ns; the poll loop
+     * adds well under 100 us. */
+    uint32_t t = hal_cycles() - t0;
+    uint64_t bytes = (uint64_t)lines * (sizeof line - 1u);
+    uint64_t want = (bytes - 1u) * 3650000000000ull / 42000000u;
+    say_u("  drain ns: ", t);
+    say_u(", expected from ", (uint32_t)want);
+    say("\n");
+    check(t >= want && t < want + 100000u, "bytes leave at 115200 baud on the emulated clock");
     check(hal_uart_tx_free() == HAL_UART_TX_RING, "ring empty");
+    hal_uart_stats(&us);
+    check(us.tx_dropped == dropped0 + (100u - lines) * (sizeof line - 1u) + sizeof big,
+          "the big write counted");
 }
 
 static void test_uart_echo(void)

@@ -86,6 +86,7 @@ static __attribute__((noreturn)) void expire(void)
 void stm32f4_tick_hook(void)
 {
     hal_qemu_uptime_tick();
+    stm32f4_uart_tx_poll();              /* the paced transmitter (uart_pace.c) */
     if (timeout_ns == 0u) {
         return;
     }

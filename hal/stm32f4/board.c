@@ -32,8 +32,11 @@ int hal_init(void)
     return clock_info.source == HAL_CLOCK_HSI ? HAL_ERR_CLOCK : HAL_OK;
 }
 
-/* The TXE interrupt drains the ring at the line rate (uart.c). */
+/* The TXE interrupt drains the ring at the line rate (uart.c): TXE is the pace. */
 void stm32f4_uart_tx_start(void) { stm32f4_uart_tx_irq_on(); }
+void stm32f4_uart_tx_rate(uint32_t brr, uint32_t pclk) { (void)brr; (void)pclk; }
+void stm32f4_uart_tx_wake(void) {}
+bool stm32f4_uart_tx_slot(void) { return true; }
 
 const hal_clock_info_t *hal_clock_info(void) { return stm32f4_clock(); }
 uint32_t hal_reset_flags(void) { return reset_flags; }

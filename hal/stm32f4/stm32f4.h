@@ -42,6 +42,13 @@ bool stm32f4_step_clock_ok(void);
 void stm32f4_uart_tx_poll(void);
 void stm32f4_uart_tx_start(void);
 void stm32f4_uart_tx_irq_on(void);           /* TXE interrupt on (board) */
+/* The transmitter's pace, defined by the platform. tx_rate: at init, the line runs at
+ * pclk / brr baud. tx_wake: a write into an empty TX ring (the line may have been idle).
+ * tx_slot: whether the byte DR would take now may leave now, and if so take its frame time
+ * (board: always, TXE paces the line; QEMU: once the previous byte's 10 bits have passed). */
+void stm32f4_uart_tx_rate(uint32_t brr, uint32_t pclk);
+void stm32f4_uart_tx_wake(void);
+bool stm32f4_uart_tx_slot(void);
 
 /* Board only (reset.c): HAL_RESET_* causes from an RCC_CSR value. */
 uint32_t stm32f4_reset_cause(uint32_t csr);

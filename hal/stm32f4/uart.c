@@ -4,8 +4,10 @@
  * both. TX is started through stm32f4_uart_tx_start(), which the platform defines: the board
  * enables the TXE interrupt, which drains the ring at the line rate; QEMU 7.2's USART model
  * never raises a TXE interrupt (measured: queued bytes only left when an RX interrupt
- * happened to run the handler) but accepts every DR write at once, so QEMU drains the ring
- * synchronously. Pins are set up by pins.c (board). */
+ * happened to run the handler) and accepts every DR write at once, so QEMU drains the ring
+ * by polling, one byte per frame time of the configured baud rate on its emulated clock
+ * (stm32f4_uart_tx_slot(): hal/qemu/uart_pace.c), so the link has the board's throughput.
+ * Pins are set up by pins.c (board). */
 #include "hal/common/ring.h"
 #include "hal/hal_board.h"
 #include "hal/hal_crit.h"
@@ -32,12 +34,18 @@ static uint8_t rx_buf[HAL_UART_RX_RING];
 static hal_ring_t tx_ring;
 static hal_ring_t rx_ring;
 static hal_uart_stats_t uart_stats;
+/* Gaps in the received stream: bit i set = bytes were lost just before RX slot i; gap_next =
+ * lost after the last byte stored (marked on the next one, or reported with the ring empty). */
+static uint32_t rx_gap_bits[HAL_UART_RX_RING / 32u];
+static volatile bool gap_next;
+
+static bool gap_at(uint32_t slot) { return (rx_gap_bits[slot / 32u] >> (slot % 32u)) & 1u; }
 
 /* Move bytes from the ring to DR while the transmitter takes them (call with interrupts
  * masked, or from the USART interrupt). */
 void stm32f4_uart_tx_poll(void)
 {
-    while (hal_ring_count(&tx_ring) != 0u && (LINK->SR & USART_SR_TXE)) {
+    while (hal_ring_count(&tx_ring) != 0u && (LINK->SR & USART_SR_TXE) && stm32f4_uart_tx_slot()) {
         LINK->DR = tx_buf[hal_ring_rd(&tx_ring)];
         hal_ring_pop(&tx_ring, 1u);
     }
@@ -60,7 +68,12 @@ int hal_uart_init(uint32_t baud)
     hal_ring_init(&tx_ring, HAL_UART_TX_RING);
     hal_ring_init(&rx_ring, HAL_UART_RX_RING);
     uart_stats = (hal_uart_stats_t){ 0u, 0u, 0u, 0u };
+    for (unsigned i = 0; i < HAL_UART_RX_RING / 32u; i++) {
+        rx_gap_bits[i] = 0u;
+    }
+    gap_next = false;
     LINK->BRR = brr;
+    stm32f4_uart_tx_rate(brr, pclk);
     LINK->CR2 = 0u;                    /* 1 stop bit */
     LINK->CR3 = 0u;
     LINK->CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE; /* 8N1 */
@@ -71,6 +84,9 @@ int hal_uart_init(uint32_t baud)
 size_t hal_uart_write(const void *data, size_t n)
 {
     hal_crit_t c = hal_lock_enter();     /* several producers: main loop and step */
+    if (hal_ring_count(&tx_ring) == 0u) {
+        stm32f4_uart_tx_wake();
+    }
     size_t done = hal_bytes_put(&tx_ring, tx_buf, data, n);
     if (done == 0u) {
         uart_stats.tx_dropped += (uint32_t)n;
@@ -83,10 +99,44 @@ size_t hal_uart_write(const void *data, size_t n)
 
 size_t hal_uart_read(void *buf, size_t n)
 {
-    return hal_bytes_get(&rx_ring, rx_buf, buf, n);
+    uint8_t *dst = (uint8_t *)buf;
+    size_t avail = (size_t)hal_ring_count(&rx_ring);
+    size_t k = 0u;
+    while (k < n && k < avail) {
+        uint32_t slot = (rx_ring.tail + (uint32_t)k) & rx_ring.mask;
+        if (gap_at(slot)) {
+            break;                        /* the caller learns of the gap first */
+        }
+        dst[k++] = rx_buf[slot];
+    }
+    hal_ring_pop(&rx_ring, (uint32_t)k);
+    return k;
 }
 
-size_t hal_uart_tx_free(void) { return hal_ring_space(&tx_ring); }
+bool hal_uart_rx_gap(void)
+{
+    bool gap = false;
+    hal_crit_t c = hal_lock_enter();     /* against the interrupt's marks in the same words */
+    uint32_t slot = hal_ring_rd(&rx_ring);
+    if (hal_ring_count(&rx_ring) != 0u) {
+        gap = gap_at(slot);
+        rx_gap_bits[slot / 32u] &= ~(1u << (slot % 32u));
+    } else if (gap_next) {
+        gap = true;
+        gap_next = false;
+    }
+    hal_lock_exit(c);
+    return gap;
+}
+
+size_t hal_uart_tx_free(void)
+{
+    hal_crit_t c = hal_lock_enter();
+    stm32f4_uart_tx_poll();              /* QEMU: what the line has sent by now */
+    size_t n = hal_ring_space(&tx_ring);
+    hal_lock_exit(c);
+    return n;
+}
 
 int hal_uart_flush(uint32_t timeout_ms)
 {
@@ -101,6 +151,11 @@ int hal_uart_flush(uint32_t timeout_ms)
         hal_crit_t c = hal_lock_enter();
         stm32f4_uart_tx_poll();
         hal_lock_exit(c);
+        /* A few us between polls, in registers only: under QEMU's -icount every peripheral
+         * read is slow to emulate, and a byte takes 5 us even at 2 Mbaud. */
+        for (unsigned i = 0; i < 256u; i++) {
+            __asm__ volatile("nop");
+        }
     }
     return HAL_OK;
 }
@@ -118,17 +173,25 @@ void LINK_IRQHandler(void)
     if (sr & (USART_SR_RXNE | USART_SR_ORE)) {
         /* Reading SR then DR clears RXNE and the error flags (RM0090 30.6.1). */
         uint8_t byte = (uint8_t)LINK->DR;
-        if (sr & USART_SR_ORE) {
-            uart_stats.rx_overrun++;
-        }
         if (sr & (USART_SR_FE | USART_SR_NF | USART_SR_PE)) {
-            uart_stats.rx_errors++;
-        }
-        if (hal_ring_space(&rx_ring) != 0u) {
-            rx_buf[hal_ring_wr(&rx_ring)] = byte;
+            uart_stats.rx_errors++;       /* a damaged byte is a lost one */
+            gap_next = true;
+        } else if (hal_ring_space(&rx_ring) != 0u) {
+            uint32_t slot = hal_ring_wr(&rx_ring);
+            uint32_t bit = 1u << (slot % 32u);
+            rx_gap_bits[slot / 32u] = gap_next ? rx_gap_bits[slot / 32u] | bit
+                                               : rx_gap_bits[slot / 32u] & ~bit;
+            gap_next = false;
+            rx_buf[slot] = byte;
             hal_ring_push(&rx_ring, 1u);
         } else {
             uart_stats.rx_dropped++;
+            gap_next = true;
+        }
+        /* Overrun: DR held this byte, the ones after it were lost (RM0090 30.6.1, ORE). */
+        if (sr & USART_SR_ORE) {
+            uart_stats.rx_overrun++;
+            gap_next = true;
         }
     }
     if ((LINK->CR1 & USART_CR1_TXEIE) && (sr & USART_SR_TXE)) {
