@@ -33,6 +33,14 @@ typedef struct {
 /* (Re)configure the UART at baud (8N1); hal_init() already did it at 115200. Clears rings. */
 int hal_uart_init(uint32_t baud);
 
+/* Change the rate (8N1), keeping the rings and the counters. A byte on the line is cut:
+ * hal_uart_flush() first. HAL_ERR_PARAM (nothing changed) if the divider cannot reach it. */
+int hal_uart_set_baud(uint32_t baud);
+
+/* How far the UART's divider at the board's bus clock misses baud, in ppm (either side), or
+ * UINT32_MAX if the divider cannot reach it at all (host: 0). */
+uint32_t hal_uart_baud_error_ppm(uint32_t baud);
+
 /* Queue n bytes; returns n, or 0 (nothing queued, n counted as dropped) if they do not fit. */
 size_t hal_uart_write(const void *data, size_t n);
 

@@ -120,6 +120,9 @@ bool uart_put(const char *p, size_t n);
 void info_put(const char *p, size_t n);
 void send_info(void);
 extern uint32_t info_drops;
+/* The serial link's rate in use (main.c: link.baud once its reply went out, or 115200 when
+ * the boot window kept it). */
+uint32_t app_link_baud(void);
 extern bool tlm_after_reply;   /* `run`: its OK goes out before the t = 0 telemetry line */
 /* A reply line (lineout.h's sink); a telemetry line already due goes first, so lines keep
  * their order. False if the UART did not take it whole: lineout counts it as dropped. */

@@ -48,6 +48,7 @@ void cmd_cpu(void)
     put_kv(&l, " tx_lost=", lo.tx_lost);
     put_kv(&l, " rx_lines_refused=", shell.lines_lost);
     put_kv(&l, " info_drops=", info_drops);
+    put_kv(&l, " link_baud=", app_link_baud());
     hal_pulse_stats_t ps = pulse_totals();
     put_kv(&l, " edges_forced=", ps.forced);
     put_kv(&l, " arm_ticks_max=", ps.arm_ticks_max);

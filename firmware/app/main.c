@@ -43,9 +43,116 @@ static bool word_is(const char *line, const char *word, bool alone)
     return !alone || *rest == '\0';
 }
 
+/* ---- link speed (link.baud) -------------------------------------------------------------- */
+
+/* A rate the UART's divider misses by more than this is refused: an 8N1 receiver samples
+ * the stop bit 9.5 bits after the start edge, so both ends together may be off by about 5 %;
+ * 2 % leaves the host's adapter its half. */
+#define APP_BAUD_ERR_PPM 20000u
+/* How long the boot stays at 115200 before a stored other rate takes over. */
+#define APP_BAUD_WINDOW_MS 2000u
+
+static uint32_t link_baud = HAL_UART_BAUD_DEFAULT;   /* the UART's rate now */
+static uint32_t link_kept;        /* a stored rate the boot window declined (until reset) */
+
+uint32_t app_link_baud(void) { return link_baud; }
+
+static bool baud_ok(uint32_t baud) { return hal_uart_baud_error_ppm(baud) <= APP_BAUD_ERR_PPM; }
+
+/* The usual rates this board reaches, for the refusal. */
+static void baud_refuse(const struct cmd_out *out, uint32_t baud)
+{
+    static const uint32_t usual[] = {9600u, 19200u, 38400u, 57600u, 115200u, 230400u, 460800u,
+                                     921600u, 1000000u, 1500000u, 2000000u};
+    struct line l = {{0}, 0u};
+    put_kv(&l, "link.baud ", baud);
+    put_str(&l, ": this board's UART clock misses it by over 2 %; reachable:");
+    for (unsigned i = 0; i < sizeof usual / sizeof usual[0]; i++) {
+        if (baud_ok(usual[i])) {
+            put_kv(&l, " ", usual[i]);
+        }
+    }
+    l.buf[l.n] = '\0';
+    cmd_error(out, ERR_RANGE, l.buf);
+}
+
+/* A `set link.baud` this board cannot run: refused before anything changes. */
+static bool baud_refused(const char *line)
+{
+    struct cmd_prepared p;
+    if (cmd_prepare(line, &p) != 0 || p.kind != CMD_PREP_SET ||
+        strcmp(p.u.set.pv.d->name, "link.baud") != 0) {
+        return false;
+    }
+    link_kept = 0u;                       /* asked for again: no longer declined */
+    if (baud_ok((uint32_t)p.u.set.pv.i)) {
+        return false;
+    }
+    baud_refuse(&uart_out, (uint32_t)p.u.set.pv.i);
+    return true;
+}
+
+/* After a command (set, load, defaults): the UART takes link.baud once the reply is out. */
+static void link_follow(void)
+{
+    uint32_t want = (uint32_t)sim.cfg.link_baud;
+    if (want == link_baud || want == link_kept) {
+        return;
+    }
+    if (!baud_ok(want)) {
+        link_kept = want;                 /* a stored rate from another board */
+        struct line l = {{0}, 0u};
+        put_kv(&l, "# link: link.baud ", want);
+        put_kv(&l, " is out of this board's reach: staying at ", link_baud);
+        put_str(&l, " baud");
+        line_send(&l);
+        return;
+    }
+    (void)hal_uart_flush(APP_TX_WAIT_MS);
+    if (hal_uart_set_baud(want) == HAL_OK) {
+        link_baud = want;
+    }
+}
+
+/* Boot with a stored rate other than 115200: say so at 115200 and wait APP_BAUD_WINDOW_MS;
+ * a CR or LF received meanwhile keeps 115200 until reset (a host that lost the stored rate
+ * gets the link back: then `set link.baud 115200` and `save`). */
+static void boot_baud_window(void)
+{
+    uint32_t want = (uint32_t)sim.cfg.link_baud;
+    if (want == link_baud || !baud_ok(want)) {
+        link_follow();                    /* nothing to do, or say it is out of reach */
+        return;
+    }
+    struct line l = {{0}, 0u};
+    put_kv(&l, "# link: link.baud ", want);
+    put_kv(&l, " (stored) in ", APP_BAUD_WINDOW_MS);
+    put_str(&l, " ms; send a line end now to stay at 115200 baud until reset");
+    line_send(&l);
+    uint32_t t0 = hal_cycles();
+    uint32_t limit = hal_cycles_hz() / 1000u * APP_BAUD_WINDOW_MS;
+    while (hal_cycles() - t0 < limit) {
+        uint8_t rx[16];
+        size_t n = hal_uart_read(rx, sizeof rx);
+        (void)hal_uart_rx_gap();
+        for (size_t i = 0; i < n; i++) {
+            if (rx[i] == '\r' || rx[i] == '\n') {
+                link_kept = want;
+                say("# link: staying at 115200 baud until reset (link.baud unchanged)\n");
+                return;
+            }
+        }
+        hal_wdg_kick();
+    }
+    link_follow();
+}
+
 static void exec_line(const char *line)
 {
     send_telemetry();                     /* what happened before this command, first */
+    if (baud_refused(line)) {
+        return;
+    }
     if (stepping && !run_active()) {
         stop_stepping();
     }
@@ -93,6 +200,7 @@ static void exec_line(const char *line)
         drops_step = 0u;
         drops_link = 0u;
     }
+    link_follow();
 }
 
 /* The shell's line executor (shell.h): every command line through exec_line(). */
@@ -186,6 +294,7 @@ int main(void)
     report_clock(init_rc);
     report_config();
     (void)hal_wdg_start(APP_WDG_TIMEOUT_MS);
+    boot_baud_window();
     const char *version = strchr(WSP_VERSION, ' ');
     say("wsp-plant ready ");
     say(version ? version + 1 : WSP_VERSION);

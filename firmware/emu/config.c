@@ -74,6 +74,8 @@ static const struct param_desc params[] = {
      "1: end the run when the car stops; 0: run on to sim.t_end"},
     {"log.rate", FLOAT_AT(log_rate), "Hz", 0.01f, 100000.0f, NULL, 0,
      "CSV time series rate"},
+    {"link.baud", INT_AT(link_baud), "baud", 9600, 2000000, NULL, 0,
+     "serial link speed 8N1, from the reply on (rates the UART misses by over 2 % refused)"},
     {"wsp", ENUM_AT(wsp), "-", 0, 0, wsp_modes, 0,
      "WSP controller acting on the dump valves: off (valves stay in fill) | ref"},
     {"tooth.count", INT_AT(teeth), "-", 1, 1000, NULL, 0,
@@ -190,6 +192,7 @@ void config_defaults(struct wsp_config *cfg)
     cfg->v_stop_kmh = 0.01f;
     cfg->stop_at_rest = 1;
     cfg->log_rate = 100.0f;
+    cfg->link_baud = 115200;
     cfg->wsp = WSP_OFF;
     cfg->teeth = 100;
     cfg->channel_b = 0;

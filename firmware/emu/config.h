@@ -37,6 +37,7 @@ struct wsp_config {
     float v_stop_kmh;
     int32_t stop_at_rest;
     float log_rate;
+    int32_t link_baud;              /* serial link, baud (the board's UART; host-sim ignores it) */
     int32_t wsp;
     int32_t teeth;                  /* tooth-wheel teeth per revolution */
     int32_t channel_b;              /* 1: second sensor channel at 90 degrees */

@@ -63,6 +63,9 @@ size_t hal_uart_read(void *buf, size_t n)
     return r > 0 ? (size_t)r : 0u;
 }
 
+int hal_uart_set_baud(uint32_t baud) { return baud ? HAL_OK : HAL_ERR_PARAM; }
+uint32_t hal_uart_baud_error_ppm(uint32_t baud) { return baud ? 0u : UINT32_MAX; }
+
 /* A descriptor loses nothing. */
 bool hal_uart_rx_gap(void) { return false; }
 

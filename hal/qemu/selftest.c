@@ -327,9 +327,12 @@ static void test_pins(void)
     check(!hal_vpin_drive(8u, 0u, true), "line out of range refused");
 }
 
-static void test_uart_tx(void)
+/* Fill the ring with interrupts masked, drain it; at `baud` with divider brr at 42 MHz. */
+static void uart_tx_at(uint32_t baud, uint32_t brr)
 {
-    say("UART TX\n");
+    say_u("UART TX at ", baud);
+    say("\n");
+    check(hal_uart_set_baud(baud) == HAL_OK, "baud rate set");
     static const char line[] = "#fill-fill-fill-fill-fill-fill-fill-fill-fill-fill-fill-fill\r\n";
     static char big[HAL_UART_TX_RING + 1u];
     hal_uart_stats_t us;
@@ -337,7 +340,7 @@ static void test_uart_tx(void)
     hal_uart_stats(&us);
     uint32_t dropped0 = us.tx_dropped;
     unsigned lines = 0u;
-    /* The platform paces TX at 115200 baud (hal/qemu/uart_pace.c): with interrupts masked
+    /* The platform paces TX at the baud rate (hal/qemu/uart_pace.c): with interrupts masked
      * the ring takes what fits and refuses the rest, each line whole. */
     uint32_t t0 = hal_cycles();
     hal_crit_t c = hal_crit_enter();
@@ -355,19 +358,25 @@ static void test_uart_tx(void)
     check(hal_uart_write(big, sizeof big) == 0u, "a write larger than the ring is refused");
     check(hal_uart_flush(1000u) == HAL_OK, "flush");
     /* Under -icount TIM2 counts emulated ns exactly: the last byte starts (bytes - 1) frames
-     * after the first, a frame being 10 bits at 42 MHz / BRR 365 = 86904.76 ns; the poll loop
-     * adds well under 100 us. */
+     * after the first, a frame being 10 bits of brr / 42 MHz (115200: BRR 365, 86904.76 ns;
+     * 921600: BRR 46, 10952.38 ns); the poll loop adds well under 100 us. */
     uint32_t t = hal_cycles() - t0;
     uint64_t bytes = (uint64_t)lines * (sizeof line - 1u);
-    uint64_t want = (bytes - 1u) * 3650000000000ull / 42000000u;
+    uint64_t want = (bytes - 1u) * 10u * brr * 1000000000ull / 42000000u;
     say_u("  drain ns: ", t);
     say_u(", expected from ", (uint32_t)want);
     say("\n");
-    check(t >= want && t < want + 100000u, "bytes leave at 115200 baud on the emulated clock");
+    check(t >= want && t < want + 100000u, "bytes leave at the baud rate on the emulated clock");
     check(hal_uart_tx_free() == HAL_UART_TX_RING, "ring empty");
     hal_uart_stats(&us);
     check(us.tx_dropped == dropped0 + (100u - lines) * (sizeof line - 1u) + sizeof big,
           "the big write counted");
+}
+
+static void test_uart_tx(void)
+{
+    uart_tx_at(921600u, 46u);
+    uart_tx_at(115200u, 365u);
 }
 
 static void test_uart_echo(void)

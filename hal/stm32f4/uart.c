@@ -53,12 +53,32 @@ void stm32f4_uart_tx_poll(void)
 
 void stm32f4_uart_tx_irq_on(void) { LINK->CR1 |= USART_CR1_TXEIE; }
 
+/* Oversampling by 16: BRR holds USARTDIV in 12.4 fixed point = pclk / baud, rounded
+ * (RM0090 30.3.4); 16 (USARTDIV 1.0) .. 0xFFFF. 0 if baud is out of reach. */
+static uint32_t brr_for(uint32_t pclk, uint32_t baud)
+{
+    uint32_t brr = baud ? (pclk + baud / 2u) / baud : 0u;
+    return brr >= 16u && brr <= 0xFFFFu ? brr : 0u;
+}
+
+uint32_t hal_uart_baud_error_ppm(uint32_t baud)
+{
+    uint32_t pclk = hal_clock_info()->pclk1_hz;
+    uint32_t brr = brr_for(pclk, baud);
+    if (brr == 0u) {
+        return UINT32_MAX;
+    }
+    /* The divider gives pclk / brr baud: off by (pclk - brr baud) / (brr baud). */
+    uint64_t div = (uint64_t)brr * baud;
+    uint64_t diff = pclk > div ? pclk - div : div - pclk;
+    return (uint32_t)(diff * 1000000u / div);
+}
+
 int hal_uart_init(uint32_t baud)
 {
     uint32_t pclk = hal_clock_info()->pclk1_hz;
-    /* Oversampling by 16: BRR holds USARTDIV in 12.4 fixed point = pclk / baud (30.3.4). */
-    uint32_t brr = baud ? (pclk + baud / 2u) / baud : 0u;
-    if (brr < 16u || brr > 0xFFFFu) {
+    uint32_t brr = brr_for(pclk, baud);
+    if (brr == 0u) {
         return HAL_ERR_PARAM;
     }
     RCC->APB1ENR |= LINK_RCC_EN;
@@ -78,6 +98,23 @@ int hal_uart_init(uint32_t baud)
     LINK->CR3 = 0u;
     LINK->CR1 = USART_CR1_UE | USART_CR1_TE | USART_CR1_RE | USART_CR1_RXNEIE; /* 8N1 */
     nvic_enable(LINK_IRQN, (uint8_t)PRIO_UART);
+    return HAL_OK;
+}
+
+int hal_uart_set_baud(uint32_t baud)
+{
+    uint32_t pclk = hal_clock_info()->pclk1_hz;
+    uint32_t brr = brr_for(pclk, baud);
+    if (brr == 0u) {
+        return HAL_ERR_PARAM;
+    }
+    hal_crit_t c = hal_lock_enter();
+    uint32_t cr1 = LINK->CR1;
+    LINK->CR1 = cr1 & ~USART_CR1_UE;     /* BRR is changed with the USART off (RM0090 30.6.3) */
+    LINK->BRR = brr;
+    stm32f4_uart_tx_rate(brr, pclk);
+    LINK->CR1 = cr1;
+    hal_lock_exit(c);
     return HAL_OK;
 }
 

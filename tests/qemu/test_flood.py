@@ -17,6 +17,11 @@ link cannot be carried whole.
    rx_lines_refused, TLM_IO_LOSS set.
 3. The run's last telemetry line (FINISHED) arrives at stream rates far above what the link
    carries (150 and 500 Hz at 115200 baud: about 80 lines/s fit).
+5. link.baud: a rate the divider misses by over 2 % refused with the reachable ones named;
+   115200 and 921600 taken after their reply (cpu link_baud), the telemetry at stream 1000
+   never more than 10 bits per byte allow, per second of the firmware's clock (the exact
+   drain time at each rate is hal/qemu/selftest.c's); stored with save; at boot 2 s at 115200 first, a line end then
+   keeps 115200 until reset.
 4. One order on every target: `run` replies `OK run` before the first telemetry line (the
    state at t = 0) and before any `#` line of the run, as host-sim --serve does.
 """
@@ -213,6 +218,76 @@ def test_run_order(link):
     link.cmd("at clear")
 
 
+def uptime_ms(link):
+    cpu, _ = link.cmd("cpu")
+    return int(bench_fw.kv(cpu or "").get("uptime_ms", -1))
+
+
+def telemetry_rate(link, rate, t_end):
+    """At stream RATE over a run of t_end s: telemetry lines and bytes per second of the
+    firmware's own clock (uptime, TIM2: the clock the UART is paced on, exact under -icount;
+    no wall time), the mean line length and tx_drops (lines the link could not take)."""
+    t0 = uptime_ms(link)
+    n = start_run(link, t_end, rate)
+    link.wait_finished(60)
+    t1 = uptime_ms(link)
+    st = bench_fw.kv(link.cmd("status")[0] or "")
+    lines = [l for l in link.transcript[n:] if l.startswith("$T")]
+    nbytes = sum(len(l) + 2 for l in lines)
+    s = (t1 - t0) / 1000.0
+    return len(lines) / s, nbytes / s, nbytes / max(1, len(lines)), int(st.get("tx_drops", -1))
+
+
+def test_speed(link):
+    """link.baud: refused where the divider misses by over 2 %, taken after its reply, the
+    telemetry a rate carries, kept by save, and the boot window back to 115200."""
+    reply, _ = link.cmd("set link.baud 1950000")
+    check(reply is not None and reply.startswith("ERR 04 link.baud 1950000") and
+          " 921600" in reply and " 2000000" in reply,
+          "a rate 2.1 %% off at 42 MHz refused, the reachable ones listed (%r)" % reply)
+    figures = {}
+    for baud in (115200, 921600):
+        reply, _ = link.cmd("set link.baud %d" % baud)
+        check(reply == "OK link.baud %d" % baud, "set link.baud %d -> %r" % (baud, reply))
+        cpu, _ = link.cmd("cpu")
+        check(bench_fw.kv(cpu or "").get("link_baud") == str(baud),
+              "the UART runs at %d after the reply (cpu %s)" % (baud, bench_fw.kv(cpu or "").get("link_baud")))
+        lps, bps, mean, drops = telemetry_rate(link, 1000, 1.0)
+        figures[baud] = lps
+        print("     link.baud %d: %.0f telemetry lines/s (%.0f bytes/s, %.0f-byte lines) at "
+              "stream 1000, %d dropped" % (baud, lps, bps, mean, drops))
+        check(0 < bps <= baud / 10.0 * 1.01,
+              "at %d baud the link carries at most 10 bits per byte (%.0f of %.0f bytes/s)"
+              % (baud, bps, baud / 10.0))
+    link.cmd("set link.baud 115200")
+
+
+def test_boot_window(link):
+    """link.baud 921600 stored, a reset: 2 s at 115200 first; first without a line end, then
+    with one."""
+    link.cmd("set link.baud 921600")
+    for keep in (False, True):
+        reply, _ = link.cmd("save")
+        check(reply == "OK save", "save with link.baud 921600 (%r)" % reply)
+        link.cmd("selftest watchdog")
+        info = link.wait_for(lambda l: l.startswith("# link: link.baud 921600 (stored)"), 20)
+        check(info is not None, "the boot says it takes the stored rate in 2 s (%r)" % info)
+        if keep:
+            link.send("")
+        link.wait_ready(20)
+        cpu, _ = link.cmd("cpu")
+        want = "115200" if keep else "921600"
+        check(bench_fw.kv(cpu or "").get("link_baud") == want,
+              "after the boot window (%s): %s baud (cpu %s)" %
+              ("a line end sent" if keep else "nothing sent", want,
+               bench_fw.kv(cpu or "").get("link_baud")))
+        if keep:
+            check(any(l.startswith("# link: staying at 115200") for l in link.info),
+                  "the boot says it stays at 115200")
+    for line in ("set link.baud 115200", "save"):
+        link.cmd(line)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--qemu", default="qemu-system-arm")
@@ -222,15 +297,22 @@ def main():
                     help="size of the paste into a run (%d)" % PASTE_BYTES)
     a = ap.parse_args()
     print("== firmware image: serial link under load (UART paced at 115200 baud)")
-    link = bench_fw.FwLink(a.fw_elf, qemu=a.qemu, icount=bool(os.environ.get("ICOUNT")))
+    link = bench_fw.FwLink(a.fw_elf, qemu=a.qemu)
     tests = {"flood": test_flood, "paste": lambda l: test_paste(l, a.paste_bytes),
              "final": lambda l: (test_final_line(l, 150, 5), test_final_line(l, 500, 5)),
-             "order": test_run_order}
+             "order": test_run_order, "boot": test_boot_window, "speed": test_speed}
     try:
         if check(link.wait_ready(30) is not None, "ready line"):
             for name, t in tests.items():
                 if a.only and name != a.only:
                     continue
+                if name == "speed":
+                    # exact emulated time: the link's figures do not depend on the host
+                    link.close()
+                    print("== link.baud under -icount")
+                    link = bench_fw.FwLink(a.fw_elf, qemu=a.qemu, icount=True)
+                    if not check(link.wait_ready(30) is not None, "ready line (icount)"):
+                        break
                 try:
                     t(link)
                 except Exception as e:  # a crashed part is a failure, the others still run
