@@ -145,6 +145,7 @@ int sim_start(struct sim *s, const char **why)
     s->ticks_per_step = ticks;
     s->tick = 0;
     s->end_step = sim_steps_of(s->cfg.t_end, p.dt);
+    s->v_stop = s->cfg.v_stop_kmh / 3.6f;
     s->fault_steps = 0;
     s->n_edges = 0;
     s->stream_every = stream_every(s->stream_hz, p.dt);
@@ -208,17 +209,16 @@ int sim_step(struct sim *s)
         return 0;
     }
     if (s->adh_on) {
-        adhesion_step(&s->adh_c, s->track, &s->adh, &s->state);
-        for (int i = 0; i < PLANT_AXLES; i++) {
-            if (s->cfg.mu[i] < 0.0f) s->in.mu[i] = s->adh.mu[i];
-        }
+        /* only an axle entering a cell meets a new mu (update_inputs set the others) */
+        int i = adhesion_step(&s->adh_c, s->track, &s->adh, &s->state);
+        if (i >= 0 && s->cfg.mu[i] < 0.0f) s->in.mu[i] = s->adh.mu[i];
     }
     plant_step(&s->consts, &s->state, &s->in);
     s->tick += s->ticks_per_step;
     if (++s->stream_phase >= s->stream_every) {
         s->stream_phase = 0;
     }
-    stats_update(&s->stats, &s->consts, &s->state, s->in.valve, s->cfg.v_stop_kmh / 3.6f);
+    stats_update(&s->stats, &s->consts, &s->state, s->in.valve, s->v_stop);
     uint64_t now = sim_tick(s);
     int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);
     if (n < 0) {

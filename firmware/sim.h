@@ -56,6 +56,7 @@ struct sim {
     uint64_t ticks_per_step;
     uint64_t tick;        /* state.step * ticks_per_step, added up by sim_step */
     uint64_t end_step;    /* sim.t_end in steps */
+    float v_stop;         /* sim.v_stop in m/s (not live: fixed for the run) */
     uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
     int n_edges;
     struct tooth_edge edges[SIM_EDGE_CAP];

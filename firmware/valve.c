@@ -160,11 +160,6 @@ void vdec_update(struct vdec *d, uint64_t now)
     }
 }
 
-enum vdec_state vdec_state_of(const struct vdec *d, uint32_t valve)
-{
-    return (d != NULL && valve < VDEC_MAX_VALVES) ? d->valve[valve].state : VDEC_FILL;
-}
-
 uint64_t vdec_changed_at(const struct vdec *d, uint32_t valve)
 {
     return (d != NULL && valve < VDEC_MAX_VALVES) ? d->valve[valve].changed_at : 0u;

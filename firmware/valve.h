@@ -120,8 +120,12 @@ size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n);
 void vdec_update(struct vdec *d, uint64_t now);
 
 /* Valve readings as of the last vdec_update(); a line's filter as of its last edge or update.
- * Out-of-range indices read FILL / false / 0. */
-enum vdec_state vdec_state_of(const struct vdec *d, uint32_t valve);
+ * Out-of-range indices read FILL / false / 0. vdec_state_of is inline: the step reads it per
+ * valve. */
+static inline enum vdec_state vdec_state_of(const struct vdec *d, uint32_t valve)
+{
+    return (d != NULL && valve < VDEC_MAX_VALVES) ? d->valve[valve].state : VDEC_FILL;
+}
 uint64_t vdec_changed_at(const struct vdec *d, uint32_t valve);
 uint32_t vdec_change_count(const struct vdec *d, uint32_t valve);
 uint32_t vdec_fault_count(const struct vdec *d, uint32_t valve);

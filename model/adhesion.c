@@ -143,8 +143,8 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     nearest_bounds(a);
 }
 
-void adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
-                   const struct plant_state *s)
+int adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
+                  const struct plant_state *s)
 {
     const int64_t x = s->x_pos;
     if (c->recovery) {
@@ -156,7 +156,7 @@ void adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_a
         }
     }
     if (x < a->hi_min && x >= a->lo_max) {
-        return;
+        return -1;
     }
     int i = 0;
     while (x < a->hi[i] && x >= a->lo[i]) {
@@ -184,4 +184,5 @@ void adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_a
     }
     nearest_bounds(a);
     a->mu[i] = adhesion_cell_mu(c, t, k);
+    return i;
 }

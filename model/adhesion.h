@@ -112,9 +112,10 @@ float adhesion_reach_m(const struct adh_params *p, const struct plant_params *pp
 void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, struct adh_track *t,
                     struct adh_axles *a);
 /* One step, before plant_step: the energy each wheel dissipated in the last step (from the
- * plant's outputs) goes to its cell, and each axle's mu for the next step is a->mu[]. */
-void adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
-                   const struct plant_state *s);
+ * plant's outputs) goes to its cell, and each axle's mu for the next step is a->mu[].
+ * Returns the axle that entered a cell (its a->mu[] may have changed), or -1. */
+int adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
+                  const struct plant_state *s);
 /* mu met in cell k (k outside the profile: clean). */
 float adhesion_cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k);
 /* The cell under track coordinate x (m), -1 outside. */
