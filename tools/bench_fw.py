@@ -269,6 +269,8 @@ def main():
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="extra parameter after the scenario's (e.g. sim.t_end=3)")
     ap.add_argument("--runs", type=int, default=1)
+    ap.add_argument("--suffix", default="",
+                    help="appended to every key (make bench: _recovery for the run of programme 05)")
     a = ap.parse_args()
     for what, elf, target in (("QEMU image", a.fw_elf, "make qemu-fw"),
                               ("board image", a.board_elf, "make fw")):
@@ -286,26 +288,32 @@ def main():
     r = results[0]
     mean, peak = float(r["mean"]), int(r["max"])
     flash, ram = image_sizes(a.board_elf)
-    print("fw_instr_per_step=%.2f" % mean)
-    print("fw_instr_per_step_max=%d" % peak)
-    print("fw_cpu_at_10khz_pct=%.2f" % (peak * 10000 / 168e6 * 100))
+
+    def out(line):
+        """One key=value line, the key with --suffix."""
+        key, eq, val = line.partition("=")
+        print(key + a.suffix + eq + val)
+
+    out("fw_instr_per_step=%.2f" % mean)
+    out("fw_instr_per_step_max=%d" % peak)
+    out("fw_cpu_at_10khz_pct=%.2f" % (peak * 10000 / 168e6 * 100))
     for name in sorted(os.listdir(BOARDS_DIR)):
         hz = read_board(os.path.join(BOARDS_DIR, name, "board.mk"))["BOARD_SYSCLK_HZ"]
-        print("fw_cpu_at_10khz_pct_%s=%.2f" % (name.replace("-", "_"), peak * 10000 / hz * 100))
-    print("flash_bytes=%d" % flash)
-    print("ram_bytes=%d" % ram)
-    print("fw_steps=%s" % r["steps"])
-    print("fw_instr_max_at_step=%s" % r["max_step"])
-    print("fw_tlm_handover_instr=%s" % r["tlm_mean"])
-    print("fw_bench_instr_per_step=%s" % r["bench_mean"])
-    print("fw_bench_instr_per_step_max=%s" % r["bench_max"])
-    print("fw_bench_host_s=%.1f" % host_s)
-    print("fw_irq_off_max_instr=%s" % r.get("irq_off_max"))
-    print("fw_lock_max_instr=%s" % r.get("lock_max"))
+        out("fw_cpu_at_10khz_pct_%s=%.2f" % (name.replace("-", "_"), peak * 10000 / hz * 100))
+    out("flash_bytes=%d" % flash)
+    out("ram_bytes=%d" % ram)
+    out("fw_steps=%s" % r["steps"])
+    out("fw_instr_max_at_step=%s" % r["max_step"])
+    out("fw_tlm_handover_instr=%s" % r["tlm_mean"])
+    out("fw_bench_instr_per_step=%s" % r["bench_mean"])
+    out("fw_bench_instr_per_step_max=%s" % r["bench_max"])
+    out("fw_bench_host_s=%.1f" % host_s)
+    out("fw_irq_off_max_instr=%s" % r.get("irq_off_max"))
+    out("fw_lock_max_instr=%s" % r.get("lock_max"))
     if a.runs > 1:
         same = all((x["steps"], x["sum"], x["max"], x["max_step"]) ==
                    (r["steps"], r["sum"], r["max"], r["max_step"]) for x in results)
-        print("fw_repeatable=%d" % same)
+        out("fw_repeatable=%d" % same)
         return 0 if same else 1
     return 0
 

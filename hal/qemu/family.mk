@@ -14,7 +14,8 @@
 #                       with the native one, a UART conversation with the firmware image,
 #                       the firmware against host-sim, repeatable instruction counts
 #   make bench-fw       tools/bench_fw.py: instructions per model step of the firmware image
-#                       over scenario (c) under -icount, and the board image's sizes
+#                       over scenario (c) under -icount, and the board image's sizes; then
+#                       the same keys with _recovery over programme 05 (track, recovery on)
 include hal/stm32f4/cross.mk
 
 QEMU ?= qemu-system-arm
@@ -134,6 +135,9 @@ qemu-test: $(BUILD)/host-sim $(QEMU_DIR)/host-sim.elf $(QEMU_DIR)/wsp-plant.elf
 bench-fw: $(QEMU_DIR)/wsp-plant.elf $(BUILD)/fw/wsp-plant.elf
 	@$(PYTHON) tools/bench_fw.py --qemu $(QEMU) --fw-elf $(QEMU_DIR)/wsp-plant.elf \
 	  --board-elf $(BUILD)/fw/wsp-plant.elf
+	@$(PYTHON) tools/bench_fw.py --qemu $(QEMU) --fw-elf $(QEMU_DIR)/wsp-plant.elf \
+	  --board-elf $(BUILD)/fw/wsp-plant.elf --suffix _recovery \
+	  --scenario host-sim/scenarios/programme/05_alternating_004_012_160.wsp
 
 TEST_TARGETS += qemu-test
 
