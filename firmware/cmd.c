@@ -578,6 +578,10 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
         if (s->running) return cmd_error(out, ERR_BUSY, "cannot save while running: stop first");
         int rc = config_store_save(&s->cfg);
         if (rc) return cmd_error(out, ERR_STATE, "storage write failed");
+        if (s->cfg.adh.n_stretch > 0) { /* the NVM record holds the registry's parameters */
+            cmd_puts(out, "# save: the track profile is not stored: after load send its track"
+                          " lines again (`track` lists them)\n");
+        }
         cmd_puts(out, "OK save\n");
         return 0;
     }

@@ -224,6 +224,12 @@ int main(void)
     CHECK(strcmp(exec("get train.v0"), "OK train.v0 100 km/h\n") == 0);
     CHECK(strcmp(exec("load"), "OK load\n") == 0);
     CHECK(strcmp(exec("get train.v0"), "OK train.v0 77 km/h\n") == 0);
+    /* a track profile is not in the NVM record: save says so, and how to restore it */
+    CHECK(strncmp(exec("track 10 20 0.05"), "OK", 2) == 0);
+    CHECK(strcmp(exec("save"), "# save: the track profile is not stored: after load send its "
+                               "track lines again (`track` lists them)\nOK save\n") == 0);
+    CHECK(strncmp(exec("track clear"), "OK", 2) == 0);
+    CHECK(strcmp(exec("save"), "OK save\n") == 0);
 
     /* Scenario lines: timed events in time order, bad lines counted and refused. */
     struct scenario sc;
