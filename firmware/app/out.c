@@ -59,17 +59,18 @@ void put_str(struct line *l, const char *s)
     }
 }
 
+/* v in base (10 or 16) with at least `digits` digits, cut where the line is full. */
+static void put_num(struct line *l, uint64_t v, unsigned base, unsigned digits)
+{
+    l->n = format_uint(l->buf, sizeof l->buf, l->n, v, base, digits);
+    if (l->n + 1u > sizeof l->buf) {
+        l->n = sizeof l->buf - 1u;        /* room for the '\n' of line_send */
+    }
+}
+
 void put_u64(struct line *l, uint64_t v)
 {
-    char tmp[20];
-    int k = 0;
-    do {
-        tmp[k++] = (char)('0' + (int)(v % 10u));
-        v /= 10u;
-    } while (v);
-    while (k && l->n + 1u < sizeof l->buf) {
-        l->buf[l->n++] = tmp[--k];
-    }
+    put_num(l, v, 10u, 1u);
 }
 
 void put_kv(struct line *l, const char *key, uint64_t v)
@@ -84,18 +85,14 @@ void put_ratio(struct line *l, const char *key, uint64_t v, uint64_t div)
     uint64_t x100 = div ? (v * 100u + div / 2u) / div : 0u;
     put_kv(l, key, x100 / 100u);
     put_str(l, ".");
-    put_str(l, x100 % 100u < 10u ? "0" : "");
-    put_u64(l, x100 % 100u);
+    put_num(l, x100 % 100u, 10u, 2u);
 }
 
 void put_hex(struct line *l, const char *key, uint32_t v)
 {
     put_str(l, key);
     put_str(l, "0x");
-    for (int sh = 28; sh >= 0; sh -= 4) {
-        char c[2] = {"0123456789abcdef"[(v >> (unsigned)sh) & 0xFu], '\0'};
-        put_str(l, c);
-    }
+    put_num(l, v, 16u, 8u);
 }
 
 void line_send(struct line *l)

@@ -361,18 +361,48 @@ static size_t put_str(char *buf, size_t cap, size_t at, const char *s)
     return at;
 }
 
-static size_t put_uint(char *buf, size_t cap, size_t at, unsigned long long v, int min_digits)
+size_t format_uint(char *buf, size_t cap, size_t at, uint64_t v, unsigned base,
+                   unsigned min_digits)
 {
+    static const char dig[] = "0123456789ABCDEF";
     char tmp[24];
-    int n = 0;
-    do {
-        tmp[n++] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v || n < min_digits);
-    char out[24];
-    for (int i = 0; i < n; i++) out[i] = tmp[n - 1 - i];
-    out[n] = '\0';
-    return put_str(buf, cap, at, out);
+    unsigned n = 0;
+    if (min_digits > sizeof tmp) min_digits = sizeof tmp;
+    /* Digits above 32 bits with 64-bit division (a library call on the M4), the rest with
+     * the 32-bit hardware divide, by a constant for base 10 (a multiply): nearly every
+     * number printed fits in 32 bits, and telemetry prints 30 a line. */
+    while (v > 0xFFFFFFFFu) {
+        tmp[n++] = dig[v % base];
+        v /= base;
+    }
+    uint32_t u = (uint32_t)v;
+    if (base == 10u) {
+        do {
+            uint32_t q = u / 10u;
+            tmp[n++] = (char)('0' + (u - q * 10u));
+            u = q;
+        } while (u);
+    } else {
+        do {
+            tmp[n++] = dig[u % base];
+            u /= base;
+        } while (u);
+    }
+    while (n < min_digits) tmp[n++] = '0';
+    if (at + n < cap) {
+        do {
+            buf[at++] = tmp[--n];
+        } while (n);
+        buf[at] = '\0';
+        return at;
+    }
+    while (n) {
+        if (at + 1 < cap) buf[at] = tmp[n - 1];
+        at++;
+        n--;
+    }
+    if (cap) buf[at < cap ? at : cap - 1] = '\0';
+    return at;
 }
 
 size_t format_float(float v, char *buf, size_t cap)
@@ -418,19 +448,19 @@ size_t format_float(float v, char *buf, size_t cap)
         return put_str(buf, cap, at, out);
     }
     unsigned long long ip = m / 1000000ull, fp = m % 1000000ull;
-    at = put_uint(buf, cap, at, ip, 1);
+    at = format_uint(buf, cap, at, ip, 10u, 1u);
     if (fp) {
         int width = 6;
         while (fp % 10u == 0) { fp /= 10u; width--; }
         at = put_str(buf, cap, at, ".");
-        at = put_uint(buf, cap, at, fp, width);
+        at = format_uint(buf, cap, at, fp, 10u, (unsigned)width);
     }
     at = put_str(buf, cap, at, "e");
     if (e10 < 0) {
         at = put_str(buf, cap, at, "-");
         e10 = -e10;
     }
-    return put_uint(buf, cap, at, (unsigned long long)e10, 1);
+    return format_uint(buf, cap, at, (uint64_t)e10, 10u, 1u);
 }
 
 int param_writable(const struct param_desc *d, int running, const char **why)
@@ -566,9 +596,9 @@ size_t param_format(const struct wsp_config *cfg, const struct param_desc *d, ch
         memcpy(&iv, field, sizeof iv);
         if (iv < 0) {
             size_t at = put_str(buf, cap, 0, "-");
-            return put_uint(buf, cap, at, (unsigned long long)(-(long long)iv), 1);
+            return format_uint(buf, cap, at, (uint64_t)(-(int64_t)iv), 10u, 1u);
         }
-        return put_uint(buf, cap, 0, (unsigned long long)iv, 1);
+        return format_uint(buf, cap, 0, (uint64_t)iv, 10u, 1u);
     case PARAM_ENUM:
         memcpy(&iv, field, sizeof iv);
         return put_str(buf, cap, 0, d->choices[iv]);

@@ -149,5 +149,11 @@ const char *num_error(int rc);
  * 1e-4 <= |v| < 1e7, exponent form otherwise ("nan", "inf" for those), the same text on every
  * target. Writes at most cap bytes with the NUL; returns the length the text needs. */
 size_t format_float(float v, char *buf, size_t cap);
+/* The one integer formatter: v in base 10 or 16 (upper-case digits), at least min_digits
+ * (zero-padded, up to 24), written from buf[at] on. Returns the new length, counted on when
+ * the text does not fit (as format_float; the text is then cut at cap - 1 and NUL-ended), so
+ * a line built from several pieces is checked once at its end. */
+size_t format_uint(char *buf, size_t cap, size_t at, uint64_t v, unsigned base,
+                   unsigned min_digits);
 
 #endif

@@ -25,23 +25,10 @@ static void put_c(struct tbuf *b, char c)
 
 static void put_i64(struct tbuf *b, int64_t v)
 {
-    char tmp[24];
-    int n = 0;
-    uint64_t u = v < 0 ? (uint64_t)(-(v + 1)) + 1u : (uint64_t)v;
-    /* Digits above 32 bits with 64-bit division (a library call on the M4), the rest with
-     * the 32-bit hardware divide: nearly every field fits in 32 bits. */
-    while (u > 0xFFFFFFFFu) {
-        tmp[n++] = (char)('0' + u % 10u);
-        u /= 10u;
-    }
-    uint32_t u32 = (uint32_t)u;
-    do {
-        tmp[n++] = (char)('0' + u32 % 10u);
-        u32 /= 10u;
-    } while (u32);
     put_c(b, ',');
     if (v < 0) put_c(b, '-');
-    while (n) put_c(b, tmp[--n]);
+    uint64_t u = v < 0 ? (uint64_t)(-(v + 1)) + 1u : (uint64_t)v;
+    b->n = format_uint(b->p, b->cap, b->n, u, 10u, 1u);
 }
 
 /* Round to the nearest integer, saturating: float -> int conversion is exact IEEE on every
@@ -113,13 +100,11 @@ size_t tlm_format(const struct sim *s, uint32_t seq, uint32_t extra, char *buf, 
         put_c(&b, k < s->consts.n_cyl ? valve_letter[s->in.valve[k] % 3] : '-');
     }
     put_c(&b, ',');
-    uint32_t status = tlm_status(s) | extra;
-    static const char hex[] = "0123456789ABCDEF";
-    for (int sh = 12; sh >= 0; sh -= 4) put_c(&b, hex[(status >> sh) & 0xFu]);
+    b.n = format_uint(buf, cap, b.n, (tlm_status(s) | extra) & 0xFFFFu, 16u, 4u);
     size_t body_end = b.n;
     uint16_t crc = tlm_crc16(buf + 1, (body_end < cap ? body_end : cap) - 1);
     put_c(&b, '*');
-    for (int sh = 12; sh >= 0; sh -= 4) put_c(&b, hex[(crc >> sh) & 0xFu]);
+    b.n = format_uint(buf, cap, b.n, crc, 16u, 4u);
     put_c(&b, '\r');
     put_c(&b, '\n');
     if (cap) buf[b.n < cap ? b.n : cap - 1] = '\0';
