@@ -24,18 +24,12 @@
 #include "host-sim/serve.h"
 
 
-/* Replies to scenario and flag commands: errors to stderr, OK replies dropped. */
-struct reply_filter {
-    const char *where;
-    int line;
-};
-
-static void write_errors(void *ctx, const char *text, size_t len)
+/* Replies to scenario and flag commands (cmd_errors_write): errors to stderr as
+ * "host-sim: WHERE:LINE: ERR ...", OK replies dropped. */
+static void to_stderr(void *ctx, const char *text, size_t len)
 {
-    const struct reply_filter *f = ctx;
-    if (len >= 3 && memcmp(text, "ERR", 3) == 0) {
-        fprintf(stderr, "host-sim: %s:%d: %.*s", f->where, f->line, (int)len, text);
-    }
+    (void)ctx;
+    fprintf(stderr, "host-sim: %.*s", (int)len, text);
 }
 
 static void usage(FILE *f)
@@ -150,8 +144,8 @@ static int load_scenario(struct scenario *sc, struct sim *s, const char *path)
         return -1;
     }
     char line[512];
-    struct reply_filter rf = {path, 0};
-    struct cmd_out out = {write_errors, &rf};
+    struct cmd_errors rf = {to_stderr, NULL, path, 0};
+    struct cmd_out out = {cmd_errors_write, &rf};
     int bad = 0;
     while (fgets(line, sizeof line, f)) {
         rf.line++;
@@ -279,15 +273,15 @@ int main(int argc, char **argv)
             return 2;
         }
         snprintf(line, sizeof line, "set %.*s %s", (int)(eq - sets[i]), sets[i], eq + 1);
-        struct reply_filter rf = {"--set", i + 1};
-        struct cmd_out out = {write_errors, &rf};
+        struct cmd_errors rf = {to_stderr, NULL, "--set", i + 1};
+        struct cmd_out out = {cmd_errors_write, &rf};
         if (cmd_exec(&s, line, &out) != 0) {
             return 2;
         }
     }
     if (scenario_path) {
-        struct reply_filter rf = {scenario_path, 0};
-        struct cmd_out out = {write_errors, &rf};
+        struct cmd_errors rf = {to_stderr, NULL, scenario_path, 0};
+        struct cmd_out out = {cmd_errors_write, &rf};
         if (scenario_check(&sc, &s, &rf.line, &out) != 0) {
             fprintf(stderr, "host-sim: scenario rejected, nothing run\n");
             return 2;
@@ -321,6 +315,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "host-sim: ERR %02d %s\n", start_rc, why);
         return 2;
     }
+    scenario_run_start(&sc, &s);
     static struct bench bench;
     static struct vcd vcd;
     bench_init(&bench, &s);
@@ -349,8 +344,8 @@ int main(int argc, char **argv)
     }
     unsigned long log_every = (unsigned long)(1.0 / ((double)s.cfg.log_rate * (double)s.cfg.plant.dt) + 0.5);
     if (log_every == 0) log_every = 1;
-    struct reply_filter rf = {"at", 0};
-    struct cmd_out events_out = {write_errors, &rf};
+    struct cmd_errors rf = {to_stderr, NULL, "at", 0};
+    struct cmd_out events_out = {cmd_errors_write, &rf};
     double t0 = wall_s();
     /* The state at t = 0 first, as the CSV and the served stream: seq 0 is t = 0 everywhere. */
     if (csv) csv_row(csv, &s);

@@ -4,7 +4,8 @@
  *   if running: run the steps due by now (scenario events, sim_step, bench_step, telemetry)
  *   write what the output queue holds (non-blocking)
  *   poll the connection (and the listener) for at most 1 ms while running, 50 ms idle
- *   bytes read -> shell_input -> replies into the output queue
+ *   bytes read -> shell_input_to -> scenario_line (the language of scenario files: `#`
+ *   comments and `at T COMMAND` too) -> replies into the output queue
  *
  * Everything written to the connection goes through the output queue, so a line is never
  * split by a short write and the loop never waits for the client. */
@@ -70,6 +71,7 @@ struct server {
     unsigned long reply_drops_total; /* reply lines dropped since host-sim started */
     struct shell sh;
     struct cmd_out reply_out, event_out;
+    struct cmd_errors event_errors;
     struct bench bench;
     struct vcd vcd;
     uint32_t seq;     /* next telemetry sequence number */
@@ -276,14 +278,19 @@ static void reply_write(void *ctx, const char *text, size_t len)
     lineout_write(&sv->reply, text, len);
 }
 
-/* Replies to timed scenario events: errors to stderr (as in batch mode), OK dropped, so
- * the client never sees a reply to a command it did not send. */
-static void event_write(void *ctx, const char *text, size_t len)
+/* Replies to timed scenario events (cmd_errors_write): errors to stderr (as in batch mode),
+ * OK dropped, so the client never sees a reply to a command it did not send. */
+static void to_stderr(void *ctx, const char *text, size_t len)
 {
     (void)ctx;
-    if (len >= 3 && memcmp(text, "ERR", 3) == 0) {
-        fprintf(stderr, "host-sim: at: %.*s", (int)len, text);
-    }
+    fprintf(stderr, "host-sim: %.*s", (int)len, text);
+}
+
+/* A line from the client: the language of scenario files (scenario.h). */
+static int client_line(void *ctx, const char *line, const struct cmd_out *out)
+{
+    struct server *sv = ctx;
+    return scenario_line(sv->sc, sv->s, line, out);
 }
 
 /* One telemetry line. `last`: the line of the step that ended the run, which may use the
@@ -307,9 +314,7 @@ static void run_started(struct server *sv, double now)
 {
     struct sim *s = sv->s;
     sv->seq = 0;
-    sv->sc->next = 0;
-    s->overruns = 0;
-    s->tx_drops = 0;
+    scenario_run_start(sv->sc, s);
     bench_init(&sv->bench, s);
     if (sv->o->vcd_path) {
         (void)vcd_end(&sv->vcd, 0); /* already ended with its run; never left open */
@@ -380,7 +385,7 @@ static void read_input(struct server *sv)
     if (r > 0) {
         int was_running = s->running;
         uint64_t last_step = s->state.step;
-        shell_input(&sv->sh, s, buf, (size_t)r, &sv->reply_out);
+        shell_input_to(&sv->sh, buf, (size_t)r, client_line, sv, &sv->reply_out);
         if (was_running && (!s->running || s->state.step < last_step)) {
             if (vcd_end(&sv->vcd, last_step * s->ticks_per_step) != 0) {
                 fprintf(stderr, "host-sim: writing %s failed\n", sv->o->vcd_path);
@@ -539,7 +544,8 @@ int serve_run(struct sim *s, struct scenario *sc, const struct serve_opts *o)
     sv.in_fd = sv.out_fd = sv.listen_fd = -1;
     sv.reply_out = (struct cmd_out){reply_write, &sv};
     lineout_init(&sv.reply, reply_line, &sv, &s->reply_drops);
-    sv.event_out = (struct cmd_out){event_write, NULL};
+    sv.event_errors = (struct cmd_errors){to_stderr, NULL, "at", 0};
+    sv.event_out = (struct cmd_out){cmd_errors_write, &sv.event_errors};
     shell_init(&sv.sh);
 
     struct sigaction sa;

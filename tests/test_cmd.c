@@ -237,20 +237,21 @@ int main(void)
     CHECK(sc.count == 2 && sc.ev[0].t == 1.0f && sc.ev[1].t == 2.0f && sc.errors == 3);
 
     /* Timed `set` lines are resolved when loaded; at their time they do exactly what the text
-     * would do then: the same reply and value, the same refusal of a non-live parameter in a
-     * run, and a bad value (not resolvable) still refused by the text path at its time. */
+     * would do then: the same reply and value. What the text would refuse in a run is
+     * refused when loaded, with the text path's code. */
     static const char *const ev_lines[] = {
         "set axle1.mu 0.015", "set  brake.mode   service", "set brake.step 3",
-        "set train.v0 80",    /* not live: ERR_BUSY in a run */
-        "set axle1.mu 2",     /* out of range: not prepared */
-        "set axle1.mu",       /* syntax: not prepared */
-        "get axle1.mu",       /* not a set: not prepared */
+        "set train.v0 80",    /* not live */
+        "set axle1.mu 2",     /* out of range */
+        "set axle1.mu",       /* syntax */
+        "get axle1.mu",       /* not a command of a run */
     };
-    static const int ev_prepared[] = {1, 1, 1, 1, 0, 0, 0};
+    static const int ev_code[] = {0, 0, 0, ERR_BUSY, ERR_RANGE, ERR_SYNTAX, ERR_UNKNOWN_COMMAND};
     for (size_t k = 0; k < sizeof ev_lines / sizeof ev_lines[0]; k++) {
         struct cmd_prepared cs;
-        int prepared = cmd_prepare(ev_lines[k], &cs) == 0;
-        CHECK(prepared == ev_prepared[k]);
+        int rc_load = cmd_prepare(ev_lines[k], &cs, &out);
+        CHECK(rc_load == ev_code[k]);
+        int prepared = rc_load == 0;
         for (int running = 0; running <= 1 && prepared; running++) {
             s.running = running;
             config_defaults(&s.cfg);
@@ -266,7 +267,7 @@ int main(void)
             CHECK(rc_prep == rc_text);
             CHECK(strcmp(outbuf, want) == 0);
             CHECK(memcmp(&s.cfg, &cfg_text, sizeof cfg_text) == 0);
-            CHECK(rc_prep == (running && k == 3 ? ERR_BUSY : 0));
+            CHECK(rc_prep == 0);
             s.running = 0;
         }
     }
@@ -281,7 +282,7 @@ int main(void)
     CHECK(strcmp(exec("set brake.mode emergency"), "OK brake.mode emergency\n") == 0);
     CHECK(s.in.p_demand > p_service && s.in.p_demand == config_brake_demand(&s.cfg, &s.consts));
     struct cmd_prepared live;
-    CHECK(cmd_prepare("set axle3.mu 0.07", &live) == 0);
+    CHECK(cmd_prepare("set axle3.mu 0.07", &live, &out) == 0);
     CHECK(cmd_exec_prepared(&s, &live, &out) == 0 && s.in.mu[2] == 0.07f);
     /* Timed `fault` lines likewise: parsed when loaded, applied at their time onto the fault
      * then in force (kinds combine), with the text's reply, faults and tooth engine; a bad
@@ -292,11 +293,13 @@ int main(void)
         "fault 1b low",         /* channel B off: ERR_STATE at its time, by both paths */
         "fault 5a open", "fault 1a missing 0 2000", "fault 1a sideways", "fault 1a", /* bad */
     };
-    static const int fault_prepared[] = {1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0};
+    static const int fault_code[] = {0, 0, 0, 0, 0, 0, 0, 0,
+                                     ERR_BAD_VALUE, ERR_RANGE, ERR_SYNTAX, ERR_SYNTAX};
     for (size_t k = 0; k < sizeof fault_lines / sizeof fault_lines[0]; k++) {
         struct cmd_prepared fp;
-        int prepared = cmd_prepare(fault_lines[k], &fp) == 0;
-        CHECK(prepared == fault_prepared[k]);
+        int rc_load = cmd_prepare(fault_lines[k], &fp, &out);
+        CHECK(rc_load == fault_code[k]);
+        int prepared = rc_load == 0;
         if (!prepared) continue;
         CHECK(strcmp(exec("fault 1a jitter 7 3"), "OK fault 1a\n") == 0);
         static struct sim before_fault, after_text; /* static: 7 KB each, QEMU's stack is 8 */
@@ -324,7 +327,8 @@ int main(void)
     CHECK(scenario_line(&sc, &s, "at 0 set axle1.mu 0.015", &out) == 0);
     CHECK(scenario_line(&sc, &s, "at 0 set axle1.mu 7", &out) == ERR_RANGE); /* refused now */
     CHECK(scenario_line(&sc, &s, "at 0 fault 3a missing 4 1", &out) == 0);
-    CHECK(sc.count == 2 && sc.ev[0].prepared && sc.ev[1].prepared);
+    CHECK(sc.count == 2 && sc.ev[0].prep.kind == CMD_PREP_SET &&
+          sc.ev[1].prep.kind == CMD_PREP_FAULT);
     outlen = 0;
     scenario_dispatch(&sc, &s, &out);
     CHECK(s.cfg.mu[0] == 0.015f && sc.errors == 1 && sc.next == 2);
@@ -348,6 +352,18 @@ int main(void)
         {"at 1 stream 1e-9", ERR_RANGE, "stream 0.01..1000 Hz"},
         {"at 1 stop now", ERR_SYNTAX, "this command takes no arguments"},
         {"at 1 fault 1a teeth 2.5", ERR_BAD_VALUE, "fault: arguments are whole numbers"},
+        {"at 1 fault 9a open", ERR_BAD_VALUE, "output must be 1a..4a or 1b..4b"},
+        {"at 1 fault 0a open", ERR_BAD_VALUE, "output must be 1a..4a or 1b..4b"},
+        {"at 1 fault 1c open", ERR_BAD_VALUE, "output must be 1a..4a or 1b..4b"},
+        {"at 1 fault 1a sideways", ERR_SYNTAX, "KIND: none | open"},
+        {"at 1 fault 1a open 3", ERR_SYNTAX, "KIND: none | open"},
+        {"at 1 fault 1a missing 0 1001", ERR_RANGE, "fault missing COUNT 0..1000"},
+        {"at 1 fault 1a missing 1000 1", ERR_RANGE, "fault missing FIRST 0..999"},
+        {"at 1 fault 1a jitter 16777217", ERR_RANGE, "fault jitter TICKS 0..16777216"},
+        {"at 1 fault 1a teeth 0", ERR_RANGE, "fault teeth N 1..1000"},
+        {"at 1 fault", ERR_SYNTAX, "usage: fault OUT KIND"},
+        {"at 1 stream", ERR_SYNTAX, "usage: stream RATE"},
+        {"at 1 stream fast", ERR_BAD_VALUE, "not a decimal number"},
         {"at 1e7 stop", ERR_RANGE, "at: T 0..1000000 s"},
         {"at nan stop", ERR_BAD_VALUE, "not a decimal number"},
     };
@@ -376,6 +392,114 @@ int main(void)
     s.cfg.channel_b = 1;
     CHECK(scenario_check(&sc, &s, &bad_line, &out) == 0);
     s.cfg.channel_b = 0;
+
+    /* `at T stream` and `at T stop` are parsed when loaded too: at their time the same reply
+     * and state as the text, with no parse in the step. */
+    static const char *const run_lines[] = {"stream 20", "stream  off", "stream 0.5e3", "stop"};
+    for (size_t k = 0; k < sizeof run_lines / sizeof run_lines[0]; k++) {
+        struct cmd_prepared pr;
+        CHECK(cmd_prepare(run_lines[k], &pr, &out) == 0);
+        CHECK(pr.kind == (k < 3 ? CMD_PREP_STREAM : CMD_PREP_STOP));
+        sim_init(&s);
+        CHECK(strcmp(exec("run"), "OK run\n") == 0);
+        static struct sim running_sim;
+        running_sim = s;
+        outlen = 0;
+        outbuf[0] = '\0';
+        int rc_text = cmd_exec(&s, run_lines[k], &out);
+        char want[64];
+        snprintf(want, sizeof want, "%s", outbuf);
+        float hz = s.stream_hz;
+        uint32_t every = s.stream_every;
+        int running = s.running;
+        s = running_sim;
+        outlen = 0;
+        outbuf[0] = '\0';
+        CHECK(cmd_exec_prepared(&s, &pr, &out) == rc_text && rc_text == 0);
+        CHECK(strcmp(outbuf, want) == 0 && s.stream_hz == hz && s.stream_every == every &&
+              s.running == running);
+        if (strcmp(outbuf, want) != 0) printf("prepared %s: %s vs %s", run_lines[k], outbuf, want);
+    }
+    sim_init(&s);
+
+    /* The link's `at` forms (scenario_line, for the board, QEMU and host-sim --serve): the
+     * queue listed, cleared, refused while running; comments answered with nothing. */
+    scenario_init(&sc);
+    outlen = 0;
+    outbuf[0] = '\0';
+    CHECK(scenario_line(&sc, &s, "   # a comment with more than eight words: one two three four", &out) == 0);
+    CHECK(scenario_line(&sc, &s, "", &out) == 0 && outlen == 0);
+    CHECK(scenario_line(&sc, &s, "  at 2.5   stream 10", &out) == 0);
+    CHECK(scenario_line(&sc, &s, "at 1 fault 2a jitter 40 9", &out) == 0);
+    CHECK(strcmp(outbuf, "OK at 2.5   stream 10\nOK at 1 fault 2a jitter 40 9\n") == 0);
+    outlen = 0;
+    CHECK(scenario_line(&sc, &s, "at", &out) == 0);
+    CHECK(strcmp(outbuf, "at 1 fault 2a jitter 40 9\nat 2.5 stream 10\nOK at 2\n") == 0);
+    CHECK(strcmp(exec("run"), "OK run\n") == 0);
+    outlen = 0;
+    CHECK(scenario_line(&sc, &s, "at 3 stop", &out) == ERR_BUSY && sc.count == 2);
+    CHECK(scenario_line(&sc, &s, "at clear", &out) == ERR_BUSY && sc.count == 2);
+    CHECK(strncmp(outbuf, "ERR 05 at: timed events are set up before run\n", 46) == 0);
+    /* a run's start: the events from the first again, the counters at 0 */
+    sc.next = 2;
+    sc.errors = 5;
+    s.overruns = 4;
+    s.losses.rx_lost = 3;
+    scenario_run_start(&sc, &s);
+    CHECK(sc.next == 0 && sc.errors == 0 && s.overruns == 0 && s.losses.rx_lost == 0);
+    for (int k = 0; k < 30000 && s.running; k++) {
+        scenario_dispatch(&sc, &s, &out);
+        sim_step(&s);
+    }
+    CHECK(sc.next == 2 && s.stream_hz == 10.0f && s.faults[2].jitter_ticks == 40 &&
+          s.faults[2].jitter_seed == 9);
+    CHECK(strcmp(exec("stop"), "OK stop\n") == 0);
+    outlen = 0;
+    CHECK(scenario_line(&sc, &s, "at clear", &out) == 0 && sc.count == 0);
+    CHECK(strcmp(outbuf, "OK at clear\n") == 0);
+    CHECK(strcmp(exec("fault clear"), "OK fault clear\n") == 0);
+    sim_init(&s);
+
+    /* The ERR-only sink: OK replies dropped, an error as one line with where and line. */
+    struct cmd_errors errs = {capture, NULL, "scen.wsp", 12};
+    const struct cmd_out err_out = {cmd_errors_write, &errs};
+    outlen = 0;
+    outbuf[0] = '\0';
+    CHECK(cmd_exec(&s, "get train.v0", &err_out) == 0 && outlen == 0);
+    CHECK(cmd_exec(&s, "set train.v0 999", &err_out) == ERR_RANGE);
+    CHECK(strncmp(outbuf, "scen.wsp:12: ERR 04 ", 20) == 0 && outbuf[outlen - 1] == '\n' &&
+          strchr(outbuf, '\n') == outbuf + outlen - 1);
+    errs.line = 0;
+    outlen = 0;
+    CHECK(cmd_exec(&s, "frobnicate", &err_out) == ERR_UNKNOWN_COMMAND);
+    CHECK(strcmp(outbuf, "scen.wsp: ERR 01 unknown command (try help)\n") == 0);
+
+    /* The integer formatter against the C library's printf, for every length of 64-bit
+     * value in both bases, zero padding, and cut text (snprintf's contract: the length it
+     * needs, cut at cap - 1 and NUL-ended). */
+    uint64_t x = 1;
+    for (int k = 0; k < 400; k++) {
+        const uint64_t vals[3] = {x, x - 1, x * 0x9E3779B97F4A7C15ull};
+        for (int j = 0; j < 3; j++) {
+            char mine[48], ref[48];
+            unsigned digits = (unsigned)(k % 23);
+            size_t cap = k % 5 == 0 ? (size_t)(7 + k % 13) : sizeof mine;
+            size_t n = format_uint(mine, cap, 0, vals[j], 10u, digits);
+            int rn = snprintf(ref, cap, "%0*llu", (int)digits, (unsigned long long)vals[j]);
+            int ok = n == (size_t)rn && strcmp(mine, ref) == 0;
+            n = format_uint(mine, cap, 0, vals[j], 16u, digits);
+            rn = snprintf(ref, cap, "%0*llX", (int)digits, (unsigned long long)vals[j]);
+            ok = ok && n == (size_t)rn && strcmp(mine, ref) == 0;
+            if (!ok) printf("format_uint %llu: %s vs %s\n", (unsigned long long)vals[j], mine, ref);
+            CHECK(ok);
+        }
+        x = x * 3u + (uint64_t)k;
+    }
+    char at_buf[16] = "ab";
+    CHECK(format_uint(at_buf, sizeof at_buf, 2, 4294967296ull, 10u, 1u) == 12 &&
+          strcmp(at_buf, "ab4294967296") == 0);
+    CHECK(format_uint(at_buf, sizeof at_buf, 2, 0xFFFFFFFFFFFFFFFFull, 10u, 1u) == 22 &&
+          strcmp(at_buf, "ab1844674407370") == 0);
 
     /* Numbers: one rule everywhere (config.h). */
     static const struct {

@@ -620,6 +620,64 @@ def test_errors():
     check(p.returncode == 2, "6. host-sim refuses a bad port")
 
 
+def test_scenario_file_over_link():
+    """A scenario file as it is (comments, `at` lines, blank lines), typed into host-sim's
+    link line by line as into the board's: each command answered as the firmware answers it
+    (`#` and blank lines: no reply; `at T COMMAND`: OK at T COMMAND), a bad `at` refused with
+    nothing queued, and the run's telemetry byte for byte host-sim batch's for the same file
+    (status words aside from the real-time bits TLM_OVERRUN / TLM_TX_DROP)."""
+    with open(SCEN_C) as f:
+        scen = f.read()
+    script = ("# a comment the firmware ignores\n" + scen + "\n  at 1 fault 9a open\n" +
+              "at 0.5 fault 1a sideways\nat\nstream 50\nrun\n")
+    p = subprocess.Popen([HOST_SIM, "--serve", "stdio", "--serve-speed", "20"],
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    children.append(p)
+    p.stdin.write(script.encode())
+    p.stdin.flush()
+    replies, tlm = [], []
+    end = time.monotonic() + 30
+    while time.monotonic() < end:
+        line = p.stdout.readline()
+        if not line:
+            break
+        if line.startswith(b"$"):
+            tlm.append(line)
+            x = wsp_client.parse_tlm(line.decode(errors="replace"))
+            if x and x.status & wsp_client.TLM_FINISHED:
+                break
+        else:
+            replies.append(line.decode().rstrip("\n"))
+    p.stdin.close()
+    p.wait(timeout=10)
+    err = p.stderr.read().decode()
+    commands = [ln.strip() for ln in scen.splitlines() if ln.strip() and not ln.startswith("#")]
+    want = ["OK " + c if c.startswith("at ") else None for c in commands]
+    got = replies[:len(commands)]
+    check(all(w is None or g == w for g, w in zip(got, want)) and len(got) == len(commands) and
+          all(g.startswith("OK ") for g in got),
+          f"11. one reply per command of the file, none for comments, OK at T COMMAND: {got}")
+    rest = replies[len(commands):]
+    check(len(rest) >= 5 and rest[0].startswith("ERR 03 output must be 1a..4a") and
+          rest[1].startswith("ERR 06 KIND:") and rest[2] == "at 1 set axle1.mu 0.015" and
+          rest[3] == "OK at 1" and rest[4] == "OK stream 50" and rest[5] == "OK run",
+          f"11. `at 1 fault 9a open` and a bad kind refused when queued, the queue listed: {rest}")
+    with open(f"{OUT}/batch_c.tlm", "rb") as f:
+        batch = f.read().splitlines(keepends=True)
+    real_time = wsp_client.TLM_OVERRUN | wsp_client.TLM_TX_DROP
+
+    def body(line):
+        head, status = line.split(b"*")[0].rsplit(b",", 1)
+        return head, int(status, 16) & ~real_time
+    same = sum(1 for a, b in zip(tlm, batch) if a == b)
+    check(len(tlm) == len(batch) and all(body(a) == body(b) for a, b in zip(tlm, batch)),
+          f"11. the file over the link runs as the batch run: {len(tlm)} vs {len(batch)} lines, "
+          f"{same} byte-identical")
+    check("ERR" not in err, f"11. no timed event refused at its time: {err.strip()!r}")
+    print(f"11. scenario (c) typed into host-sim's link: {len(tlm)} telemetry lines, "
+          f"{same} byte-identical to the batch run's, the rest differ in real-time bits only")
+
+
 def main():
     os.makedirs(OUT, exist_ok=True)
     t0 = time.monotonic()
@@ -637,7 +695,8 @@ def main():
              (test_vcd_serve,),
              (test_hostsim_cli,),
              (test_track_patch_mu,),
-             (test_errors,)]
+             (test_errors,),
+             (test_scenario_file_over_link,)]
     completed = 0
     for fn, *args in parts:
         try:

@@ -1,6 +1,6 @@
 /* The emulator application's parts, and what they share (firmware/app/: main.c boot, command
  * dispatch and main loop; step.c the step interrupt and the telemetry snapshot handover;
- * out.c the UART output and line builders; run.c run control and timed events; cpu.c the
+ * out.c the UART output and line builders; run.c run control; cpu.c the
  * `cpu` figures; selftest.c the board self-tests).
  *
  * Two contexts share struct sim:
@@ -143,9 +143,6 @@ void say(const char *text);
 void cmd_cpu(void);                 /* cpu.c */
 void stop_stepping(void);           /* run.c */
 void cmd_run(const char *line);     /* run.c */
-void cmd_at(const char *line);      /* run.c */
-/* Up to `max` blank-separated words of text into tok (in buf); returns the count (run.c). */
-int split_words(const char *text, char *buf, size_t cap, char **tok, int max);
 void cmd_selftest(const char *line); /* selftest.c */
 
 #endif

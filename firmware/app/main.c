@@ -24,61 +24,52 @@ struct scenario events;     /* `at T COMMAND`: run by the step, at every run */
 
 /* ---- command dispatch --------------------------------------------------------------------- */
 
-static bool word_is(const char *line, const char *word, bool alone)
+/* The line's first word is `word` (alone: and nothing follows). */
+static bool word_is(int n, char *const *tok, const char *word, bool alone)
 {
-    while (*line == ' ') {
-        line++;
-    }
-    size_t n = strlen(word);
-    if (strncmp(line, word, n) != 0) {
-        return false;
-    }
-    const char *rest = line + n;
-    if (*rest != '\0' && *rest != ' ') {
-        return false;
-    }
-    while (*rest == ' ') {
-        rest++;
-    }
-    return !alone || *rest == '\0';
+    return n > 0 && strcmp(tok[0], word) == 0 && (!alone || n == 1);
 }
 
 static void exec_line(const char *line)
 {
+    char buf[CMD_LINE_MAX + 1];
+    char *tok[CMD_WORDS_MAX];
+    int n = cmd_split(line, buf, tok, CMD_WORDS_MAX); /* -1: cmd_exec says why */
     send_telemetry();                     /* what happened before this command, first */
     if (stepping && !run_active()) {
         stop_stepping();
     }
-    if (word_is(line, "cpu", true)) {
+    if (word_is(n, tok, "cpu", true)) {
         cmd_cpu();
         return;
     }
-    if (word_is(line, "at", false)) {
-        cmd_at(line);
+    /* Timed events and comments: the link layer's, as in scenario files and host-sim. */
+    if (word_is(n, tok, "at", false) || cmd_is_comment(line)) {
+        (void)scenario_line(&events, &sim, line, &uart_out);
         return;
     }
-    if (word_is(line, "selftest", false)) {
+    if (word_is(n, tok, "selftest", false)) {
         cmd_selftest(line);
         return;
     }
-    if (word_is(line, "run", true) && !run_active()) {
+    if (word_is(n, tok, "run", true) && !run_active()) {
         cmd_run(line);
         return;
     }
-    if (word_is(line, "help", true)) {
+    if (word_is(n, tok, "help", true)) {
         say("platform: cpu (step cycle statistics of this run) | at T COMMAND (timed event of"
             " every run: set of a live parameter, stream, fault, stop) | at clear | at |"
             " selftest loop (outputs jumpered to inputs) | selftest watchdog (resets)\n");
     }
     /* Read-only on the configuration, long replies: no need to hold the step off. */
-    if (word_is(line, "params", false) || word_is(line, "help", false) ||
-        word_is(line, "version", false) || word_is(line, "get", false)) {
+    if (word_is(n, tok, "params", false) || word_is(n, tok, "help", false) ||
+        word_is(n, tok, "version", false) || word_is(n, tok, "get", false)) {
         (void)cmd_exec(&sim, line, &uart_out);
         return;
     }
     reply_hold();
     hal_crit_t c = hal_lock_enter();
-    if (stepping && word_is(line, "status", true)) {
+    if (stepping && word_is(n, tok, "status", true)) {
         losses_update(&sim);
     }
     int rc = cmd_exec(&sim, line, &uart_out);
@@ -87,9 +78,8 @@ static void exec_line(const char *line)
     if (!run_active()) {
         stop_stepping();                  /* stop, reset: the step has nothing left to do */
     }
-    if (rc == 0 && word_is(line, "reset", true)) {
-        sim.overruns = 0u;                /* after stop_stepping() read the HAL's count */
-        sim.tx_drops = 0u;
+    if (rc == 0 && word_is(n, tok, "reset", true)) {
+        cmd_counters_reset(&sim);         /* after stop_stepping() read the HAL's counts */
         drops_step = 0u;
         drops_link = 0u;
     }

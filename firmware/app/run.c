@@ -1,10 +1,9 @@
-/* Run control (`run`, the step interrupt started and stopped) and timed events (`at`).
+/* Run control (`run`, the step interrupt started and stopped).
  *
- * Timed events: `at T COMMAND` lines (as in scenario files) are queued before a run and run
- * by the step itself, before the model step at run time T, at every run from its start: so a
- * scenario file sent line by line reproduces host-sim's run exactly, whatever the link's
- * timing. Only what may change during a run is accepted (set of a live parameter, stream,
- * fault, stop), and only before the run.
+ * Timed events: `at T COMMAND` lines (as in scenario files, firmware/link/scenario.h) are
+ * queued before a run and run by the step itself, before the model step at run time T, at
+ * every run from its start: so a scenario file sent line by line reproduces host-sim's run
+ * exactly, whatever the link's timing.
  */
 #include <string.h>
 
@@ -61,16 +60,12 @@ static bool start_run(uint32_t rate)
     memset(&stats, 0, sizeof stats);
     hal_capture_stats(&cap_base);
     hal_uart_stats(&uart_base);
-    memset(&sim.losses, 0, sizeof sim.losses);
+    scenario_run_start(&events, &sim);   /* timed events from the start, counters at 0 */
     hal_crit_stats_reset();
     snap_full = false;                    /* a line of the last run not sent yet: stale */
     drops_step = 0u;
     drops_link = 0u;
-    events.next = 0;                      /* the timed events again, from the start */
-    events.errors = 0;
     tlm_seq = 0u;
-    sim.overruns = 0u;
-    sim.tx_drops = 0u;
     overrun_streak = false;
     guard_stopped = false;
     final_due = false;
@@ -128,82 +123,4 @@ void cmd_run(const char *line)
     tlm_after_reply = true;               /* OK run, then the state at t = 0, as host-sim */
     reply_release();
     tlm_after_reply = false;
-}
-
-/* ---- timed events -------------------------------------------------------------------------- */
-
-/* Up to `max` blank-separated words of text into tok (in buf); returns the count. */
-int split_words(const char *text, char *buf, size_t cap, char **tok, int max)
-{
-    size_t n = strlen(text);
-    if (n >= cap) {
-        n = cap - 1u;
-    }
-    memcpy(buf, text, n);
-    buf[n] = '\0';
-    int k = 0;
-    char *p = buf;
-    while (k < max) {
-        while (*p == ' ') {
-            p++;
-        }
-        if (*p == '\0') {
-            break;
-        }
-        tok[k++] = p;
-        while (*p && *p != ' ') {
-            p++;
-        }
-        if (*p) {
-            *p++ = '\0';
-        }
-    }
-    return k;
-}
-
-/* `at` lists the events, `at clear` forgets them, `at T COMMAND` queues one (before a run:
- * adding while the step dispatches would disturb its order). scenario_line() checks the
- * command as a scenario file's (cmd_check_timed), so a bad one is refused here, not at T. */
-void cmd_at(const char *line)
-{
-    char buf[CMD_LINE_MAX + 1];
-    char *tok[5];
-    int n = split_words(line, buf, sizeof buf, tok, 5);
-    if (n == 1) {
-        struct line l = {{0}, 0u};
-        for (int i = 0; i < events.count; i++) {
-            char t[24];
-            format_float(events.ev[i].t, t, sizeof t);
-            put_str(&l, "at ");
-            put_str(&l, t);
-            put_str(&l, " ");
-            put_str(&l, events.ev[i].cmd);
-            line_send(&l);
-        }
-        put_kv(&l, "OK at ", (uint64_t)events.count);
-        line_send(&l);
-        return;
-    }
-    if (run_active()) {
-        cmd_error(&uart_out, ERR_BUSY, "at: timed events are set up before run");
-        return;
-    }
-    if (n == 2 && strcmp(tok[1], "clear") == 0) {
-        scenario_init(&events);
-        say("OK at clear\n");
-        return;
-    }
-    if (n < 3) {
-        cmd_error(&uart_out, ERR_SYNTAX, "usage: at T COMMAND | at clear | at");
-        return;
-    }
-    /* scenario_line() replies only on error (and then queues nothing). */
-    if (scenario_line(&events, &sim, line, &uart_out) == 0) {
-        say("OK ");
-        while (*line == ' ') {
-            line++;
-        }
-        say(line);
-        say("\n");
-    }
 }

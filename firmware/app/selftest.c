@@ -128,7 +128,7 @@ void cmd_selftest(const char *line)
 {
     char buf[CMD_LINE_MAX + 1];
     char *tok[3];
-    int n = split_words(line, buf, sizeof buf, tok, 3);
+    int n = cmd_split(line, buf, tok, 3);
     if (n != 2) {
         cmd_error(&uart_out, ERR_SYNTAX, "usage: selftest loop | selftest watchdog");
         return;

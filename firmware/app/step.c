@@ -173,23 +173,16 @@ void telemetry(struct sim *s)
     }
 }
 
-/* Replies of timed events (in the step): OK dropped, an ERR reported as one '#' line (an
- * error reply is always one write starting with ERR: cmd.h). */
-static void event_write(void *ctx, const char *text, size_t n)
+/* Replies of timed events (in the step): OK dropped, an ERR reported as one line
+ * "# at: ERR ..." (cmd_errors_write), in one UART write so it stays whole. */
+static void event_emit(void *ctx, const char *text, size_t n)
 {
-    static const char prefix[] = "# at: ";
     (void)ctx;
-    if (n < 3u || memcmp(text, "ERR", 3u) != 0) {
-        return;
-    }
-    char line[sizeof prefix + CMD_LINE_MAX];
-    n = n < CMD_LINE_MAX ? n : CMD_LINE_MAX;
-    memcpy(line, prefix, sizeof prefix - 1u);
-    memcpy(line + sizeof prefix - 1u, text, n);
-    (void)hal_uart_write(line, sizeof prefix - 1u + n);   /* one write: stays whole */
+    (void)hal_uart_write(text, n);
 }
 
-static const struct cmd_out event_out = {event_write, NULL};
+static struct cmd_errors event_errors = {event_emit, NULL, "# at", 0};
+static const struct cmd_out event_out = {cmd_errors_write, &event_errors};
 
 void app_step_irq(void)
 {

@@ -14,11 +14,9 @@ void cmd_puts(const struct cmd_out *out, const char *text)
 int cmd_error(const struct cmd_out *out, int code, const char *reason)
 {
     char buf[192];
-    size_t n = 0;
-    const char *head = "ERR ";
-    while (*head) buf[n++] = *head++;
-    buf[n++] = (char)('0' + code / 10 % 10);
-    buf[n++] = (char)('0' + code % 10);
+    size_t n = 4;
+    memcpy(buf, "ERR ", n);
+    n = format_uint(buf, sizeof buf, n, (uint64_t)code % 100u, 10u, 2u);
     buf[n++] = ' ';
     while (*reason && n < sizeof buf - 2) buf[n++] = *reason++;
     buf[n++] = '\n';
@@ -26,15 +24,41 @@ int cmd_error(const struct cmd_out *out, int code, const char *reason)
     return code;
 }
 
-/* Split on blanks into at most MAX_TOKENS; returns the count, or -1 for too many. */
-static int tokenize(char *line, char **tok)
+void cmd_errors_write(void *errors, const char *text, size_t len)
 {
+    const struct cmd_errors *e = errors;
+    if (len < 3 || memcmp(text, "ERR", 3) != 0) return;
+    char buf[256];
+    size_t n = 0;
+    for (const char *p = e->prefix; *p && n < 64; p++) buf[n++] = *p;
+    if (e->line > 0) {
+        buf[n++] = ':';
+        n = format_uint(buf, sizeof buf, n, (uint64_t)e->line, 10u, 1u);
+    }
+    buf[n++] = ':';
+    buf[n++] = ' ';
+    len = len < sizeof buf - n ? len : sizeof buf - n;
+    memcpy(buf + n, text, len);
+    e->emit(e->ctx, buf, n + len);
+}
+
+int cmd_is_comment(const char *line)
+{
+    while (*line == ' ' || *line == '\t') line++;
+    return *line == '\0' || *line == '#';
+}
+
+int cmd_split(const char *line, char *buf, char **tok, int max)
+{
+    size_t len = strlen(line);
+    if (len > CMD_LINE_MAX) return -1;
+    memcpy(buf, line, len + 1);
     int n = 0;
-    char *p = line;
+    char *p = buf;
     for (;;) {
         while (*p == ' ' || *p == '\t') p++;
         if (!*p) return n;
-        if (n == MAX_TOKENS) return -1;
+        if (n == max) return -1;
         tok[n++] = p;
         while (*p && *p != ' ' && *p != '\t') p++;
         if (*p) *p++ = '\0';
@@ -91,28 +115,6 @@ static void cmd_params(const struct sim *s, const struct cmd_out *out)
     }
 }
 
-static void put_u32(char *dst, uint32_t v, int base)
-{
-    static const char dig[] = "0123456789ABCDEF";
-    char tmp[12];
-    int n = 0;
-    do {
-        tmp[n++] = dig[v % (uint32_t)base];
-        v /= (uint32_t)base;
-    } while (v);
-    int i = 0;
-    while (n) dst[i++] = tmp[--n];
-    dst[i] = '\0';
-}
-
-/* Four upper-case hex digits, as the telemetry status field. */
-static void put_hex4(char *dst, uint32_t v)
-{
-    static const char dig[] = "0123456789ABCDEF";
-    for (int i = 0; i < 4; i++) dst[i] = dig[(v >> (12 - 4 * i)) & 0xFu];
-    dst[4] = '\0';
-}
-
 static void cmd_status(const struct sim *s, const struct cmd_out *out)
 {
     char buf[448], t[24], v[24], ov[12], dr[12], rd[12], fs[12], sw[8], hz[24];
@@ -121,17 +123,17 @@ static void cmd_status(const struct sim *s, const struct cmd_out *out)
     format_float(s->started ? sim_time_s(s) : 0.0f, t, sizeof t);
     format_float(s->started ? s->state.v_body * 3.6f : s->cfg.v0_kmh, v, sizeof v);
     format_float(s->stream_hz, hz, sizeof hz);
-    put_u32(ov, s->overruns, 10);
-    put_u32(dr, s->tx_drops, 10);
-    put_u32(rd, s->reply_drops, 10);
-    put_u32(fs, s->fault_steps, 10);
-    put_hex4(sw, tlm_status(s));
+    format_uint(ov, sizeof ov, 0, s->overruns, 10u, 1u);
+    format_uint(dr, sizeof dr, 0, s->tx_drops, 10u, 1u);
+    format_uint(rd, sizeof rd, 0, s->reply_drops, 10u, 1u);
+    format_uint(fs, sizeof fs, 0, s->fault_steps, 10u, 1u);
+    format_uint(sw, sizeof sw, 0, tlm_status(s), 16u, 4u); /* as the telemetry status field */
     const struct sim_losses *l = &s->losses;
     const uint32_t lv[8] = {l->edges_late, l->edges_dropped, l->capture_dropped,
                             l->overcaptures, l->events_ahead, l->rx_lost, l->rx_errors,
                             l->tx_lost};
     for (int k = 0; k < 8; k++) {
-        put_u32(ls[k], lv[k], 10);
+        format_uint(ls[k], sizeof ls[k], 0, lv[k], 10u, 1u);
     }
     const char *st = s->running ? "running" : (s->finished ? "finished" : "idle");
     size_t n = 0;
@@ -330,7 +332,7 @@ static int cmd_track(struct sim *s, int n, char **tok, const struct cmd_out *out
     if (n == 1) {
         for (int i = 0; i < a->n_stretch; i++) put_stretch(out, "track", &a->stretch[i]);
         char c[12];
-        put_u32(c, (uint32_t)a->n_stretch, 10);
+        format_uint(c, sizeof c, 0, (uint64_t)a->n_stretch, 10u, 1u);
         return reply_ok(out, "track", c);
     }
     if (s->running) return cmd_error(out, ERR_BUSY, "cannot change the track while running: stop first");
@@ -372,34 +374,30 @@ static int cmd_track(struct sim *s, int n, char **tok, const struct cmd_out *out
     return 0;
 }
 
-/* Checks a line and splits it into buf/tok: the token count, or -1 with the error's code and
- * reason (nothing written). */
-static int split_line(const char *line, char *buf, char **tok, int *code, const char **why)
+/* Checks a line and splits it into buf/tok: the word count, or minus the error code after
+ * its reply (nothing else written). */
+static int split_line(const char *line, char *buf, char **tok, const struct cmd_out *out)
 {
     size_t len = strlen(line);
-    *code = ERR_SYNTAX;
-    if (len > CMD_LINE_MAX) {
-        *why = "line too long";
-        return -1;
-    }
+    if (len > CMD_LINE_MAX) return -cmd_error(out, ERR_SYNTAX, "line too long");
     for (size_t i = 0; i < len; i++) {
         unsigned char ch = (unsigned char)line[i];
         if ((ch < 0x20 && ch != '\t') || ch > 0x7e) {
-            *why = "non-printable character";
-            return -1;
+            return -cmd_error(out, ERR_SYNTAX, "non-printable character");
         }
     }
-    memcpy(buf, line, len + 1);
-    int n = tokenize(buf, tok);
-    if (n < 0) {
-        *why = "too many arguments";
-        return -1;
-    }
-    if (n == 0) {
-        *why = "empty line";
-        return -1;
-    }
+    int n = cmd_split(line, buf, tok, MAX_TOKENS);
+    if (n < 0) return -cmd_error(out, ERR_SYNTAX, "too many arguments");
+    if (n == 0) return -cmd_error(out, ERR_SYNTAX, "empty line");
     return n;
+}
+
+static int stop_run(struct sim *s, const struct cmd_out *out)
+{
+    if (!s->running) return cmd_error(out, ERR_STATE, "not running");
+    sim_stop(s);
+    cmd_puts(out, "OK stop\n");
+    return 0;
 }
 
 /* OK NAME VALUE, with the value as `get` shows it. */
@@ -413,29 +411,43 @@ static int reply_set(const struct cmd_out *out, const struct param_desc *d, cons
     return 0;
 }
 
-int cmd_check_timed(const char *line, const struct cmd_out *out)
+int cmd_prepare(const char *line, struct cmd_prepared *p, const struct cmd_out *out)
 {
     char buf[CMD_LINE_MAX + 1];
     char *tok[MAX_TOKENS];
-    int code;
-    const char *why = "";
-    int n = split_line(line, buf, tok, &code, &why);
-    if (n < 0) return cmd_error(out, code, why);
+    int n = split_line(line, buf, tok, out);
+    if (n < 0) return -n;
     const char *c = tok[0];
+    const char *why = "";
     int rc;
+    memset(p, 0, sizeof *p);
     if (strcmp(c, "set") == 0) {
         if (n != 3) return cmd_error(out, ERR_SYNTAX, "usage: set NAME VALUE");
-        struct param_value pv;
-        rc = param_resolve(tok[1], tok[2], 1, &pv, &why);
+        p->kind = CMD_PREP_SET;
+        rc = param_resolve(tok[1], tok[2], 1, &p->u.set.pv, &why);
         if (rc == ERR_BUSY) why = "at: only live parameters can change during a run";
+        if (!rc) {
+            /* The reply's value is formatted now: it is a function of the parsed value. */
+            struct wsp_config scratch = {0};
+            param_store(&scratch, &p->u.set.pv);
+            param_format(&scratch, p->u.set.pv.d, p->u.set.text, sizeof p->u.set.text);
+        }
     } else if (strcmp(c, "fault") == 0) {
-        struct cmd_fault fp;
-        rc = parse_fault(n, tok, &fp, &why);
+        p->kind = CMD_PREP_FAULT;
+        rc = parse_fault(n, tok, &p->u.fault, &why);
     } else if (strcmp(c, "stream") == 0) {
-        float hz;
-        rc = n == 2 ? parse_stream(tok[1], &hz, &why) : ERR_SYNTAX;
-        if (n != 2) why = "usage: stream RATE | stream off";
+        p->kind = CMD_PREP_STREAM;
+        rc = ERR_SYNTAX;
+        why = "usage: stream RATE | stream off";
+        if (n == 2 && strlen(tok[1]) < sizeof p->u.stream.text) {
+            rc = parse_stream(tok[1], &p->u.stream.hz, &why);
+            memcpy(p->u.stream.text, tok[1], strlen(tok[1]) + 1);
+        } else if (n == 2) {
+            rc = ERR_BAD_VALUE;
+            why = "stream: RATE too long (a decimal number of Hz, or off)";
+        }
     } else if (strcmp(c, "stop") == 0) {
+        p->kind = CMD_PREP_STOP;
         rc = n == 1 ? 0 : ERR_SYNTAX;
         why = "this command takes no arguments";
     } else {
@@ -445,53 +457,42 @@ int cmd_check_timed(const char *line, const struct cmd_out *out)
     return rc ? cmd_error(out, rc, why) : 0;
 }
 
-int cmd_prepare(const char *line, struct cmd_prepared *p)
-{
-    char buf[CMD_LINE_MAX + 1];
-    char *tok[MAX_TOKENS];
-    int code;
-    const char *why = "";
-    int n = split_line(line, buf, tok, &code, &why);
-    if (n > 0 && strcmp(tok[0], "fault") == 0) {
-        p->kind = CMD_PREP_FAULT;
-        return parse_fault(n, tok, &p->u.fault, &why) == 0 ? 0 : -1;
-    }
-    /* not running: the live check is made when the event runs (cmd_exec_prepared) */
-    if (n != 3 || strcmp(tok[0], "set") != 0 ||
-        param_resolve(tok[1], tok[2], 0, &p->u.set.pv, &why)) {
-        return -1;
-    }
-    p->kind = CMD_PREP_SET;
-    /* The reply's value is formatted now: it is a function of the parsed value alone. */
-    struct wsp_config scratch = {0};
-    param_store(&scratch, &p->u.set.pv);
-    param_format(&scratch, p->u.set.pv.d, p->u.set.text, sizeof p->u.set.text);
-    return 0;
-}
-
 int cmd_exec_prepared(struct sim *s, const struct cmd_prepared *p, const struct cmd_out *out)
 {
-    if (p->kind == CMD_PREP_FAULT) {
-        return apply_fault(s, &p->u.fault, out);
-    }
     const char *why = "";
-    int rc = param_writable(p->u.set.pv.d, s->running, &why);
+    int rc;
+    switch (p->kind) {
+    case CMD_PREP_FAULT:
+        return apply_fault(s, &p->u.fault, out);
+    case CMD_PREP_STREAM:
+        (void)sim_set_stream(s, p->u.stream.hz); /* checked when prepared: cannot fail */
+        return reply_ok(out, "stream", p->u.stream.text);
+    case CMD_PREP_STOP:
+        return stop_run(s, out);
+    case CMD_PREP_SET:
+        break;
+    }
+    rc = param_writable(p->u.set.pv.d, s->running, &why);
     if (!rc) rc = param_check_combined(&s->cfg, &p->u.set.pv, &why);
     if (rc) return cmd_error(out, rc, why);
     sim_set_param(s, &p->u.set.pv);
     return reply_set(out, p->u.set.pv.d, p->u.set.text);
 }
 
+void cmd_counters_reset(struct sim *s)
+{
+    s->overruns = 0;
+    s->tx_drops = 0;
+    memset(&s->losses, 0, sizeof s->losses);
+}
+
 int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
 {
     char buf[CMD_LINE_MAX + 1];
     char *tok[MAX_TOKENS];
-    int code;
+    int n = split_line(line, buf, tok, out);
+    if (n < 0) return -n;
     const char *why = "";
-    int n = split_line(line, buf, tok, &code, &why);
-    if (n < 0) {
-        return cmd_error(out, code, why);
-    }
     const char *c = tok[0];
     if (strcmp(c, "set") == 0) {
         if (n != 3) return cmd_error(out, ERR_SYNTAX, "usage: set NAME VALUE");
@@ -551,18 +552,14 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
         return 0;
     }
     if (strcmp(c, "stop") == 0) {
-        if (!s->running) return cmd_error(out, ERR_STATE, "not running");
-        sim_stop(s);
-        cmd_puts(out, "OK stop\n");
-        return 0;
+        return stop_run(s, out);
     }
     if (strcmp(c, "reset") == 0) {
         /* Back to t = 0 at train.v0, not running; the configuration stays. */
         int rc = sim_start(s, &why);
         if (rc) return cmd_error(out, rc, why);
         sim_stop(s);
-        s->overruns = 0; /* the run's counters go with it */
-        s->tx_drops = 0;
+        cmd_counters_reset(s); /* the run's counters go with it */
         cmd_puts(out, "OK reset\n");
         return 0;
     }

@@ -10,76 +10,97 @@ void scenario_init(struct scenario *sc)
     sc->lines = 0;
 }
 
+/* `at` alone: every event as `at T COMMAND`, then OK at N. */
+static int list_events(const struct scenario *sc, const struct cmd_out *out)
+{
+    char t[24];
+    for (int i = 0; i < sc->count; i++) {
+        format_float(sc->ev[i].t, t, sizeof t);
+        cmd_puts(out, "at ");
+        cmd_puts(out, t);
+        cmd_puts(out, " ");
+        cmd_puts(out, sc->ev[i].cmd);
+        cmd_puts(out, "\n");
+    }
+    format_uint(t, sizeof t, 0, (uint64_t)sc->count, 10u, 1u);
+    cmd_puts(out, "OK at ");
+    cmd_puts(out, t);
+    cmd_puts(out, "\n");
+    return 0;
+}
+
+/* `at ...` with its words in tok (the line's copy): 0 or the error code replied. */
+static int at_line(struct scenario *sc, const struct sim *s, const char *line, int n,
+                   char *const *tok, const char *buf, const struct cmd_out *out)
+{
+    if (n == 1) return list_events(sc, out);
+    if (s->running) return cmd_error(out, ERR_BUSY, "at: timed events are set up before run");
+    if (n == 2 && strcmp(tok[1], "clear") == 0) {
+        int lines = sc->lines;
+        scenario_init(sc);
+        sc->lines = lines;
+        cmd_puts(out, "OK at clear\n");
+        return 0;
+    }
+    float t;
+    int rc = parse_float(tok[1], &t);
+    if (rc != NUM_OK) return cmd_error(out, ERR_BAD_VALUE, num_error(rc));
+    if (!(t >= 0.0f && t <= SCENARIO_T_MAX)) return cmd_error(out, ERR_RANGE, "at: T 0..1000000 s");
+    if (n == 2) return cmd_error(out, ERR_SYNTAX, "at: missing command (at T COMMAND)");
+    const char *cmd = line + (tok[2] - buf);
+    struct cmd_prepared prep;
+    rc = cmd_prepare(cmd, &prep, out);
+    if (rc) return rc;
+    if (sc->count == SCENARIO_MAX_EVENTS) {
+        return cmd_error(out, ERR_STATE, "too many timed events (64): at clear first");
+    }
+    /* Insert after every event with time <= t: time order, file order for ties. */
+    int k = sc->count;
+    while (k > 0 && sc->ev[k - 1].t > t) {
+        sc->ev[k] = sc->ev[k - 1];
+        k--;
+    }
+    sc->ev[k].t = t;
+    sc->ev[k].line = sc->lines;
+    strcpy(sc->ev[k].cmd, cmd);
+    sc->ev[k].prep = prep;
+    sc->count++;
+    cmd_puts(out, "OK ");
+    cmd_puts(out, line + (tok[0] - buf));
+    cmd_puts(out, "\n");
+    return 0;
+}
+
 int scenario_line(struct scenario *sc, struct sim *s, const char *line, const struct cmd_out *out)
 {
-    const char *p = line;
+    char buf[CMD_LINE_MAX + 1];
+    char *tok[CMD_WORDS_MAX];
     sc->lines++;
-    while (*p == ' ' || *p == '\t') p++;
-    if (*p == '\0' || *p == '#') {
+    if (cmd_is_comment(line)) {
         return 0;
     }
-    if (strncmp(p, "at", 2) == 0 && (p[2] == ' ' || p[2] == '\t')) {
-        p += 3;
-        while (*p == ' ' || *p == '\t') p++;
-        char num[32];
-        size_t n = 0;
-        while (*p && *p != ' ' && *p != '\t' && n < sizeof num - 1) num[n++] = *p++;
-        num[n] = '\0';
-        while (*p == ' ' || *p == '\t') p++;
-        float t;
-        int rc = parse_float(num, &t);
-        if (rc != NUM_OK) {
-            sc->errors++;
-            return cmd_error(out, ERR_BAD_VALUE, num_error(rc));
-        }
-        if (!(t >= 0.0f && t <= SCENARIO_T_MAX)) {
-            sc->errors++;
-            return cmd_error(out, ERR_RANGE, "at: T 0..1000000 s");
-        }
-        if (*p == '\0') {
-            sc->errors++;
-            return cmd_error(out, ERR_SYNTAX, "at: missing command");
-        }
-        if (strlen(p) > CMD_LINE_MAX) {
-            sc->errors++;
-            return cmd_error(out, ERR_SYNTAX, "line too long");
-        }
-        rc = cmd_check_timed(p, out);
-        if (rc) {
-            sc->errors++;
-            return rc;
-        }
-        if (sc->count == SCENARIO_MAX_EVENTS) {
-            sc->errors++;
-            return cmd_error(out, ERR_STATE, "too many timed events");
-        }
-        /* Insert after every event with time <= t: time order, file order for ties. */
-        int k = sc->count;
-        while (k > 0 && sc->ev[k - 1].t > t) {
-            sc->ev[k] = sc->ev[k - 1];
-            k--;
-        }
-        sc->ev[k].t = t;
-        sc->ev[k].line = sc->lines;
-        strcpy(sc->ev[k].cmd, p);
-        sc->ev[k].prepared = cmd_prepare(p, &sc->ev[k].prep) == 0;
-        sc->count++;
-        return 0;
-    }
-    int rc = cmd_exec(s, p, out);
+    int n = cmd_split(line, buf, tok, CMD_WORDS_MAX);
+    /* An overlong line or one with too many words: cmd_exec replies why. */
+    int rc = n > 0 && strcmp(tok[0], "at") == 0 ? at_line(sc, s, line, n, tok, buf, out)
+                                                : cmd_exec(s, line, out);
     if (rc) {
         sc->errors++;
     }
     return rc;
 }
 
+void scenario_run_start(struct scenario *sc, struct sim *s)
+{
+    sc->next = 0;
+    sc->errors = 0;
+    cmd_counters_reset(s);
+}
+
 void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out *out)
 {
     float now = sim_time_s(s);
     while (sc->next < sc->count && sc->ev[sc->next].t <= now) {
-        const struct scenario_event *ev = &sc->ev[sc->next];
-        int rc = ev->prepared ? cmd_exec_prepared(s, &ev->prep, out) : cmd_exec(s, ev->cmd, out);
-        if (rc != 0) {
+        if (cmd_exec_prepared(s, &sc->ev[sc->next].prep, out) != 0) {
             sc->errors++;
         }
         sc->next++;
@@ -91,7 +112,7 @@ int scenario_check(const struct scenario *sc, const struct sim *s, int *line,
 {
     for (int i = 0; i < sc->count; i++) {
         const struct scenario_event *ev = &sc->ev[i];
-        if (ev->prepared && ev->prep.kind == CMD_PREP_FAULT && !ev->prep.u.fault.clear &&
+        if (ev->prep.kind == CMD_PREP_FAULT && !ev->prep.u.fault.clear &&
             ev->prep.u.fault.output % 2u && !s->cfg.channel_b) {
             *line = ev->line;
             return cmd_error(out, ERR_STATE, "channel B is off (set tooth.channel_b 1)");

@@ -1,5 +1,7 @@
-/* Scenario files: command-language lines run before the run starts, plus timed events
- * `at T COMMAND` (T in seconds of run time) run during it. `#` starts a comment line.
+/* Scenario files and the link's own lines: command-language lines, plus timed events
+ * `at T COMMAND` (T in seconds of run time) run during every run from its start. `#` starts
+ * a comment line. The same lines are taken from a file (host-sim), over the serial link (the
+ * board, the QEMU image) and over host-sim --serve's link, through scenario_line().
  * Events are kept in time order (file order for equal times) in a fixed table. */
 #ifndef WSP_FIRMWARE_SCENARIO_H
 #define WSP_FIRMWARE_SCENARIO_H
@@ -12,28 +14,38 @@
 struct scenario_event {
     float t;
     int line;           /* its line in the scenario (counted by scenario_line) */
-    char cmd[CMD_LINE_MAX + 1];
-    int prepared;       /* cmd is a valid `set` or `fault`, resolved into `prep` when loaded */
-    struct cmd_prepared prep;
+    char cmd[CMD_LINE_MAX + 1]; /* the COMMAND as given, for the listing */
+    struct cmd_prepared prep;   /* ... parsed when loaded (cmd_prepare) */
 };
 
 struct scenario {
     struct scenario_event ev[SCENARIO_MAX_EVENTS];
     int count, next;
-    int errors; /* lines rejected while loading or running */
+    int errors; /* lines rejected while loading, events refused while running */
     int lines;  /* lines given to scenario_line so far */
 };
 
 void scenario_init(struct scenario *sc);
-/* One line of a scenario file: an immediate command is executed at once, an `at` line is
- * checked (cmd_check_timed: a line that would be refused at its time is refused now) and
- * queued. Returns 0 or the error code replied (the line is then ignored). */
+/* One line of the command language as a scenario file or a link has it:
+ *   blank or `# ...`   nothing (no reply)
+ *   `at T COMMAND`     checked and parsed now (cmd_prepare: a line that would be refused at
+ *                      its time is refused now) and queued; OK at T COMMAND
+ *   `at`               lists the events (`at T COMMAND` lines), then OK at N
+ *   `at clear`         forgets them; OK at clear
+ *   anything else      cmd_exec
+ * The `at` forms that change the queue are refused during a run (ERR 07: the step runs the
+ * queue). Returns 0 or the error code replied (the line then changes nothing). */
 int scenario_line(struct scenario *sc, struct sim *s, const char *line, const struct cmd_out *out);
 /* Checks what depends on the configuration a run starts with (call once it is final): a
  * fault on a channel B output needs tooth.channel_b 1. 0, or the error code replied with
  * the event's line in *line. */
 int scenario_check(const struct scenario *sc, const struct sim *s, int *line,
                    const struct cmd_out *out);
+/* What every run starts from, on every platform (the board's and QEMU image's `run`,
+ * host-sim's batch run, host-sim --serve), once sim_start succeeded: the timed events from
+ * the first again, their error count and the run's counters (cmd_counters_reset) at zero.
+ * The caller restarts its telemetry sequence at 0 with it. */
+void scenario_run_start(struct scenario *sc, struct sim *s);
 /* Run the events due at the sim's current time (call before each step). */
 void scenario_dispatch(struct scenario *sc, struct sim *s, const struct cmd_out *out);
 

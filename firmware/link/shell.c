@@ -58,14 +58,15 @@ enum shell_event shell_feed(struct shell *sh, uint8_t byte)
     return SHELL_NONE;
 }
 
-int shell_input(struct shell *sh, struct sim *s, const uint8_t *bytes, size_t n,
-                const struct cmd_out *out)
+int shell_input_to(struct shell *sh, const uint8_t *bytes, size_t n,
+                   int (*exec)(void *ctx, const char *line, const struct cmd_out *out),
+                   void *ctx, const struct cmd_out *out)
 {
     int lines = 0;
     for (size_t i = 0; i < n; i++) {
         switch (shell_feed(sh, bytes[i])) {
         case SHELL_LINE:
-            cmd_exec(s, sh->line, out);
+            exec(ctx, sh->line, out);
             lines++;
             break;
         case SHELL_TOO_LONG:
@@ -81,4 +82,15 @@ int shell_input(struct shell *sh, struct sim *s, const uint8_t *bytes, size_t n,
         }
     }
     return lines;
+}
+
+static int exec_cmd(void *s, const char *line, const struct cmd_out *out)
+{
+    return cmd_exec(s, line, out);
+}
+
+int shell_input(struct shell *sh, struct sim *s, const uint8_t *bytes, size_t n,
+                const struct cmd_out *out)
+{
+    return shell_input_to(sh, bytes, n, exec_cmd, s, out);
 }

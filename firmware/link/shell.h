@@ -27,8 +27,13 @@ struct shell {
 void shell_init(struct shell *sh);
 enum shell_event shell_feed(struct shell *sh, uint8_t byte);
 
-/* Feed bytes; every complete line is executed with cmd_exec and its reply written to out;
- * discarded lines get their ERR reply. Returns the number of lines handled. */
+/* Feed bytes; every complete line is handed to exec(ctx, line, out) (cmd_exec, or
+ * scenario_line for the language with `at` and comments), discarded lines get their ERR
+ * reply on out. Returns the number of lines handled. */
+int shell_input_to(struct shell *sh, const uint8_t *bytes, size_t n,
+                   int (*exec)(void *ctx, const char *line, const struct cmd_out *out),
+                   void *ctx, const struct cmd_out *out);
+/* shell_input_to with cmd_exec on s. */
 int shell_input(struct shell *sh, struct sim *s, const uint8_t *bytes, size_t n,
                 const struct cmd_out *out);
 
