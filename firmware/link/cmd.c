@@ -24,10 +24,11 @@ int cmd_error(const struct cmd_out *out, int code, const char *reason)
     return code;
 }
 
-void cmd_errors_write(void *errors, const char *text, size_t len)
+/* Out of line: the OK replies that cmd_errors_write drops (every timed event's, in the
+ * step) then cost a compare, not this frame. */
+__attribute__((noinline)) static void errors_emit(const struct cmd_errors *e, const char *text,
+                                                  size_t len)
 {
-    const struct cmd_errors *e = errors;
-    if (len < 3 || memcmp(text, "ERR", 3) != 0) return;
     char buf[256];
     size_t n = 0;
     for (const char *p = e->prefix; *p && n < 64; p++) buf[n++] = *p;
@@ -40,6 +41,11 @@ void cmd_errors_write(void *errors, const char *text, size_t len)
     len = len < sizeof buf - n ? len : sizeof buf - n;
     memcpy(buf + n, text, len);
     e->emit(e->ctx, buf, n + len);
+}
+
+void cmd_errors_write(void *errors, const char *text, size_t len)
+{
+    if (len >= 3 && memcmp(text, "ERR", 3) == 0) errors_emit(errors, text, len);
 }
 
 int cmd_is_comment(const char *line)
@@ -459,24 +465,18 @@ int cmd_prepare(const char *line, struct cmd_prepared *p, const struct cmd_out *
 
 int cmd_exec_prepared(struct sim *s, const struct cmd_prepared *p, const struct cmd_out *out)
 {
-    const char *why = "";
-    int rc;
-    switch (p->kind) {
-    case CMD_PREP_FAULT:
-        return apply_fault(s, &p->u.fault, out);
-    case CMD_PREP_STREAM:
-        (void)sim_set_stream(s, p->u.stream.hz); /* checked when prepared: cannot fail */
-        return reply_ok(out, "stream", p->u.stream.text);
-    case CMD_PREP_STOP:
-        return stop_run(s, out);
-    case CMD_PREP_SET:
-        break;
+    if (p->kind == CMD_PREP_SET) { /* the common event first: a store and its reply */
+        const char *why = "";
+        int rc = param_writable(p->u.set.pv.d, s->running, &why);
+        if (!rc) rc = param_check_combined(&s->cfg, &p->u.set.pv, &why);
+        if (rc) return cmd_error(out, rc, why);
+        sim_set_param(s, &p->u.set.pv);
+        return reply_set(out, p->u.set.pv.d, p->u.set.text);
     }
-    rc = param_writable(p->u.set.pv.d, s->running, &why);
-    if (!rc) rc = param_check_combined(&s->cfg, &p->u.set.pv, &why);
-    if (rc) return cmd_error(out, rc, why);
-    sim_set_param(s, &p->u.set.pv);
-    return reply_set(out, p->u.set.pv.d, p->u.set.text);
+    if (p->kind == CMD_PREP_FAULT) return apply_fault(s, &p->u.fault, out);
+    if (p->kind == CMD_PREP_STOP) return stop_run(s, out);
+    (void)sim_set_stream(s, p->u.stream.hz); /* checked when prepared: cannot fail */
+    return reply_ok(out, "stream", p->u.stream.text);
 }
 
 void cmd_counters_reset(struct sim *s)

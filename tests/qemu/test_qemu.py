@@ -142,8 +142,13 @@ def test_conversation(a):
                               ("stop now", "06"), ("x" * 200, "06"),
                               ("set train.v0 5\x01", "06"),
                               ("at 1 set train.v0 50", "05"), ("at 1 save", "01"),
-                              ("at 1 set axle1.mu 2", "04")]:
+                              ("at 1 set axle1.mu 2", "04"), ("at 1 fault 9a open", "03"),
+                              ("at 1 fault 1a missing 0 1001", "04"), ("at 1 stream fast", "03")]:
             expect(link, command, "ERR %s *" % code, "refused %r" % command[:30])
+        # Comment lines, as in scenario files: no reply (the next reply is the next command's).
+        link.send("# a comment line of a scenario file, pasted: one two three four five six")
+        link.send("   #indented")
+        expect(link, "version", "OK wsp-plant 0.1.0", "comment lines answered with nothing")
         expect(link, "set sim.dt 1.5e-4", "OK sim.dt 0.00015")
         expect(link, "run", "ERR 04 *", "run with sim.dt 1.5e-4 (6666.7 Hz steps)")
         expect(link, "status", "OK state=idle *", "status after the refused run")
