@@ -24,13 +24,8 @@
 #include "host-sim/serve.h"
 
 
-/* Replies to scenario and flag commands (cmd_errors_write): errors to stderr as
- * "host-sim: WHERE:LINE: ERR ...", OK replies dropped. */
-static void to_stderr(void *ctx, const char *text, size_t len)
-{
-    (void)ctx;
-    fprintf(stderr, "host-sim: %.*s", (int)len, text);
-}
+/* Replies to scenario and flag commands go through cmd_errors_write to hostsim_stderr:
+ * errors as "host-sim: WHERE:LINE: ERR ...", OK replies dropped. */
 
 static void usage(FILE *f)
 {
@@ -144,7 +139,7 @@ static int load_scenario(struct scenario *sc, struct sim *s, const char *path)
         return -1;
     }
     char line[512];
-    struct cmd_errors rf = {to_stderr, NULL, path, 0};
+    struct cmd_errors rf = {hostsim_stderr, NULL, path, 0};
     struct cmd_out out = {cmd_errors_write, &rf};
     int bad = 0;
     while (fgets(line, sizeof line, f)) {
@@ -273,14 +268,14 @@ int main(int argc, char **argv)
             return 2;
         }
         snprintf(line, sizeof line, "set %.*s %s", (int)(eq - sets[i]), sets[i], eq + 1);
-        struct cmd_errors rf = {to_stderr, NULL, "--set", i + 1};
+        struct cmd_errors rf = {hostsim_stderr, NULL, "--set", i + 1};
         struct cmd_out out = {cmd_errors_write, &rf};
         if (cmd_exec(&s, line, &out) != 0) {
             return 2;
         }
     }
     if (scenario_path) {
-        struct cmd_errors rf = {to_stderr, NULL, scenario_path, 0};
+        struct cmd_errors rf = {hostsim_stderr, NULL, scenario_path, 0};
         struct cmd_out out = {cmd_errors_write, &rf};
         if (scenario_check(&sc, &s, &rf.line, &out) != 0) {
             fprintf(stderr, "host-sim: scenario rejected, nothing run\n");
@@ -344,7 +339,7 @@ int main(int argc, char **argv)
     }
     unsigned long log_every = (unsigned long)(1.0 / ((double)s.cfg.log_rate * (double)s.cfg.plant.dt) + 0.5);
     if (log_every == 0) log_every = 1;
-    struct cmd_errors rf = {to_stderr, NULL, "at", 0};
+    struct cmd_errors rf = {hostsim_stderr, NULL, "at", 0};
     struct cmd_out events_out = {cmd_errors_write, &rf};
     double t0 = wall_s();
     /* The state at t = 0 first, as the CSV and the served stream: seq 0 is t = 0 everywhere. */

@@ -278,9 +278,7 @@ static void reply_write(void *ctx, const char *text, size_t len)
     lineout_write(&sv->reply, text, len);
 }
 
-/* Replies to timed scenario events (cmd_errors_write): errors to stderr (as in batch mode),
- * OK dropped, so the client never sees a reply to a command it did not send. */
-static void to_stderr(void *ctx, const char *text, size_t len)
+void hostsim_stderr(void *ctx, const char *text, size_t len)
 {
     (void)ctx;
     fprintf(stderr, "host-sim: %.*s", (int)len, text);
@@ -544,7 +542,9 @@ int serve_run(struct sim *s, struct scenario *sc, const struct serve_opts *o)
     sv.in_fd = sv.out_fd = sv.listen_fd = -1;
     sv.reply_out = (struct cmd_out){reply_write, &sv};
     lineout_init(&sv.reply, reply_line, &sv, &s->reply_drops);
-    sv.event_errors = (struct cmd_errors){to_stderr, NULL, "at", 0};
+    /* Replies to timed events: errors to stderr (as in batch mode), OK dropped, so the
+     * client never sees a reply to a command it did not send. */
+    sv.event_errors = (struct cmd_errors){hostsim_stderr, NULL, "at", 0};
     sv.event_out = (struct cmd_out){cmd_errors_write, &sv.event_errors};
     shell_init(&sv.sh);
 

@@ -29,6 +29,9 @@
 #define SERVE_SLACK_S 0.005   /* wall-clock lateness a step may have before it is an overrun */
 #define SERVE_CATCHUP_S 0.100 /* backlog (wall time) above which the schedule is re-anchored */
 
+/* host-sim's error lines (struct cmd_errors' emit): to stderr as "host-sim: " and the line. */
+void hostsim_stderr(void *ctx, const char *text, size_t len);
+
 struct serve_opts {
     const char *spec;     /* stdio | pty | tcp:ADDR:PORT */
     double speed;         /* simulated seconds per wall second, > 0 (1 = real time) */

@@ -29,6 +29,27 @@ static void take_params(char *dst)
     strcat(dst, outbuf);
 }
 
+/* line run as text and, from the same state, as prepared (cmd_exec_prepared): 1 if both give
+ * the same code and reply and leave the whole struct sim byte for byte the same. */
+static int same_as_text(const char *line, const struct cmd_prepared *p, int *rc)
+{
+    static struct sim start, after_text; /* static: 7 KB each, QEMU's stack is 8 */
+    start = s;
+    outlen = 0;
+    outbuf[0] = '\0';
+    int rc_text = cmd_exec(&s, line, &out);
+    char want[256];
+    snprintf(want, sizeof want, "%s", outbuf);
+    after_text = s;
+    s = start;
+    outlen = 0;
+    outbuf[0] = '\0';
+    *rc = cmd_exec_prepared(&s, p, &out);
+    int same = *rc == rc_text && strcmp(outbuf, want) == 0 && memcmp(&s, &after_text, sizeof s) == 0;
+    if (!same) printf("prepared %s: %d %s vs %d %s", line, *rc, outbuf, rc_text, want);
+    return same;
+}
+
 struct bad {
     const char *line;
     int code;
@@ -302,22 +323,9 @@ int main(void)
         int prepared = rc_load == 0;
         if (!prepared) continue;
         CHECK(strcmp(exec("fault 1a jitter 7 3"), "OK fault 1a\n") == 0);
-        static struct sim before_fault, after_text; /* static: 7 KB each, QEMU's stack is 8 */
-        before_fault = s;
-        outlen = 0;
-        outbuf[0] = '\0';
-        int rc_text = cmd_exec(&s, fault_lines[k], &out);
-        char want[256];
-        snprintf(want, sizeof want, "%s", outbuf);
-        after_text = s;
-        s = before_fault;
-        outlen = 0;
-        outbuf[0] = '\0';
-        int rc_prep = cmd_exec_prepared(&s, &fp, &out);
-        CHECK(rc_prep == rc_text && rc_prep == (k == 7 ? ERR_STATE : 0));
-        CHECK(strcmp(outbuf, want) == 0);
-        CHECK(memcmp(s.faults, after_text.faults, sizeof s.faults) == 0);
-        CHECK(memcmp(&s.tooth, &after_text.tooth, sizeof s.tooth) == 0);
+        int rc_prep;
+        CHECK(same_as_text(fault_lines[k], &fp, &rc_prep));
+        CHECK(rc_prep == (k == 7 ? ERR_STATE : 0));
     }
     CHECK(strcmp(exec("fault clear"), "OK fault clear\n") == 0);
     CHECK(strcmp(exec("stop"), "OK stop\n") == 0);
@@ -402,23 +410,8 @@ int main(void)
         CHECK(pr.kind == (k < 3 ? CMD_PREP_STREAM : CMD_PREP_STOP));
         sim_init(&s);
         CHECK(strcmp(exec("run"), "OK run\n") == 0);
-        static struct sim running_sim;
-        running_sim = s;
-        outlen = 0;
-        outbuf[0] = '\0';
-        int rc_text = cmd_exec(&s, run_lines[k], &out);
-        char want[64];
-        snprintf(want, sizeof want, "%s", outbuf);
-        float hz = s.stream_hz;
-        uint32_t every = s.stream_every;
-        int running = s.running;
-        s = running_sim;
-        outlen = 0;
-        outbuf[0] = '\0';
-        CHECK(cmd_exec_prepared(&s, &pr, &out) == rc_text && rc_text == 0);
-        CHECK(strcmp(outbuf, want) == 0 && s.stream_hz == hz && s.stream_every == every &&
-              s.running == running);
-        if (strcmp(outbuf, want) != 0) printf("prepared %s: %s vs %s", run_lines[k], outbuf, want);
+        int rc_prep;
+        CHECK(same_as_text(run_lines[k], &pr, &rc_prep) && rc_prep == 0);
     }
     sim_init(&s);
 
