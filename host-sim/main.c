@@ -26,6 +26,11 @@
 
 /* Replies to scenario and flag commands go through cmd_errors_write to hostsim_stderr:
  * errors as "host-sim: WHERE:LINE: ERR ...", OK replies dropped. */
+void hostsim_stderr(void *ctx, const char *text, size_t len)
+{
+    (void)ctx;
+    fprintf(stderr, "host-sim: %.*s", (int)len, text);
+}
 
 static void usage(FILE *f)
 {

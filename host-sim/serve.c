@@ -278,12 +278,6 @@ static void reply_write(void *ctx, const char *text, size_t len)
     lineout_write(&sv->reply, text, len);
 }
 
-void hostsim_stderr(void *ctx, const char *text, size_t len)
-{
-    (void)ctx;
-    fprintf(stderr, "host-sim: %.*s", (int)len, text);
-}
-
 /* A line from the client: the language of scenario files (scenario.h). */
 static int client_line(void *ctx, const char *line, const struct cmd_out *out)
 {

@@ -29,7 +29,8 @@
 #define SERVE_SLACK_S 0.005   /* wall-clock lateness a step may have before it is an overrun */
 #define SERVE_CATCHUP_S 0.100 /* backlog (wall time) above which the schedule is re-anchored */
 
-/* host-sim's error lines (struct cmd_errors' emit): to stderr as "host-sim: " and the line. */
+/* host-sim's error lines (struct cmd_errors' emit): to stderr as "host-sim: " and the line
+ * (host-sim/main.c; the batch run's and --serve's). */
 void hostsim_stderr(void *ctx, const char *text, size_t len);
 
 struct serve_opts {
