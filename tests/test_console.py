@@ -181,7 +181,7 @@ def test_api(base, names):
     check(code == 200 and r.get("reply") == "OK train.v0 100 km/h",
           f"1. a text/plain command line: {code} {r}")
     for text, why in (("set axle1.mu 0.2\nat 2 set train.v0 50\n", "only live parameters"),
-                      ("set axle1.mu 0.2\nat 1_0 stop\n", "plain decimal"),
+                      ("set axle1.mu 0.2\nat 1_0 stop\n", "not a decimal number"),
                       ("set axle1.mu 0.2\nat 1 run\n", "set, stream, fault or stop")):
         code, r = http(base + "/api/scenario", json.dumps({"text": text, "filename": "t.wsp"}))
         last = r["results"][-1] if code == 200 and r.get("results") else {}
@@ -285,15 +285,17 @@ def header_state(page):
                    " lines: +document.getElementById('c-lines').textContent} : null; })()")
 
 
-def test_run(browser, page, base, batch_header, batch_stop, no_event_text):
+def test_run(browser, page, base, batch_header, batch_stop):
     page.js("document.getElementById('scen-lib').value = %s" % json.dumps(SCEN_C))
     page.click("#b-scen-lib")
     r = page.wait("(() => { const t = document.getElementById('r-scen').textContent;"
                   " return t.includes('scenario sent') || t.includes('ERR') ? t : null; })()",
                   what="the scenario's replies")
     check("scenario sent" in r, f"3. scenario (c) sent line by line: {r!r}")
-    ev = page.wait("document.getElementById('events').textContent", what="timed events")
-    check("1 s set axle1.mu 0.015" in ev, f"3. host-sim has no `at`: the console keeps it: {ev!r}")
+    listed = cmd(base, "at")["lines"]
+    ev = page.js("document.getElementById('events').textContent")
+    check(listed == ["at 1 set axle1.mu 0.015", "OK at 1"] and ev == "",
+          f"3. host-sim takes the `at` line itself, the console sends none: {listed} {ev!r}")
     v0 = page.wait("(() => { const v = wspConsole.params().find(p => p.name === 'train.v0');"
                    " return v && v.value === '100' ? v.value : null; })()",
                    what="train.v0 back to 100 from the scenario")
@@ -379,37 +381,20 @@ def test_run(browser, page, base, batch_header, batch_stop, no_event_text):
     check(lines and lines[0] == batch_header, "3. the recording has host-sim --csv's header")
     check(len(lines) - 1 == hdr["lines"], f"3. a row per line received: {len(lines) - 1} rows, "
                                           f"{hdr['lines']} lines")
-    # The console sends the 1.0 s event when the line of t = 1.0 s arrives; host-sim applies
-    # it a round trip later (at 5x speed on a loaded machine, tenths of a second of run
-    # time), between the last line before its OK and the first after, which the console
-    # logs. The recording must end where batch runs with the event at those two times end,
-    # within 1 % (the WSP's cycles shift with the event's step).
+    # host-sim runs the 1.0 s event itself, at the step of 1.0 s: the run is the batch run,
+    # and its last line (the stop) is the batch run's stop distance to the telemetry's mm.
     x_end = float(lines[-1].split(",")[1]) if len(lines) > 1 else 0
     log = [l["text"] for l in http(base + "/api/state")[1]["log"] if l["kind"] == "timed event"]
-    sent = [float(m.group(1)) for m in (re.search(r"sent at telemetry t=(\S+) s", x)
-                                        for x in log) if m]
-    window = [(float(m.group(1)), float(m.group(2))) for m in
-              (re.search(r"in effect between t=(\S+) s and t=(\S+) s", x) for x in log) if m]
-    check(len(window) == 1, f"3. the console logs when the event took effect: {log}")
-    if window:
-        ends = []
-        for k, t in enumerate(window[0]):
-            with open(f"{OUT}/c_at_{k}.wsp", "w") as f:
-                f.write(no_event_text + f"at {t:.6f} set axle1.mu 0.015\n")
-            ends.append(float(re.search(r"stop_distance_m=(\S+)",
-                                        run(f"{OUT}/c_at_{k}.wsp").stdout).group(1)))
-        check(min(ends) * 0.99 <= x_end <= max(ends) * 1.01,
-              f"3. the recording stops where batch runs with the event at "
-              f"t={window[0][0]:g}..{window[0][1]:g} s do: {x_end} vs {ends} (at 1.0 s: "
-              f"{batch_stop})")
-    check(sent == [1.0], f"3. the console sent the event with the line of t = 1.0 s: {log}")
+    check(abs(x_end - batch_stop) <= 0.0015,
+          f"3. the recording stops where the batch run does: {x_end} vs {batch_stop} m")
+    check(log == [], f"3. no timed event sent by the console: {log}")
     page.screenshot(f"{OUT}/console.png")
     with open(f"{OUT}/console.png", "rb") as f:
         magic = f.read(8)
     check(magic == b"\x89PNG\r\n\x1a\n", f"3. screenshot {OUT}/console.png")
     print(f"3. run of (c): {hdr['lines']} lines, lost {hdr['lost']} ({tx_drops} tx_drops), "
           f"gaps at {gaps}, {segs} pieces in the speed plot, stop {x_end} m (batch with the "
-          f"event at 1.0 s: {batch_stop} m); {log[-1] if log else ''}")
+          f"event at 1.0 s: {batch_stop} m)")
     return other
 
 
@@ -528,8 +513,6 @@ def main_test():
     names = [line.split()[0] for line in run("--params").stdout.splitlines() if line.strip()]
     batch = run("--csv", f"{OUT}/batch_c.csv", SCEN + SCEN_C)
     batch_stop = float(re.search(r"stop_distance_m=(\S+)", batch.stdout).group(1))
-    with open(SCEN + SCEN_C) as f:
-        no_event_text = "".join(line for line in f if not line.startswith("at "))
     with open(f"{OUT}/batch_c.csv") as f:
         batch_header = f.readline().strip()
     port = free_port()
@@ -547,7 +530,7 @@ def main_test():
         page = browser.open(base + "/")
         test_page_params(page, base, names)
         test_page_faults_file(page, base)
-        other = test_run(browser, page, base, batch_header, batch_stop, no_event_text)
+        other = test_run(browser, page, base, batch_header, batch_stop)
         hostsim = test_reconnect([page, other], base, hostsim, port)
     finally:
         browser.close()
