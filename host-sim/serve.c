@@ -4,7 +4,8 @@
  *   if running: run the steps due by now (scenario events, sim_step, bench_step, telemetry)
  *   write what the output queue holds (non-blocking)
  *   poll the connection (and the listener) for at most 1 ms while running, 50 ms idle
- *   bytes read -> shell_input -> replies into the output queue
+ *   bytes read -> shell_input -> scenario_line (the language of scenario files: `#`
+ *   comments and `at T COMMAND` too) -> replies into the output queue
  *
  * Everything written to the connection goes through the output queue, so a line is never
  * split by a short write and the loop never waits for the client. */
@@ -70,6 +71,7 @@ struct server {
     unsigned long reply_drops_total; /* reply lines dropped since host-sim started */
     struct shell sh;
     struct cmd_out reply_out, event_out;
+    struct cmd_errors event_errors;
     struct bench bench;
     struct vcd vcd;
     uint32_t seq;     /* next telemetry sequence number */
@@ -204,6 +206,15 @@ static int q_put(struct outq *q, const char *p, size_t n, size_t limit)
     return 0;
 }
 
+/* The server of this process: its scenario takes the client's lines. */
+static struct server *serving;
+
+/* A line from the client (the shell's exec): the language of scenario files (scenario.h). */
+static int client_line(struct sim *s, const char *line, const struct cmd_out *out)
+{
+    return scenario_line(serving->sc, s, line, out);
+}
+
 /* A new client (or none): nothing of the last one's output or input is kept, and its
  * reply losses are counted from zero. */
 static void link_reset(struct server *sv)
@@ -212,6 +223,7 @@ static void link_reset(struct server *sv)
     lineout_discard(&sv->reply);
     sv->s->reply_drops = 0;
     shell_init(&sv->sh);
+    sv->sh.exec = client_line;
 }
 
 static void drop_client(struct server *sv, const char *why)
@@ -276,16 +288,6 @@ static void reply_write(void *ctx, const char *text, size_t len)
     lineout_write(&sv->reply, text, len);
 }
 
-/* Replies to timed scenario events: errors to stderr (as in batch mode), OK dropped, so
- * the client never sees a reply to a command it did not send. */
-static void event_write(void *ctx, const char *text, size_t len)
-{
-    (void)ctx;
-    if (len >= 3 && memcmp(text, "ERR", 3) == 0) {
-        fprintf(stderr, "host-sim: at: %.*s", (int)len, text);
-    }
-}
-
 /* One telemetry line. `last`: the line of the step that ended the run, which may use the
  * whole queue so the client sees TLM_FINISHED. */
 static void emit_tlm(struct server *sv, int last)
@@ -307,9 +309,7 @@ static void run_started(struct server *sv, double now)
 {
     struct sim *s = sv->s;
     sv->seq = 0;
-    sv->sc->next = 0;
-    s->overruns = 0;
-    s->tx_drops = 0;
+    scenario_run_start(sv->sc, s);
     (void)vcd_end(&sv->vcd, 0); /* already ended with its run; never left open */
     if (bench_init(&sv->bench, s, sv->o->vcd_path ? &sv->vcd : NULL, sv->o->vcd_path,
                    sv->o->vcd_timescale_ps) != 0) {
@@ -535,8 +535,13 @@ int serve_run(struct sim *s, struct scenario *sc, const struct serve_opts *o)
     sv.in_fd = sv.out_fd = sv.listen_fd = -1;
     sv.reply_out = (struct cmd_out){reply_write, &sv};
     lineout_init(&sv.reply, reply_line, &sv, &s->reply_drops);
-    sv.event_out = (struct cmd_out){event_write, NULL};
+    /* Replies to timed events: errors to stderr (as in batch mode), OK dropped, so the
+     * client never sees a reply to a command it did not send. */
+    sv.event_errors = (struct cmd_errors){hostsim_stderr, NULL, "at", 0};
+    sv.event_out = (struct cmd_out){cmd_errors_write, &sv.event_errors};
+    serving = &sv;
     shell_init(&sv.sh);
+    sv.sh.exec = client_line;
 
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);

@@ -113,11 +113,29 @@ b = summary(SCEN + "b_emergency_low_adhesion.wsp")
 check(float(b["axle1_locked_time_s"]) > 1.0, "(b) still locks over a second")
 check(b["valve1_vent_cycles"] == "0", "(b) valves stay in fill without WSP")
 
-def quadrature(a, b, t0):
+def vcd_initial(path):
+    """{name: level} of a VCD's $dumpvars: the pins at t = 0 (the outputs as primed)."""
+    codes, init, in_dump = {}, {}, False
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if line.startswith("$var"):
+                parts = line.split()
+                codes[parts[3]] = parts[4]
+            elif line.startswith("$dumpvars"):
+                in_dump = True
+            elif line.startswith("$end") and in_dump:
+                return init
+            elif in_dump and line and line[0] in "01" and line[1:] in codes:
+                init[codes[line[1:]]] = int(line[0])
+    return init
+
+
+def quadrature(a, b, t0, la=0, lb=0):
     """Net quarter-teeth of an A/B pair (B 90 degrees behind A), from their edge times after
-    t0 (the levels the outputs are primed to at the run's start)."""
+    t0, starting from the levels la, lb the outputs show at t = 0."""
     order = {(0, 0): 0, (1, 0): 1, (1, 1): 2, (0, 1): 3}
-    la = lb = net = 0
+    net = 0
     bad = 0
     for x, ch in sorted([(x, "a") for x in a] + [(x, "b") for x in b]):
         before = order[(la, lb)]
@@ -135,7 +153,8 @@ def quadrature(a, b, t0):
 
 rising, edges = read_vcd(OUT + "/c.vcd")
 times, _ = vcd_edge_times(OUT + "/c.vcd")
-prime_ps = 2 * 100e-6 * 1e12  # the outputs' start levels leave two 100 us steps after t = 0
+init = vcd_initial(OUT + "/c.vcd")
+prime_ps = 2 * 100e-6 * 1e12  # the outputs are primed at t = 0; edges leave two steps later
 check(min(min(times[f"axle{i}_a"] + times[f"axle{i}_b"]) for i in range(1, 5)) >= prime_ps,
       "no pulse edge leaves the pins before two steps (200 us)")
 for name in ("axle1_a", "axle1_b", "valve1_hold", "valve1_vent", "valve2_hold", "valve2_vent"):
@@ -145,7 +164,8 @@ diam = 0.86
 for i in range(1, 5):
     revs = float(c[f"axle{i}_revs"])
     expect = math.floor(revs * teeth)
-    net, bad = quadrature(times[f"axle{i}_a"], times[f"axle{i}_b"], prime_ps)
+    net, bad = quadrature(times[f"axle{i}_a"], times[f"axle{i}_b"], prime_ps,
+                          init[f"axle{i}_a"], init[f"axle{i}_b"])
     print(f"axle{i}: quadrature {net} quarter-teeth, 4 x teeth x revs = {4 * revs * teeth:.1f}")
     check(abs(net - 4 * revs * teeth) <= 2 and bad == 0,
           f"axle{i} A/B quadrature count within two quarter-teeth of 4 x teeth x revs")

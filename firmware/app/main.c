@@ -25,23 +25,10 @@ struct scenario events;     /* `at T COMMAND`: run by the step, at every run */
 
 /* ---- command dispatch --------------------------------------------------------------------- */
 
-static bool word_is(const char *line, const char *word, bool alone)
+/* The line's first word is `word` (alone: and nothing follows). */
+static bool word_is(int n, char *const *tok, const char *word, bool alone)
 {
-    while (*line == ' ') {
-        line++;
-    }
-    size_t n = strlen(word);
-    if (strncmp(line, word, n) != 0) {
-        return false;
-    }
-    const char *rest = line + n;
-    if (*rest != '\0' && *rest != ' ') {
-        return false;
-    }
-    while (*rest == ' ') {
-        rest++;
-    }
-    return !alone || *rest == '\0';
+    return n > 0 && strcmp(tok[0], word) == 0 && (!alone || n == 1);
 }
 
 /* ---- link speed (link.baud) -------------------------------------------------------------- */
@@ -77,19 +64,23 @@ static void baud_refuse(const struct cmd_out *out, uint32_t baud)
     cmd_error(out, ERR_RANGE, l.buf);
 }
 
-/* A `set link.baud` this board cannot run: refused before anything changes. */
-static bool baud_refused(const char *line)
+/* A `set link.baud` this board cannot run: refused before anything changes (the words of the
+ * line as cmd_split gave them). */
+static bool baud_refused(int n, char *const *tok)
 {
-    struct cmd_prepared p;
-    if (cmd_prepare(line, &p) != 0 || p.kind != CMD_PREP_SET ||
-        strcmp(p.u.set.pv.d->name, "link.baud") != 0) {
+    if (n != 3 || strcmp(tok[0], "set") != 0 || strcmp(tok[1], "link.baud") != 0) {
         return false;
+    }
+    struct param_value pv;
+    const char *why = "";
+    if (param_resolve(tok[1], tok[2], 0, &pv, &why) != 0) {
+        return false;                     /* cmd_exec replies why */
     }
     link_kept = 0u;                       /* asked for again: no longer declined */
-    if (baud_ok((uint32_t)p.u.set.pv.i)) {
+    if (baud_ok((uint32_t)pv.i)) {
         return false;
     }
-    baud_refuse(&uart_out, (uint32_t)p.u.set.pv.i);
+    baud_refuse(&uart_out, (uint32_t)pv.i);
     return true;
 }
 
@@ -150,30 +141,31 @@ static void boot_baud_window(void)
 
 static void exec_line(const char *line)
 {
+    char buf[CMD_LINE_MAX + 1];
+    char *tok[CMD_WORDS_MAX];
+    int n = cmd_split(line, buf, tok, CMD_WORDS_MAX); /* -1: cmd_exec says why */
     send_telemetry();                     /* what happened before this command, first */
-    if (baud_refused(line)) {
+    if (baud_refused(n, tok)) {
         return;
     }
     if (stepping && !run_active()) {
         stop_stepping();
     }
-    if (word_is(line, "cpu", true)) {
+    if (word_is(n, tok, "cpu", true)) {
         cmd_cpu();
         return;
     }
-    if (word_is(line, "at", false)) {
-        cmd_at(line);
+    /* Timed events and comments: the link layer's, as in scenario files and host-sim. */
+    if (word_is(n, tok, "at", false) || cmd_is_comment(line)) {
+        (void)scenario_line(&events, &sim, line, &uart_out);
         return;
     }
-    if (word_is(line, "selftest", false)) {
+    if (word_is(n, tok, "selftest", false)) {
         cmd_selftest(line);
         idle_pins();                      /* the self-test left the outputs low and driven */
         return;
     }
-    if (word_is(line, "pins", false)) {
-        char buf[CMD_LINE_MAX + 1];
-        char *tok[3];
-        int n = split_words(line, buf, sizeof buf, tok, 3);
+    if (word_is(n, tok, "pins", false)) {
         if (n == 1 || (n == 2 && strcmp(tok[1], "recent") == 0)) {
             cmd_pins(n == 2);
         } else {
@@ -181,11 +173,11 @@ static void exec_line(const char *line)
         }
         return;
     }
-    if (word_is(line, "run", true) && !run_active()) {
+    if (word_is(n, tok, "run", true) && !run_active()) {
         cmd_run(line);
         return;
     }
-    if (word_is(line, "help", true)) {
+    if (word_is(n, tok, "help", true)) {
         say("platform: cpu (step cycle statistics of this run) | at T COMMAND (timed event of"
             " every run: set of a live parameter, stream, fault, stop) | at clear | at |"
             " selftest loop [fast] (outputs jumpered to inputs) | selftest watchdog (resets) |"
@@ -193,14 +185,14 @@ static void exec_line(const char *line)
             " level, open state, edges [, its last edges' ticks])\n");
     }
     /* Read-only on the configuration, long replies: no need to hold the step off. */
-    if (word_is(line, "params", false) || word_is(line, "help", false) ||
-        word_is(line, "version", false) || word_is(line, "get", false)) {
+    if (word_is(n, tok, "params", false) || word_is(n, tok, "help", false) ||
+        word_is(n, tok, "version", false) || word_is(n, tok, "get", false)) {
         (void)cmd_exec(&sim, line, &uart_out);
         return;
     }
     reply_hold();
     hal_crit_t c = hal_lock_enter();
-    if (stepping && word_is(line, "status", true)) {
+    if (stepping && word_is(n, tok, "status", true)) {
         losses_update(&sim);
     }
     int rc = cmd_exec(&sim, line, &uart_out);
@@ -210,10 +202,8 @@ static void exec_line(const char *line)
         stop_stepping();                  /* stop, reset: the step has nothing left to do */
         idle_pins();                      /* fault, defaults, load: the pins follow at once */
     }
-    if (rc == 0 && word_is(line, "reset", true)) {
-        sim.overruns = 0u;                /* after stop_stepping() read the HAL's count */
-        sim.slips = 0u;
-        sim.tx_drops = 0u;
+    if (rc == 0 && word_is(n, tok, "reset", true)) {
+        cmd_counters_reset(&sim);         /* after stop_stepping() read the HAL's counts */
         drops_step = 0u;
         drops_link = 0u;
     }

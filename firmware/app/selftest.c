@@ -170,7 +170,7 @@ void cmd_selftest(const char *line)
 {
     char buf[CMD_LINE_MAX + 1];
     char *tok[3];
-    int n = split_words(line, buf, sizeof buf, tok, 3);
+    int n = cmd_split(line, buf, tok, 3);
     if (n == 3 && strcmp(tok[1], "stall") == 0) {
         selftest_stall(tok[2]);
         return;
