@@ -238,6 +238,17 @@ def telemetry_rate(link, rate, t_end):
     return len(lines) / s, nbytes / s, nbytes / max(1, len(lines)), int(st.get("tx_drops", -1))
 
 
+def set_baud(link, baud):
+    """`set link.baud BAUD` as a host does it: after the OK it changes its own port's rate,
+    then sends a bare line end (README: the USART is off for the switch, so a byte arriving
+    in that moment is lost, and anything sent before the host's own switch would be garbage
+    on a real line). The empty line gets no reply."""
+    reply, _ = link.cmd("set link.baud %d" % baud)
+    time.sleep(0.1)
+    link.send("")
+    return reply
+
+
 def test_speed(link):
     """link.baud: refused where the divider misses by over 2 %, taken after its reply, the
     telemetry a rate carries, kept by save, and the boot window back to 115200."""
@@ -247,7 +258,7 @@ def test_speed(link):
           "a rate 2.1 %% off at 42 MHz refused, the reachable ones listed (%r)" % reply)
     figures = {}
     for baud in (115200, 921600):
-        reply, _ = link.cmd("set link.baud %d" % baud)
+        reply = set_baud(link, baud)
         check(reply == "OK link.baud %d" % baud, "set link.baud %d -> %r" % (baud, reply))
         cpu, _ = link.cmd("cpu")
         check(bench_fw.kv(cpu or "").get("link_baud") == str(baud),
@@ -259,13 +270,13 @@ def test_speed(link):
         check(0 < bps <= baud / 10.0 * 1.01,
               "at %d baud the link carries at most 10 bits per byte (%.0f of %.0f bytes/s)"
               % (baud, bps, baud / 10.0))
-    link.cmd("set link.baud 115200")
+    set_baud(link, 115200)
 
 
 def test_boot_window(link):
     """link.baud 921600 stored, a reset: 2 s at 115200 first; first without a line end, then
     with one."""
-    link.cmd("set link.baud 921600")
+    set_baud(link, 921600)
     for keep in (False, True):
         reply, _ = link.cmd("save")
         check(reply == "OK save", "save with link.baud 921600 (%r)" % reply)
