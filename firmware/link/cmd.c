@@ -383,21 +383,21 @@ static int cmd_track(struct sim *s, int n, char **tok, const struct cmd_out *out
     return 0;
 }
 
-/* Checks a line and splits it into buf/tok: the word count, or minus the error code after
- * its reply (nothing else written). */
+/* Checks a line and splits it into buf/tok: the word count, or the (negative) error code
+ * after its reply (nothing else written). */
 static int split_line(const char *line, char *buf, char **tok, const struct cmd_out *out)
 {
     size_t len = strlen(line);
-    if (len > CMD_LINE_MAX) return -cmd_error(out, ERR_SYNTAX, "line too long");
+    if (len > CMD_LINE_MAX) return cmd_error(out, ERR_SYNTAX, "line too long");
     for (size_t i = 0; i < len; i++) {
         unsigned char ch = (unsigned char)line[i];
         if ((ch < 0x20 && ch != '\t') || ch > 0x7e) {
-            return -cmd_error(out, ERR_SYNTAX, "non-printable character");
+            return cmd_error(out, ERR_SYNTAX, "non-printable character");
         }
     }
     int n = cmd_split(line, buf, tok, MAX_TOKENS);
-    if (n < 0) return -cmd_error(out, ERR_SYNTAX, "too many arguments");
-    if (n == 0) return -cmd_error(out, ERR_SYNTAX, "empty line");
+    if (n < 0) return cmd_error(out, ERR_SYNTAX, "too many arguments");
+    if (n == 0) return cmd_error(out, ERR_SYNTAX, "empty line");
     return n;
 }
 
@@ -425,7 +425,7 @@ int cmd_prepare(const char *line, struct cmd_prepared *p, const struct cmd_out *
     char buf[CMD_LINE_MAX + 1];
     char *tok[MAX_TOKENS];
     int n = split_line(line, buf, tok, out);
-    if (n < 0) return -n;
+    if (n < 0) return n;
     const char *c = tok[0];
     const char *why = "";
     int rc;
@@ -495,7 +495,7 @@ int cmd_exec(struct sim *s, const char *line, const struct cmd_out *out)
     char buf[CMD_LINE_MAX + 1];
     char *tok[MAX_TOKENS];
     int n = split_line(line, buf, tok, out);
-    if (n < 0) return -n;
+    if (n < 0) return n;
     const char *why = "";
     const char *c = tok[0];
     if (strcmp(c, "set") == 0) {
