@@ -46,12 +46,12 @@ int bench_init(struct bench *b, struct sim *s, struct vcd *vcd, const char *path
     vbench_tap(vcd ? record : NULL, vcd);
     pins_connect(s);
     pins_capture_start(s);
-    (void)pins_prime(s);     /* host-sim has no open-circuit outputs to follow: tooth.c's */
     if (!vcd) {
+        (void)pins_prime(s);  /* host-sim has no open-circuit outputs to follow: tooth.c's */
         return 0;
     }
-    /* The pins' levels at the run's start: the outputs as primed, the lines as the unit left
-     * them. */
+    /* The pins' levels at the run's start: the outputs as held (their priming edges leave
+     * with the latency), the lines as the unit left them. */
     uint8_t init[VCD_MAX_SIGNALS] = {0};
     const char *names[VCD_MAX_SIGNALS];
     int n = (int)TOOTH_MAX_OUTPUTS + 2 * s->consts.n_cyl;
@@ -70,8 +70,10 @@ int bench_init(struct bench *b, struct sim *s, struct vcd *vcd, const char *path
         vbench_tap(NULL, NULL);  /* connected again without it */
         pins_connect(s);
         pins_capture_start(s);
+        (void)pins_prime(s);
         return -1;
     }
+    (void)pins_prime(s);
     return 0;
 }
 

@@ -36,7 +36,12 @@ uint32_t pins_prime(const struct sim *s)
             continue;
         }
         bool open = tooth_open_due(&s->tooth, o);
-        hal_pulse_set_level(p, tooth_level_due(&s->tooth, o) != 0u);
+        bool level = tooth_level_due(&s->tooth, o) != 0u;
+        hal_pulse_pin_t pin;
+        hal_pulse_pin(p, &pin);
+        if ((pin.level != 0u) != level) {
+            (void)hal_pulse_push(p, 0u, level);   /* the queues are empty at the start */
+        }
         if (open != hal_pulse_is_open(p)) {
             hal_pulse_set_open(p, open);
         }

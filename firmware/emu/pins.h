@@ -51,10 +51,11 @@ void pins_connect(const struct sim *s);
  * edges at tick 0 (valve.h). */
 void pins_capture_start(struct sim *s);
 /* The run's first state, set at its epoch (model tick 0) before the first step: each output
- * straight from the level it holds to the tooth engine's at the start (faults of the
- * configuration applied: the first step's transition edge then changes nothing), open or
- * driven as the fault says; no edge where the level does not change. Edges of the run follow
- * from tick 0 + the latency. Returns the outputs left open (bit o: tooth-engine output o). */
+ * goes straight from the level it holds to the tooth engine's at the start (faults of the
+ * configuration applied: the first step's transition edge then changes nothing), with one
+ * edge at model tick 0, so it leaves with the latency like the run's other edges (the unit's
+ * first period is then right); no edge where the level does not change. Open or driven as
+ * the fault says, at once. Returns the outputs left open (bit o: tooth-engine output o). */
 uint32_t pins_prime(const struct sim *s);
 void pins_in(struct sim *s, struct pins_counts *c);
 void pins_out(const struct sim *s, struct pins_counts *c);

@@ -21,6 +21,15 @@ import bench_fw  # noqa: E402
 
 TICK_HZ = 84000000
 OUTS = ["1a", "2a", "3a", "4a"]
+PRIME_TICK = 2 * 8400        # a run's priming edge: model tick 0 + the 2-step pulse latency
+
+
+def start_of(init, ch):
+    """host-sim's start level and its edges without its own priming edge: a fresh host-sim's
+    outputs start low, and one that starts high gets its edge at PRIME_TICK."""
+    if ch and ch[0][0] == PRIME_TICK and ch[0][1] != init:
+        return ch[0][1], ch[1:]
+    return init, ch
 
 
 def read_vcd(path):
@@ -70,13 +79,13 @@ def check_recent(check, ref, got, now, held, what):
     the same ticks, none after the stop; a priming edge at the start only where the held
     level differs from the start level, then none until host-sim's first edge."""
     for o in OUTS:
-        init, ch = ref["axle%s_a" % o[0]]
+        init, ch = start_of(*ref["axle%s_a" % o[0]])
         want = [t for t, lv in ch if t <= now]
         rec = got[o]["recent"]
         prime = held[o] != init
         if prime and len(want) < 32:
-            check(len(rec) > 0 and rec[0] < 1000, "%s: %s primed at the run's epoch (tick %s, "
-                  "held %d, starts %d)" % (what, o, rec[:1], held[o], init))
+            check(len(rec) > 0 and rec[0] == PRIME_TICK, "%s: %s primed with the latency "
+                  "(tick %s, held %d, starts %d)" % (what, o, rec[:1], held[o], init))
             want = rec[:1] + want
         check(rec == want[-32:], "%s: %s last %d edges at host-sim's ticks, none "
               "after the stop tick %d%s" % (what, o, len(rec), now,
@@ -129,11 +138,11 @@ def write_vcd(path, runs, idle_ticks):
 def expected(ref, out, held, now):
     """What output `out` (1a..4a) shows at tick now of a run that started from level `held`:
     (level, edges, last emission tick)."""
-    init, ch = ref["axle%s_a" % out[0]]
+    init, ch = start_of(*ref["axle%s_a" % out[0]])
     emitted = [(t, lv) for t, lv in ch if t <= now]
     prime = 1 if held != init else 0
     level = emitted[-1][1] if emitted else init
-    last = emitted[-1][0] if emitted else 0
+    last = emitted[-1][0] if emitted else PRIME_TICK if prime else 0
     return level, prime + len(emitted), last
 
 
