@@ -49,8 +49,9 @@ def read_vcd(path):
     return rising, edges
 
 
-def vcd_edge_times(path):
-    """Return ({name: [edge time in the file's timescale, ...]}, header text) from a VCD."""
+def vcd_edge_times(path, initial=None):
+    """Return ({name: [edge time in the file's timescale, ...]}, header text) from a VCD;
+    with a dict `initial`, it also gets {name: level} of the $dumpvars (the pins at t = 0)."""
     codes, times, level, header, t = {}, {}, {}, [], 0
     in_dump = False
     with open(path) as f:
@@ -72,6 +73,8 @@ def vcd_edge_times(path):
                 name = codes[line[1:]]
                 if not in_dump and name in level and level[name] != line[0]:
                     times[name].append(t)
+                if in_dump and initial is not None:
+                    initial[name] = int(line[0])
                 level[name] = line[0]
     return times, "\n".join(header)
 
@@ -113,24 +116,6 @@ b = summary(SCEN + "b_emergency_low_adhesion.wsp")
 check(float(b["axle1_locked_time_s"]) > 1.0, "(b) still locks over a second")
 check(b["valve1_vent_cycles"] == "0", "(b) valves stay in fill without WSP")
 
-def vcd_initial(path):
-    """{name: level} of a VCD's $dumpvars: the pins at t = 0 (the outputs as primed)."""
-    codes, init, in_dump = {}, {}, False
-    with open(path) as f:
-        for line in f:
-            line = line.strip()
-            if line.startswith("$var"):
-                parts = line.split()
-                codes[parts[3]] = parts[4]
-            elif line.startswith("$dumpvars"):
-                in_dump = True
-            elif line.startswith("$end") and in_dump:
-                return init
-            elif in_dump and line and line[0] in "01" and line[1:] in codes:
-                init[codes[line[1:]]] = int(line[0])
-    return init
-
-
 def quadrature(a, b, t0, la=0, lb=0):
     """Net quarter-teeth of an A/B pair (B 90 degrees behind A), from their edge times after
     t0, starting from the levels la, lb the outputs show at t = 0."""
@@ -152,8 +137,8 @@ def quadrature(a, b, t0, la=0, lb=0):
 
 
 rising, edges = read_vcd(OUT + "/c.vcd")
-times, _ = vcd_edge_times(OUT + "/c.vcd")
-init = vcd_initial(OUT + "/c.vcd")
+init = {}
+times, _ = vcd_edge_times(OUT + "/c.vcd", init)
 prime_ps = 2 * 100e-6 * 1e12  # the outputs are primed at t = 0; edges leave two steps later
 check(min(min(times[f"axle{i}_a"] + times[f"axle{i}_b"]) for i in range(1, 5)) >= prime_ps,
       "no pulse edge leaves the pins before two steps (200 us)")
