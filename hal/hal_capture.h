@@ -3,8 +3,9 @@
  *
  * Every edge becomes an event (line, model tick, level after the edge), drained in arrival
  * order with hal_capture_pop(). Ticks are in the hal_time.h time base (model tick 0 = the step
- * start), without the pulse-output latency: an edge that arrives while step k runs is stamped
- * inside [kP, (k+1)P) and is seen by step k+1, i.e. within one model step.
+ * start), without the pulse-output latency. Step k runs about (k + 1) periods after the start
+ * (hal_time.h), so an edge that arrives while it runs is stamped inside [(k+1)P, (k+2)P) and is
+ * seen by step k+1, the step that advances the model over that interval: within one step.
  *
  * Board: TIM3 CH1-4 (lines 0-3) and TIM4 CH1-4 (lines 4-7) in input capture on both edges,
  * input filter 8 samples at the timer clock (84 MHz: rejects glitches < 95 ns, adds a constant

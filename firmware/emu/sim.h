@@ -24,8 +24,9 @@
 
 /* What the board's (and QEMU's) drivers lost since `run`: hal_pulse_stats, hal_capture_stats,
  * hal_uart_stats (hal/hal_*.h) and the events the step refused, filled in by the platform's
- * application (firmware/app/step.c); host-sim's virtual
- * bench loses nothing, so they stay 0 there. Any of them non-zero sets TLM_IO_LOSS. */
+ * application (firmware/app/step.c). host-sim leaves them at 0: its summary prints its own
+ * bench's counts instead (pulse_refused, capture_dropped, events_ahead: host-sim/main.c).
+ * Any of them non-zero sets TLM_IO_LOSS. */
 struct sim_losses {
     uint32_t edges_late;      /* pulse edges emitted after their due time */
     uint32_t edges_dropped;   /* pulse edges refused: an output's queue was full */
