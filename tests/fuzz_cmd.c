@@ -1,12 +1,17 @@
-/* libFuzzer target: arbitrary bytes through the serial line assembler into the command
- * language (shell_input -> cmd_exec) of a fresh struct sim, with model steps in between so
- * the running-state paths (live sets, ERR 05, faults and stream changes during a run) are
- * reached. Asserted for every line, besides no crash / no sanitizer report:
- *   - it gets exactly one reply line ending in '\n' (`params` and `help` several, ending
- *     with an OK line), which starts with "OK" or "ERR NN ";
+/* libFuzzer target: arbitrary bytes through the serial line assembler into the language the
+ * links take (shell_input -> scenario_line: commands, `#` comments, `at T COMMAND`, `at`,
+ * `at clear`) of a fresh struct sim and scenario, with model steps in between (the due
+ * timed events run before each, as on every platform) so the running-state paths (live
+ * sets, ERR 05, faults and stream changes during a run, prepared events) are reached.
+ * Asserted for every line, besides no crash / no sanitizer report:
+ *   - a blank or comment line gets no reply; any other line exactly one reply line ending in
+ *     '\n' (`params`, `help` and `at` several, ending with an OK line), which starts with
+ *     "OK" or "ERR NN ";
  *   - a line answered ERR changes nothing: the whole struct sim (configuration, model state,
- *     faults, stream rate, run flags) is byte for byte what it was before the line; when it
- *     is not, config_serialize of both tells whether the configuration itself changed.
+ *     faults, stream rate, run flags) is byte for byte what it was before the line, and so
+ *     are the timed events queued; when the sim is not, config_serialize of both tells
+ *     whether the configuration itself changed;
+ *   - a timed event refused when due replies one ERR line through the ERR-only sink.
  *     (Byte equality implies equal config_serialize text, so the text is only formatted on
  *     a failure: formatting every parameter per line would halve the executions.)
  * Input layout: byte 0 = chunk length (1..64 bytes per shell_input call), byte 1 = model
@@ -19,13 +24,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "firmware/link/scenario.h"
 #include "firmware/link/shell.h"
 #include "hal/hal_nvm.h"
 
 #define MAX_STEPS 256
 
 static struct sim s, before;
+static struct scenario sc;
+static struct scenario_event ev_before[SCENARIO_MAX_EVENTS];
+static int count_before, next_before;
 static struct shell sh;
+static char line_seen[CMD_LINE_MAX + 2];
+static int line_given;
 static char reply[16384];
 static size_t reply_len;
 static char cfg_before[8192], cfg_after[8192];
@@ -43,6 +54,29 @@ static void capture(void *ctx, const char *text, size_t len)
 }
 
 static const struct cmd_out out = {capture, NULL};
+
+/* The line the shell passes on, kept to tell a comment (no reply) from a command. */
+static int fuzz_exec(struct sim *sim, const char *line, const struct cmd_out *o)
+{
+    snprintf(line_seen, sizeof line_seen, "%s", line);
+    line_given = 1;
+    return scenario_line(&sc, sim, line, o);
+}
+
+/* Timed events' replies: only errors arrive, each one whole line. */
+static unsigned event_errors;
+static void event_error(void *ctx, const char *text, size_t len)
+{
+    (void)ctx;
+    if (len < 5 || text[len - 1] != '\n' || memcmp(text, "at:", 3) != 0) {
+        fprintf(stderr, "fuzz_cmd: timed event reply not one 'at:... ERR' line: %.*s\n",
+                (int)len, text);
+        abort();
+    }
+    event_errors++;
+}
+static struct cmd_errors event_sink = {event_error, NULL, "at", 0};
+static const struct cmd_out event_out = {cmd_errors_write, &event_sink};
 
 static void fail(const char *what)
 {
@@ -77,7 +111,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     data += 2;
     size -= 2;
     sim_init(&s);
+    scenario_init(&sc);
     shell_init(&sh);
+    sh.exec = fuzz_exec;
     (void)hal_nvm_erase(); /* `load` sees only what this input saved */
     unsigned steps_left = MAX_STEPS;
     for (size_t off = 0; off < size; off += chunk) {
@@ -88,8 +124,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         for (size_t i = 0; i < n; i++) {
             uint8_t b = data[off + i];
             int may_end = b == '\r' || b == '\n';
-            if (may_end) memcpy(&before, &s, sizeof s);
+            if (may_end) {
+                memcpy(&before, &s, sizeof s);
+                memcpy(ev_before, sc.ev, sizeof ev_before);
+                count_before = sc.count;
+                next_before = sc.next;
+            }
             reply_len = 0;
+            line_given = 0;
+            int was_running = s.running;
             int lines = shell_input(&sh, &s, &b, 1, &out);
             if (lines == 0) {
                 if (reply_len != 0) fail("reply without a line");
@@ -97,7 +140,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             }
             if (lines != 1 || !may_end) fail("a line ended on a byte that is not CR or LF");
             ended = 1;
-            if (check_reply() && memcmp(&before, &s, sizeof s) != 0) {
+            if (line_given && cmd_is_comment(line_seen)) {
+                if (reply_len != 0) fail("a blank or comment line got a reply");
+                continue;
+            }
+            int refused = check_reply();
+            if (refused && (sc.count != count_before || sc.next != next_before ||
+                            memcmp(ev_before, sc.ev, sizeof ev_before) != 0)) {
+                fail("ERR line changed the timed events");
+            }
+            if (!was_running && s.running) {
+                scenario_run_start(&sc, &s); /* as every platform's run */
+            }
+            if (refused && memcmp(&before, &s, sizeof s) != 0) {
                 size_t lb = config_serialize(&before.cfg, cfg_before, sizeof cfg_before);
                 size_t la = config_serialize(&s.cfg, cfg_after, sizeof cfg_after);
                 if (lb == 0 || la == 0) fail("config_serialize failed");
@@ -108,6 +163,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             }
         }
         for (unsigned k = 0; ended && k < steps && steps_left && s.running; k++, steps_left--) {
+            scenario_dispatch(&sc, &s, &event_out);
             sim_step(&s);
         }
     }

@@ -23,7 +23,7 @@ flood-test: $(QEMU_DIR)/wsp-plant.elf
 FUZZ_SECONDS ?= 600
 FUZZ_CC ?= clang
 FUZZ_DIR := $(BUILD)/fuzz
-FUZZ_SRCS := firmware/link/shell.c $(CMD_CORE_SRCS) $(HOSTSIM_HAL_SRCS)
+FUZZ_SRCS := firmware/link/shell.c firmware/link/scenario.c $(CMD_CORE_SRCS) $(HOSTSIM_HAL_SRCS)
 # The project's flags (float semantics, warnings) without -Werror: clang warns about other
 # things than gcc, and a warning must not stop a fuzzing run.
 # Objects in build/obj/fuzz/ (instrumented for the fuzzer: fuzzer-no-link), linked with
@@ -44,12 +44,13 @@ $(FUZZ_DIR)/fuzz_cmd: $(FUZZ_OBJS)
 
 # A libFuzzer dictionary: the command words and every parameter name (from the registry).
 FUZZ_WORDS := set get run stop reset status params help version stream off fault clear save \
-              load defaults track none open high low missing jitter teeth 1a 4b nan 1e9 -1 1e-4
+              load defaults track none open high low missing jitter teeth 1a 4b nan 1e9 -1 1e-4 \
+              at
 $(FUZZ_DIR)/cmd.dict: $(BUILD)/host-sim
 	@mkdir -p $(@D)
 	@{ for w in $(FUZZ_WORDS); do echo "\"$$w \""; done; \
 	   $(BUILD)/host-sim --params | awk '{print "\"" $$1 " \""}'; \
-	   printf '"\\x0a"\n"\\x0d"\n"\\x0d\\x0a"\n'; } > $@
+	   printf '"# "\n"\\x0a"\n"\\x0d"\n"\\x0d\\x0a"\n'; } > $@
 
 # New corpus entries go to build/fuzz/corpus (the first directory); the committed seeds are
 # only read. Exit status: libFuzzer's (non-zero when it found a crash; the input is saved as
