@@ -206,13 +206,12 @@ static int q_put(struct outq *q, const char *p, size_t n, size_t limit)
     return 0;
 }
 
-/* The server of this process: its scenario takes the client's lines. */
-static struct server *serving;
-
-/* A line from the client (the shell's exec): the language of scenario files (scenario.h). */
-static int client_line(struct sim *s, const char *line, const struct cmd_out *out)
+/* A line from the client (the shell's exec, ctx = the server): the language of scenario
+ * files (scenario.h). */
+static int client_line(void *ctx, struct sim *s, const char *line, const struct cmd_out *out)
 {
-    return scenario_line(serving->sc, s, line, out);
+    const struct server *sv = ctx;
+    return scenario_line(sv->sc, s, line, out);
 }
 
 /* A new client (or none): nothing of the last one's output or input is kept, and its
@@ -224,6 +223,7 @@ static void link_reset(struct server *sv)
     sv->s->reply_drops = 0;
     shell_init(&sv->sh);
     sv->sh.exec = client_line;
+    sv->sh.exec_ctx = sv;
 }
 
 static void drop_client(struct server *sv, const char *why)
@@ -539,9 +539,9 @@ int serve_run(struct sim *s, struct scenario *sc, const struct serve_opts *o)
      * client never sees a reply to a command it did not send. */
     sv.event_errors = (struct cmd_errors){hostsim_stderr, NULL, "at", 0};
     sv.event_out = (struct cmd_out){cmd_errors_write, &sv.event_errors};
-    serving = &sv;
     shell_init(&sv.sh);
     sv.sh.exec = client_line;
+    sv.sh.exec_ctx = &sv;
 
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);

@@ -56,8 +56,9 @@ static void capture(void *ctx, const char *text, size_t len)
 static const struct cmd_out out = {capture, NULL};
 
 /* The line the shell passes on, kept to tell a comment (no reply) from a command. */
-static int fuzz_exec(struct sim *sim, const char *line, const struct cmd_out *o)
+static int fuzz_exec(void *ctx, struct sim *sim, const char *line, const struct cmd_out *o)
 {
+    (void)ctx;
     snprintf(line_seen, sizeof line_seen, "%s", line);
     line_given = 1;
     return scenario_line(&sc, sim, line, o);

@@ -67,11 +67,13 @@ static int count_lines(const char *text, const char *prefix)
 
 static char before[8192], after[8192];
 
-/* A platform's own executor: counts the lines it is given. */
+/* A platform's own executor: counts the lines it is given, in its own count and in the
+ * int its context points to. */
 static int execs;
 static char last_exec[CMD_LINE_MAX + 1];
-static int exec_count(struct sim *sim, const char *text, const struct cmd_out *o)
+static int exec_count(void *ctx, struct sim *sim, const char *text, const struct cmd_out *o)
 {
+    *(int *)ctx += 1;
     (void)sim;
     (void)o;
     execs++;
@@ -233,10 +235,13 @@ int main(void)
     CHECK(feeds("get train.v0\n") == 1 && strcmp(outbuf, "OK train.v0 65 km/h\n") == 0);
 
     /* ---- the platform's executor --------------------------------------------------------- */
+    int ctx_lines = 0;
     sh.exec = exec_count;
-    CHECK(feeds("anything at all\r\nversion\n") == 2 && execs == 2 &&
+    sh.exec_ctx = &ctx_lines;      /* each line reaches the executor with its context */
+    CHECK(feeds("anything at all\r\nversion\n") == 2 && execs == 2 && ctx_lines == 2 &&
           strcmp(last_exec, "version") == 0 && outlen == 0);
-    sh.exec = cmd_exec;
+    sh.exec = shell_exec_cmd;
+    sh.exec_ctx = NULL;
 
     /* ---- refused lines change nothing ---------------------------------------------------- */
     params(before);

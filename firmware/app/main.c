@@ -211,8 +211,9 @@ static void exec_line(const char *line)
 }
 
 /* The shell's line executor (shell.h): every command line through exec_line(). */
-static int shell_exec(struct sim *s, const char *line, const struct cmd_out *out)
+static int shell_exec(void *ctx, struct sim *s, const char *line, const struct cmd_out *out)
 {
+    (void)ctx;
     (void)s;
     (void)out;
     exec_line(line);

@@ -1,5 +1,11 @@
 #include "firmware/link/shell.h"
 
+int shell_exec_cmd(void *ctx, struct sim *s, const char *line, const struct cmd_out *out)
+{
+    (void)ctx;
+    return cmd_exec(s, line, out);
+}
+
 void shell_init(struct shell *sh)
 {
     sh->len = 0;
@@ -7,7 +13,8 @@ void shell_init(struct shell *sh)
     sh->bad_byte = 0;
     sh->after_cr = 0;
     sh->lost = 0;
-    sh->exec = cmd_exec;
+    sh->exec = shell_exec_cmd;
+    sh->exec_ctx = NULL;
     sh->lines_lost = 0;
     sh->line[0] = '\0';
 }
@@ -79,7 +86,7 @@ int shell_input(struct shell *sh, struct sim *s, const uint8_t *bytes, size_t n,
     for (size_t i = 0; i < n; i++) {
         switch (shell_feed(sh, bytes[i])) {
         case SHELL_LINE:
-            sh->exec(s, sh->line, out);
+            sh->exec(sh->exec_ctx, s, sh->line, out);
             lines++;
             break;
         case SHELL_TOO_LONG:

@@ -21,20 +21,25 @@ enum shell_event {
     SHELL_BAD_BYTE,   /* a line ended that held a non-printable byte: discarded */
 };
 
-/* What runs a complete line (cmd_exec's signature). */
-typedef int (*shell_exec_fn)(struct sim *s, const char *line, const struct cmd_out *out);
+/* What runs a complete line: cmd_exec's signature after the platform's own context
+ * (shell.exec_ctx). 0 or the error code replied. */
+typedef int (*shell_exec_fn)(void *ctx, struct sim *s, const char *line,
+                             const struct cmd_out *out);
 
 struct shell {
     char line[CMD_LINE_MAX + 1];
     size_t len;
     uint8_t too_long, bad_byte, after_cr;
     uint8_t lost;          /* bytes were lost in this line: refused, discarded to its end */
-    shell_exec_fn exec;    /* cmd_exec unless the platform dispatches lines itself */
+    shell_exec_fn exec;    /* shell_exec_cmd unless the platform dispatches lines itself */
+    void *exec_ctx;        /* passed to exec */
     uint32_t lines_lost;   /* lines refused by shell_lost() (saturating) */
 };
 
-/* Empty, executing lines with cmd_exec. */
+/* Empty, executing lines with shell_exec_cmd. */
 void shell_init(struct shell *sh);
+/* The default executor: cmd_exec (ctx unused). */
+int shell_exec_cmd(void *ctx, struct sim *s, const char *line, const struct cmd_out *out);
 enum shell_event shell_feed(struct shell *sh, uint8_t byte);
 
 /* Feed bytes; every complete line is executed with sh->exec and its reply written to out;
