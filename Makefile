@@ -60,7 +60,7 @@ all: $(BUILD)/host-sim unit-build
 # the host HAL it links only the stored configuration's NVM (a file), with the CRC and blob
 # format it uses; its pins are the virtual pin bus the QEMU image's are (HOSTSIM_BUS_SRCS),
 # with the virtual bench (VASCU_SRCS) on them.
-HOSTSIM_HAL_SRCS := hal/host/nvm.c hal/common/crc32.c hal/common/nvmfmt.c
+HOSTSIM_HAL_SRCS := hal/host/nvm.c hal/common/crc32.c hal/common/nvmfmt.c hal/common/format.c
 HOSTSIM_BUS_SRCS := hal/common/vpin.c
 NATIVE_SRCS := $(HOSTSIM_SRCS) $(VASCU_SRCS) $(MODEL_SRCS) $(filter-out $(FW_APP_SRCS),$(FIRMWARE_SRCS)) \
                $(HOSTSIM_HAL_SRCS) $(HOSTSIM_BUS_SRCS)

@@ -23,7 +23,7 @@ flood-test: $(QEMU_DIR)/wsp-plant.elf
 FUZZ_SECONDS ?= 600
 FUZZ_CC ?= clang
 FUZZ_DIR := $(BUILD)/fuzz
-FUZZ_SRCS := firmware/link/shell.c firmware/link/scenario.c $(CMD_CORE_SRCS) $(HOSTSIM_HAL_SRCS)
+FUZZ_SRCS := firmware/link/shell.c firmware/link/scenario.c $(sort $(CMD_CORE_SRCS) $(HOSTSIM_HAL_SRCS))
 # The project's flags (float semantics, warnings) without -Werror: clang warns about other
 # things than gcc, and a warning must not stop a fuzzing run.
 # Objects in build/obj/fuzz/ (instrumented for the fuzzer: fuzzer-no-link), linked with

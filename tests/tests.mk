@@ -31,7 +31,7 @@ test_cmd_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/store.c 
 # file store does not fit QEMU's RAM); telemetry links the registry without the store.
 CMD_CORE_SRCS := firmware/link/cmd.c firmware/emu/config.c firmware/emu/store.c firmware/emu/sim.c firmware/emu/stats.c \
                  firmware/link/telemetry.c firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
-                 model/brake.c model/contact.c model/fmath.c model/hanvit200.c
+                 model/brake.c model/contact.c model/fmath.c model/hanvit200.c hal/common/format.c
 
 # The virtual ASCU against scripted wheels.
 UNIT_TESTS += test_vascu
@@ -46,7 +46,7 @@ test_shell_SRCS := firmware/link/shell.c $(CMD_CORE_SRCS)
 UNIT_TESTS += test_telemetry
 test_telemetry_SRCS := firmware/link/telemetry.c firmware/emu/sim.c firmware/emu/config.c firmware/emu/stats.c \
                        firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c model/brake.c \
-                       model/contact.c model/fmath.c model/hanvit200.c
+                       model/contact.c model/fmath.c model/hanvit200.c hal/common/format.c
 
 UNIT_TESTS += test_loopcheck
 test_loopcheck_SRCS := firmware/app/loopcheck.c

@@ -14,6 +14,7 @@
 #include "model/adhesion.h"
 #include "model/plant.h"
 #include "model/status.h"
+#include "hal/common/format.h" /* format_uint, the integer formatter, with format_float here */
 
 /* The emulator's top speed, km/h: train.v0's upper limit, and the speed the step's edge buffer
  * is sized for (sim_start), so no configuration can outrun the buffer. */
@@ -146,11 +147,5 @@ const char *num_error(int rc);
  * 1e-4 <= |v| < 1e7, exponent form otherwise ("nan", "inf" for those), the same text on every
  * target. Writes at most cap bytes with the NUL; returns the length the text needs. */
 size_t format_float(float v, char *buf, size_t cap);
-/* The one integer formatter: v in base 10 or 16 (upper-case digits), at least min_digits
- * (zero-padded, up to 24), written from buf[at] on. Returns the new length, counted on when
- * the text does not fit (as format_float; the text is then cut at cap - 1 and NUL-ended), so
- * a line built from several pieces is checked once at its end. */
-size_t format_uint(char *buf, size_t cap, size_t at, uint64_t v, unsigned base,
-                   unsigned min_digits);
 
 #endif

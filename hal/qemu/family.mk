@@ -38,7 +38,7 @@ HAL_QEMU_SRCS := $(HAL_CORTEX_SRCS) hal/qemu/board.c hal/qemu/time.c hal/qemu/nv
                  hal/qemu/uart_pace.c
 # what a unit-test image needs besides its own sources: startup, fault report, semihosting
 HAL_QEMU_TEST_SRCS := hal/stm32f4/startup.c hal/stm32f4/fault.c hal/qemu/fault_report.c hal/qemu/reset.c \
-                      hal/qemu/semihost.c hal/common/crc32.c hal/common/fault_name.c
+                      hal/qemu/semihost.c hal/common/crc32.c hal/common/fault_name.c hal/common/format.c
 QEMU_LDSCRIPT := linker/qemu-netduinoplus2.ld
 QEMU_DIR := $(BUILD)/qemu
 # What a QEMU image's link depends on besides its objects.

@@ -3,6 +3,7 @@
  * QEMU unit-test images, so a crashing test reports where it crashed. */
 #include <stdbool.h>
 
+#include "hal/common/format.h"
 #include "hal/common/hal_internal.h"
 #include "hal/hal_fault.h"
 #include "hal/hal_semihost.h"
@@ -20,10 +21,7 @@ static char *put_hex(char *p, const char *name, uint32_t v)
     }
     *p++ = '0';
     *p++ = 'x';
-    for (int shift = 28; shift >= 0; shift -= 4) {
-        *p++ = "0123456789abcdef"[(v >> (unsigned)shift) & 0xFu];
-    }
-    return p;
+    return p + format_uint(p, 9u, 0u, v, 16u, 8u);   /* 8 digits and the NUL */
 }
 
 void hal_plat_fault_finish(const hal_fault_record_t *rec)

@@ -15,6 +15,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "hal/common/format.h"
 #include "hal/hal_board.h"
 #include "hal/hal_capture.h"
 #include "hal/hal_crit.h"
@@ -50,23 +51,15 @@ static void say(const char *s) { hal_semihost_write0(s); }
 static void say_u(const char *label, uint32_t v)
 {
     char buf[16];
-    int i = (int)sizeof buf - 1;
-    buf[i] = '\0';
-    do {
-        buf[--i] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v != 0u && i > 0);
+    (void)format_uint(buf, sizeof buf, 0u, v, 10u, 1u);
     say(label);
-    say(buf + i);
+    say(buf);
 }
 
 static void say_x(const char *label, uint32_t v)
 {
     char buf[11] = "0x";
-    for (int k = 0; k < 8; k++) {
-        buf[2 + k] = "0123456789abcdef"[(v >> (28 - 4 * k)) & 0xFu];
-    }
-    buf[10] = '\0';
+    (void)format_uint(buf, sizeof buf, 2u, v, 16u, 8u);
     say(label);
     say(buf);
 }

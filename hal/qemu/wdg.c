@@ -14,6 +14,7 @@
  * The cause is kept for the next boot by hal/qemu/reset.c. */
 #include <stdbool.h>
 
+#include "hal/common/format.h"
 #include "hal/hal_board.h"
 #include "hal/hal_semihost.h"
 #include "hal/hal_status.h"
@@ -52,24 +53,11 @@ void hal_wdg_kick(void)
     kick_gen = kick_gen + 1u;
 }
 
-static void put_dec(char *end, uint64_t v, char **start)
-{
-    char *p = end;
-    do {
-        *--p = (char)('0' + (int)(v % 10u));
-        v /= 10u;
-    } while (v);
-    *start = p;
-}
-
 static __attribute__((noreturn)) void expire(void)
 {
-    char us[24], ms[24];
-    char *a, *b;
-    put_dec(us + sizeof us - 1u, starved_ns / 1000u, &a);
-    put_dec(ms + sizeof ms - 1u, timeout_ns / 1000000u, &b);
-    us[sizeof us - 1u] = '\0';
-    ms[sizeof ms - 1u] = '\0';
+    char a[24], b[24];
+    (void)format_uint(a, sizeof a, 0u, starved_ns / 1000u, 10u, 1u);
+    (void)format_uint(b, sizeof b, 0u, timeout_ns / 1000000u, 10u, 1u);
     hal_semihost_write0("qemu watchdog: no kick for ");
     hal_semihost_write0(a);
     hal_semihost_write0(" us (timeout ");

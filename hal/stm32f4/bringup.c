@@ -15,6 +15,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "hal/common/format.h"
 #include "hal/hal_board.h"
 #include "hal/hal_capture.h"
 #include "hal/hal_fault.h"
@@ -30,22 +31,14 @@ static void put(const char *s) { (void)hal_uart_write(s, strlen(s)); }
 static void put_u(uint64_t v)
 {
     char buf[21];
-    int i = 20;
-    buf[i] = '\0';
-    do {
-        buf[--i] = (char)('0' + (int)(v % 10u));
-        v /= 10u;
-    } while (v != 0u && i > 0);
-    put(buf + i);
+    (void)format_uint(buf, sizeof buf, 0u, v, 10u, 1u);
+    put(buf);
 }
 
 static void put_x(uint32_t v)
 {
     char buf[11] = "0x";
-    for (int k = 0; k < 8; k++) {
-        buf[2 + k] = "0123456789abcdef"[(v >> (28 - 4 * k)) & 0xFu];
-    }
-    buf[10] = '\0';
+    (void)format_uint(buf, sizeof buf, 2u, v, 16u, 8u);
     put(buf);
 }
 

@@ -31,7 +31,7 @@ LINKER_SCRIPTS := $(wildcard linker/*.ld)
 # Shared chip-level pieces: what both the board and QEMU's STM32F405 model run.
 HAL_CORTEX_SRCS := hal/stm32f4/startup.c hal/stm32f4/clock.c hal/stm32f4/crit.c \
                    hal/stm32f4/step.c hal/stm32f4/fault.c hal/stm32f4/uart.c \
-                   hal/common/crc32.c hal/common/nvmfmt.c hal/common/fault_name.c
+                   hal/common/crc32.c hal/common/nvmfmt.c hal/common/fault_name.c hal/common/format.c
 
 # "size" of an image, then a one-line summary against the chip (HAL_IMAGE_FLASH_KB of flash
 # for code, 896 KB on 1 MB parts and QEMU, a board build's flash below its NVM sector; 128 KB
