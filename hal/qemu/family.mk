@@ -30,7 +30,9 @@ QEMU_UART_CMD := $(QEMU) $(QEMU_MACHINE) -display none -monitor none -serial nul
                  -serial stdio $(QEMU_SEMIHOST)
 # exact instruction counts (TIM2 CNT = 1 per instruction), idle time skipped
 QEMU_ICOUNT := -icount shift=0,align=off,sleep=off
-QEMU_UNIT_TIMEOUT ?= 120
+# A hang guard per QEMU unit-test image, not a speed limit: the longest (test_plant) ran into
+# 120 s on a machine at load 8-13, so the guard leaves room for a loaded CI machine.
+QEMU_UNIT_TIMEOUT ?= 300
 QEMU_SELFTEST_TIMEOUT ?= 60
 
 HAL_QEMU_SRCS := $(HAL_CORTEX_SRCS) hal/qemu/board.c hal/qemu/time.c hal/qemu/nvm.c \
