@@ -4,12 +4,15 @@
 #   make flood-test    the firmware image under QEMU: 10000 commands sent without reading,
 #                      every reply whole and counted, OK run before telemetry
 #                      (tests/qemu/test_flood.py, part of make test)
+#   make linkload-test the firmware image under QEMU -icount with the link full: the FINISHED
+#                      line at stream 500, refused timed events' lines arrived or counted,
+#                      OK run first on a slow CPU (tests/qemu/test_linkload.py, part of make test)
 #   make fuzz          build tests/fuzz_cmd.c with clang's libFuzzer and run it for
 #                      FUZZ_SECONDS (default 600); seed corpus tests/fuzz_corpus/, new
 #                      inputs and the log in build/fuzz/ (not part of make test)
-.PHONY: serial-test flood-test fuzz
+.PHONY: serial-test flood-test linkload-test fuzz
 
-TEST_TARGETS += serial-test flood-test
+TEST_TARGETS += serial-test flood-test linkload-test
 
 SERIAL_TEST_DEPS := socat gnuplot-nox
 
@@ -19,6 +22,9 @@ serial-test: $(BUILD)/host-sim
 
 flood-test: $(QEMU_DIR)/wsp-plant.elf
 	$(PYTHON) tests/qemu/test_flood.py --qemu $(QEMU) --fw-elf $<
+
+linkload-test: $(QEMU_DIR)/wsp-plant.elf
+	$(PYTHON) tests/qemu/test_linkload.py --qemu $(QEMU) --fw-elf $<
 
 FUZZ_SECONDS ?= 600
 FUZZ_CC ?= clang
