@@ -6,7 +6,8 @@
 #                      (tests/qemu/test_flood.py, part of make test)
 #   make linkload-test the firmware image under QEMU -icount with the link full: the FINISHED
 #                      line at stream 500, refused timed events' lines arrived or counted,
-#                      OK run first on a slow CPU (tests/qemu/test_linkload.py, part of make test)
+#                      OK run first on a slow CPU, params answered whole while refused
+#                      events take room (tests/qemu/test_linkload.py, part of make test)
 #   make fuzz          build tests/fuzz_cmd.c with clang's libFuzzer and run it for
 #                      FUZZ_SECONDS (default 600); seed corpus tests/fuzz_corpus/, new
 #                      inputs and the log in build/fuzz/ (not part of make test)

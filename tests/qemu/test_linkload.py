@@ -2,9 +2,9 @@
 """make linkload-test: the firmware image's own lines on a link that is full (qemu-system-arm
 7.2, the UART paced at 115200 baud by hal/qemu/uart_pace.c).
 
-Every part runs under -icount, where nothing but the host's own commands depends on the host:
-a run that receives nothing is the same instruction stream every time, so each figure below
-is the same on every machine.
+Parts 1-3 run under -icount, where nothing but the host's own commands depends on the host:
+a run that receives nothing is the same instruction stream every time, so their figures are
+the same on every machine. Part 4 runs on the host's time (no -icount).
 
 1. The run's last telemetry line (FINISHED) at `stream 500`, in 10 runs whose lengths differ
    by 1.3 ms (13 steps), so the last step meets the telemetry handover in 10 different
@@ -24,6 +24,15 @@ is the same on every machine.
    written its reply: under -icount shift=5 (32 ns per instruction) a 50 kHz period is 625
    instructions, shorter than the main loop's way from starting the step to writing
    `OK run`; an event at t = 0 is refused in that first step.
+4. Replies while refused events take room: `run` and `params` sent in one write (71 reply
+   lines of 65 to 173 bytes, each needing more room than a 54-byte `# at` line), 64 refused
+   events in the run's first 64 steps at 50 kHz, stream 1000; 5 runs. Every params line and
+   its OK arrive (reply_drops unchanged), every refused event's line arrives or is counted,
+   the UART refuses nothing, `OK run` comes first. A reply can only be lost where the room
+   for it is checked and then taken in two steps with the step interrupt allowed in between:
+   here QEMU's steps overrun on the host's time, so one is nearly always pending when the
+   main loop unmasks right after finding room. Whether the old handling loses a line in a
+   given run depends on the host; the check that none is lost does not.
 """
 import argparse
 import os
@@ -41,6 +50,7 @@ FINAL_T_END = 0.3
 FINAL_PHASE_S = 0.0013
 FINISH_WAIT_S = 5.0                 # wall seconds: only how soon the verdict is asked for
 SLOW_CPU = ["-icount", "shift=5,align=off,sleep=off"]
+REPLY_RUNS = 5
 
 
 def cmd_ok(link, line):
@@ -75,6 +85,11 @@ def settle(link):
     return st, cpu
 
 
+def info_drops(link):
+    """cpu info_drops (since boot); 0 where the firmware has no such count."""
+    return int(bench_fw.kv(link.cmd("cpu")[0] or "").get("info_drops", 0))
+
+
 def nothing_before_ok_run(after):
     first = next((i for i, l in enumerate(after) if l.startswith(("$T", "#"))), len(after))
     return "OK run" in after and after.index("OK run") < first
@@ -105,9 +120,11 @@ def refused_run(link, times, queries):
         cmd_ok(link, "at %g %s" % (t, REFUSED))
     cmd_ok(link, "set sim.t_end 0.3")
     cmd_ok(link, "stream 500")
+    drops0 = info_drops(link)
     n = start_run(link)
     replies = [link.cmd("get sim.t_end")[0] for _ in range(queries)]
     st, cpu = settle(link)
+    cpu["info_drops"] = str(int(cpu.get("info_drops", 0)) - drops0)   # this run's
     link.cmd("at clear")
     return link.transcript[n:], replies, st, cpu
 
@@ -116,15 +133,15 @@ def test_refused_events(link):
     times = [0.01 + 0.005 * k for k in range(40)]
     after, replies, st, cpu = refused_run(link, times, 20)
     infos = sum(1 for l in after if l.startswith(INFO))
-    info_drops = int(cpu.get("info_drops", 0))   # a firmware without the count drops silently
+    counted = int(cpu["info_drops"])
     answered = sum(1 for r in replies if r == "OK sim.t_end 0.3 s")
     print("     %d refused events 5 ms apart at stream 500: %d '# at' lines arrived, "
           "info_drops=%d, tx_lost=%s, tx_drops=%s; %d of %d commands answered, reply_drops=%s"
-          % (len(times), infos, info_drops, cpu.get("tx_lost"), st.get("tx_drops"), answered,
+          % (len(times), infos, counted, cpu.get("tx_lost"), st.get("tx_drops"), answered,
              len(replies), cpu.get("reply_drops")))
     check(int(st.get("tx_drops", 0)) > 0, "the stream exceeded the link (tx_drops > 0)")
-    check(infos + info_drops == len(times), "every refused event's line arrived or was counted: "
-          "%d + %d = %d" % (infos, info_drops, len(times)))
+    check(infos + counted == len(times), "every refused event's line arrived or was counted: "
+          "%d + %d = %d" % (infos, counted, len(times)))
     check(cpu.get("tx_lost") == "0", "the UART refused no line (tx_lost=%s)" % cpu.get("tx_lost"))
     check(answered == len(replies) and cpu.get("reply_drops") == "0",
           "every command answered once, none dropped (%d of %d, reply_drops=%s)" %
@@ -134,12 +151,12 @@ def test_refused_events(link):
     burst = [0.1] * 24
     after, _, st, cpu = refused_run(link, burst, 0)
     infos = sum(1 for l in after if l.startswith(INFO))
-    info_drops = int(cpu.get("info_drops", 0))
+    counted = int(cpu["info_drops"])
     print("     %d refused events in one step: %d '# at' lines arrived, info_drops=%d, "
-          "tx_lost=%s" % (len(burst), infos, info_drops, cpu.get("tx_lost")))
-    check(infos + info_drops == len(burst) and infos > 0,
+          "tx_lost=%s" % (len(burst), infos, counted, cpu.get("tx_lost")))
+    check(infos + counted == len(burst) and infos > 0,
           "the queue's lines arrived, the rest counted: %d + %d = %d" %
-          (infos, info_drops, len(burst)))
+          (infos, counted, len(burst)))
     check(cpu.get("tx_lost") == "0", "the UART refused no line (tx_lost=%s)" % cpu.get("tx_lost"))
 
 
@@ -157,19 +174,58 @@ def test_order_slow_cpu(link):
     check(any(l.startswith(INFO) for l in after), "the event's refusal reported")
 
 
+def test_replies_under_events(link):
+    """`params` (one reply line per parameter, 65 to 173 bytes each: every one needs more
+    room than a `# at` line) sent with `run` while 64 refused events fall in the run's first
+    64 steps at 50 kHz and the stream fills the link. No -icount: the steps overrun on
+    QEMU's host time, so one is nearly always pending when the main loop unmasks, right
+    after it found room for a line."""
+    _, body = link.cmd("params")
+    want = len(body)
+    cmd_ok(link, "at clear")
+    for k in range(64):
+        cmd_ok(link, "at %.7g %s" % (k * 2e-5, REFUSED))
+    for line in ("set sim.dt 2e-5", "set sim.t_end 0.05", "stream 1000"):
+        cmd_ok(link, line)
+    per_run = []
+    for _ in range(REPLY_RUNS):
+        cpu0 = bench_fw.kv(link.cmd("cpu")[0] or "")
+        n = len(link.transcript)
+        link.send("run\rparams")        # one write: params is read while the run starts
+        end = link.wait_for(lambda l: l.startswith(("OK params", "ERR")), 60)
+        st, cpu = settle(link)
+        after = link.transcript[n:]
+        lines = sum(1 for l in after if not l.startswith(("$T", "#", "OK", "ERR")))
+        infos = sum(1 for l in after if l.startswith(INFO))
+        counted = int(cpu.get("info_drops", 0)) - int(cpu0.get("info_drops", 0))
+        drops = int(cpu.get("reply_drops", 0)) - int(cpu0.get("reply_drops", 0))
+        per_run.append((lines, end is not None, drops, infos, counted, cpu.get("tx_lost"),
+                        nothing_before_ok_run(after)))
+    print("     %d runs of run+params, 64 refused events in 64 steps at 50 kHz, stream 1000: "
+          "(params lines of %d, its OK, reply_drops, '# at' lines, info_drops, tx_lost, "
+          "OK run first) %s" % (REPLY_RUNS, want, per_run))
+    check(all(r[0] == want and r[1] and r[2] == 0 for r in per_run),
+          "every params line and its OK arrived in every run, none dropped")
+    check(all(r[3] + r[4] == 64 and r[5] == "0" for r in per_run),
+          "every refused event's line arrived or was counted, the UART refused nothing")
+    check(all(r[6] for r in per_run), "OK run before any line of the run in every run")
+    link.cmd("at clear")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--qemu", default="qemu-system-arm")
     ap.add_argument("--fw-elf", default="build/qemu/wsp-plant.elf")
-    ap.add_argument("--only", help="run only this part (final, events, order)")
+    ap.add_argument("--only", help="run only this part (final, events, order, replies)")
     a = ap.parse_args()
     parts = [("final", test_final_line, bench_fw.ICOUNT),
              ("events", test_refused_events, bench_fw.ICOUNT),
-             ("order", test_order_slow_cpu, SLOW_CPU)]
+             ("order", test_order_slow_cpu, SLOW_CPU),
+             ("replies", test_replies_under_events, [])]
     for name, test, icount in parts:
         if a.only and name != a.only:
             continue
-        print("== %s (%s)" % (name, " ".join(icount)))
+        print("== %s (%s)" % (name, " ".join(icount) or "no -icount"))
         link = bench_fw.FwLink(a.fw_elf, qemu=a.qemu, extra_args=icount)
         try:
             if check(link.wait_ready(60) is not None, "ready line"):
