@@ -2,10 +2,12 @@
  * is a function of time, its tooth edges placed exactly where the wheel has turned a whole
  * tooth pitch (constant speed inside each 50 us slice), and the unit sees only those edges.
  * Checked: no release on rolling wheels; a slide vents, the re-accelerating wheel is held,
- * then re-applied in stages and back to fill; a wheel that never re-adheres trips the safety
- * timer, which restores the brake for t_restore_s and then hands the valve back to WSP control
- * (vents again) instead of keeping it in fill for the rest of the stop; a sensor that goes
- * silent is taken as failed after sensor_timeout_s and its valve follows its other axle. */
+ * then re-applied in stages and back to fill, in under half the time where the wheel re-accelerated
+ * faster than accel_fast (good rail again) than where it came back slowly; a wheel that never
+ * re-adheres trips the safety timer, which restores the brake for t_restore_s and then hands
+ * the valve back to WSP control (vents again) instead of keeping it in fill for the rest of
+ * the stop; a sensor that goes silent is taken as failed after sensor_timeout_s and its valve
+ * follows its other axle. */
 #include <string.h>
 
 #include "firmware/vascu/vascu.h"
@@ -16,7 +18,7 @@
 #define DIAM 0.86f
 #define SLICE 4200u /* ticks: 50 us */
 
-enum script { ROLL, SLIDE_RECOVER, NEVER_RECOVER, SILENT };
+enum script { ROLL, SLIDE_RECOVER, SLIDE_RECOVER_SLOW, NEVER_RECOVER, SILENT };
 
 struct wheel {
     double dist;     /* m turned since the last edge */
@@ -41,6 +43,17 @@ static double axle1_v(enum script sc, double t)
         }
         {
             double v = 0.6 * train_v(1.7) + 19.0 * (t - 1.7);
+            return v < vt ? v : vt;
+        }
+    case SLIDE_RECOVER_SLOW:
+        /* the same slide, re-adhering at 3 m/s^2 (mu 0.04 on a released wheel) */
+        if (t < 1.0) return vt;
+        if (t < 1.7) {
+            double v = vt - 30.0 * (t - 1.0);
+            return v > 0.6 * vt ? v : 0.6 * vt;
+        }
+        {
+            double v = 0.6 * train_v(1.7) + 3.0 * (t - 1.7);
             return v < vt ? v : vt;
         }
     case NEVER_RECOVER:
@@ -112,28 +125,45 @@ int main(void)
 
     /* A slide that recovers: vent within 50 ms of its start, held once the wheel re-accelerates
      * (before it is back), then staged re-application (the hold coil switched off and on
-     * again per stage), then plain fill; the other bogie's valve never moves. */
-    run_init(&r);
-    uint64_t t_vent = 0, t_hold = 0, t_fill = 0;
-    int toggles = 0, prev = 0, other = 0;
-    while (r.now < 4u * HZ) {
-        slice(&r, SLIDE_RECOVER);
-        int l = lines(&r.u, 0);
-        if (!t_vent && l == 3) t_vent = r.now;
-        if (t_vent && !t_hold && l == 1) t_hold = r.now;
-        if (t_hold && !t_fill && r.u.state[0] == VASCU_REAPPLY && l != prev) toggles++;
-        if (t_hold && !t_fill && r.u.state[0] == VASCU_FILL) t_fill = r.now;
-        prev = l;
-        other |= lines(&r.u, 1);
+     * again per stage), then plain fill; the other bogie's valve never moves. Twice: the
+     * wheel re-adhering at 3 m/s^2 (mu 0.04: the long pauses), and at 19 m/s^2 (over
+     * accel_fast: the short pauses). */
+    double reapply_s[2] = {0.0, 0.0}; /* REAPPLY to FILL: slow, then fast re-adhesion */
+    for (int fast = 0; fast < 2; fast++) {
+        const enum script sc = fast ? SLIDE_RECOVER : SLIDE_RECOVER_SLOW;
+        run_init(&r);
+        uint64_t t_vent = 0, t_hold = 0, t_reapply = 0, t_fill = 0;
+        int toggles = 0, prev = 0, other = 0;
+        while (r.now < 6u * HZ) {
+            slice(&r, sc);
+            int l = lines(&r.u, 0);
+            if (!t_vent && l == 3) t_vent = r.now;
+            if (t_vent && !t_hold && l == 1) t_hold = r.now;
+            if (t_hold && !t_reapply && r.u.state[0] == VASCU_REAPPLY) t_reapply = r.now;
+            if (t_hold && !t_fill && r.u.state[0] == VASCU_REAPPLY && l != prev) toggles++;
+            if (t_reapply && !t_fill && r.u.state[0] == VASCU_FILL) t_fill = r.now;
+            prev = l;
+            other |= lines(&r.u, 1);
+        }
+        double tv = (double)t_vent / HZ, th = (double)t_hold / HZ, tf = (double)t_fill / HZ;
+        reapply_s[fast] = (double)(t_fill - t_reapply) / HZ;
+        printf("slide at 1.000 s, re-adhering at %s: vent %.3f s, hold %.3f s, reapply %.3f s, "
+               "fill %.3f s, %d reapply switchings\n", fast ? "19 m/s^2" : "3 m/s^2", tv, th,
+               (double)t_reapply / HZ, tf, toggles);
+        CHECK(t_vent && tv < 1.05);
+        if (fast) {
+            CHECK(t_hold && th > 1.7 && th < 1.8); /* re-acceleration from 1.7 s */
+        } else {
+            CHECK(t_hold && th > 3.5); /* slower than accel_hold: vented down to slip_hold */
+        }
+        CHECK(toggles >= 2 * 6 - 2); /* six stages of fill pulse and hold */
+        CHECK(t_reapply && t_fill && r.u.fast[0] == fast);
+        CHECK(r.u.vent_cycles[0] == 1 && r.u.watchdog_trips == 0 && !other);
     }
-    double tv = (double)t_vent / HZ, th = (double)t_hold / HZ, tf = (double)t_fill / HZ;
-    printf("slide at 1.000 s: vent %.3f s, hold %.3f s, fill %.3f s, %d reapply switchings\n",
-           tv, th, tf, toggles);
-    CHECK(t_vent && tv < 1.05);
-    CHECK(t_hold && th > 1.7 && th < 1.8); /* re-acceleration starts at 1.7 s */
-    CHECK(toggles >= 2 * 6 - 2);           /* six stages of fill pulse and hold */
-    CHECK(t_fill && tf > th + 0.6 && tf < th + 1.5);
-    CHECK(r.u.vent_cycles[0] == 1 && r.u.watchdog_trips == 0 && !other);
+    /* Six stages of 30 ms fill: with 100 ms pauses 0.78 s, with 30 ms pauses 0.36 s (a stage
+     * ends on a 5 ms cycle: up to one cycle late each, the time summed in float). */
+    CHECK(reapply_s[0] > 0.77 && reapply_s[0] < 0.82);
+    CHECK(reapply_s[1] > 0.35 && reapply_s[1] < 0.42);
 
     /* A wheel that never re-adheres: released (vented) until the safety timer trips after
      * 4 s, brake restored (no coil) for 1 s, then WSP control again: it vents again, and

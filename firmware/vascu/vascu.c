@@ -19,6 +19,8 @@ void vascu_default_config(struct vascu_config *c, uint32_t timer_hz, uint32_t te
     c->reapply_pulse_s = 0.03f; /* 5 % of the gap to the demand per pulse at tau 0.6 s */
     c->reapply_pause_s = 0.1f;
     c->reapply_stages = 6;      /* about 0.8 s back to the full demand */
+    c->accel_fast = 6.0f;       /* mu 0.08 on a released wheel (vascu.h) */
+    c->reapply_pause_fast_s = 0.03f; /* as long as the pulse: about 0.4 s back to the demand */
     c->a_ref_max = 1.6f;        /* above the emergency deceleration of the car */
     c->v_min = 1.0f;            /* 3.6 km/h */
     c->t_release_max = 4.0f;    /* safety timer */
@@ -113,6 +115,13 @@ static void set_lines(struct vascu *u, uint32_t k)
     u->vent_line[k] = st == VASCU_VENT;
 }
 
+/* REAPPLY's pause for valve k: short after a release in which the wheel showed the rail's
+ * grip back (vascu.h). */
+static float pause_s(const struct vascu *u, uint32_t k)
+{
+    return u->fast[k] ? u->cfg.reapply_pause_fast_s : u->cfg.reapply_pause_s;
+}
+
 /* FILL and REAPPLY vent on the same criteria. */
 static int starts_slide(const struct vascu_config *c, float slip, float decel)
 {
@@ -141,7 +150,7 @@ static enum vascu_valve next_state(struct vascu *u, uint32_t k, float slip, floa
         return VASCU_HOLD;
     case VASCU_REAPPLY:
         if (starts_slide(c, slip, decel_max)) return VASCU_VENT;
-        if (t >= c->reapply_pulse_s + c->reapply_pause_s) {
+        if (t >= c->reapply_pulse_s + pause_s(u, k)) {
             /* a stage done: the next, or back to plain fill after the last */
             return u->stage[k] >= c->reapply_stages ? VASCU_FILL : VASCU_REAPPLY;
         }
@@ -182,8 +191,15 @@ static void control(struct vascu *u)
         if (u->v_ref >= c->v_min && seen > 0) {
             st = next_state(u, k, slip, decel, decel_max);
         }
+        /* The release's strongest re-acceleration of the most slipping axle, from the vent
+         * that began it; the re-application after its hold is fast if it was strong. */
+        if (st == VASCU_VENT && was != VASCU_VENT && was != VASCU_HOLD) u->reaccel[k] = 0.0f;
+        if ((st == VASCU_VENT || st == VASCU_HOLD) && -decel > u->reaccel[k]) {
+            u->reaccel[k] = -decel;
+        }
+        if (st == VASCU_REAPPLY && was == VASCU_HOLD) u->fast[k] = u->reaccel[k] > c->accel_fast;
         if (st != was || (st == VASCU_REAPPLY &&
-                          u->in_state_s[k] >= c->reapply_pulse_s + c->reapply_pause_s)) {
+                          u->in_state_s[k] >= c->reapply_pulse_s + pause_s(u, k))) {
             u->in_state_s[k] = 0.0f; /* a new state, or REAPPLY's next stage */
             u->stage[k] = st == VASCU_REAPPLY ? (was == VASCU_REAPPLY ? u->stage[k] + 1u : 1u) : 0u;
         }

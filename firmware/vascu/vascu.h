@@ -40,7 +40,13 @@
  *                        d > -accel_min for hold_wait (it is not catching up: vent deeper)
  *   REAPPLY  staged re-application: reapply_pulse_s of fill then reapply_pause_s of hold,
  *            reapply_stages times (the pressure climbs in steps towards the adhesion limit
- *            instead of jumping back to the demand).
+ *            instead of jumping back to the demand). Pauses of reapply_pause_fast_s instead
+ *            where the held wheel re-accelerated faster than accel_fast during its release
+ *            (VENT and HOLD since it left fill): I dw/dt = r mu N - T, so its
+ *            re-acceleration shows the adhesion left at the released pressure; above
+ *            accel_fast the rail has recovered (a wheel freed of its brake gains about
+ *            r^2 N / I = 74 m/s^2 per unit of mu on the default car: 6 m/s^2 is mu 0.08) and
+ *            the brake goes back in under half the time.
  *            -> VENT     as from FILL
  *            -> FILL     after the last stage
  *   Safety timer: a valve out of fill (VENT or HOLD, and REAPPLY's pauses) for t_release_max
@@ -71,6 +77,8 @@ struct vascu_config {
     float hold_wait;      /* s a held wheel may stall before venting again */
     float reapply_pulse_s, reapply_pause_s;
     uint32_t reapply_stages;
+    float accel_fast;           /* re-acceleration in a release that shortens the pauses, m/s^2 */
+    float reapply_pause_fast_s; /* REAPPLY's pause after such a release, s */
     float a_ref_max;      /* reference speed may fall at most this fast, m/s^2 */
     float v_min;          /* m/s */
     float t_release_max;  /* safety timer, s */
@@ -97,6 +105,8 @@ struct vascu {
     float in_state_s[VASCU_VALVES]; /* time in the current state (REAPPLY: in its stage) */
     float released_s[VASCU_VALVES]; /* time out of fill since the last fill (safety timer) */
     uint32_t stage[VASCU_VALVES];   /* REAPPLY: stages begun */
+    float reaccel[VASCU_VALVES];    /* strongest re-acceleration in the current release */
+    uint8_t fast[VASCU_VALVES];     /* REAPPLY with the short pauses */
     uint32_t vent_cycles[VASCU_VALVES];
     uint32_t watchdog_trips;
     uint8_t hold_line[VASCU_VALVES], vent_line[VASCU_VALVES];
