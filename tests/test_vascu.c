@@ -28,34 +28,29 @@ struct wheel {
 /* Train speed: 30 m/s braking at 1 m/s^2 from t = 0. */
 static double train_v(double t) { return 30.0 - 1.0 * t; }
 
+/* From 1 s a slide at 30 m/s^2 down to 40 % slip, stalled there until 1.7 s, then the wheel
+ * re-adheres, re-accelerating at `reaccel` until back at the train's speed. */
+static double slide_recover_v(double t, double reaccel)
+{
+    const double vt = train_v(t);
+    if (t < 1.0) return vt;
+    if (t < 1.7) {
+        double v = vt - 30.0 * (t - 1.0);
+        return v > 0.6 * vt ? v : 0.6 * vt;
+    }
+    double v = 0.6 * train_v(1.7) + reaccel * (t - 1.7);
+    return v < vt ? v : vt;
+}
+
 /* Axle 1's speed under the script; the others roll with the train. */
 static double axle1_v(enum script sc, double t)
 {
     const double vt = train_v(t);
     switch (sc) {
     case SLIDE_RECOVER:
-        /* from 1 s a slide at 30 m/s^2 down to 40 % slip, stalled there until 1.7 s, then it
-         * re-adheres gaining 19 m/s^2 on the train until back at its speed */
-        if (t < 1.0) return vt;
-        if (t < 1.7) {
-            double v = vt - 30.0 * (t - 1.0);
-            return v > 0.6 * vt ? v : 0.6 * vt;
-        }
-        {
-            double v = 0.6 * train_v(1.7) + 19.0 * (t - 1.7);
-            return v < vt ? v : vt;
-        }
+        return slide_recover_v(t, 19.0); /* good rail: over accel_fast */
     case SLIDE_RECOVER_SLOW:
-        /* the same slide, re-adhering at 3 m/s^2 (mu 0.04 on a released wheel) */
-        if (t < 1.0) return vt;
-        if (t < 1.7) {
-            double v = vt - 30.0 * (t - 1.0);
-            return v > 0.6 * vt ? v : 0.6 * vt;
-        }
-        {
-            double v = 0.6 * train_v(1.7) + 3.0 * (t - 1.7);
-            return v < vt ? v : vt;
-        }
+        return slide_recover_v(t, 3.0);  /* mu 0.04 on a released wheel */
     case NEVER_RECOVER:
         return t < 1.0 ? vt : 0.5 * vt;
     case ROLL:
