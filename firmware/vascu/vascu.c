@@ -26,7 +26,7 @@ void vascu_default_config(struct vascu_config *c, uint32_t timer_hz, uint32_t te
     c->t_release_max = 4.0f;    /* safety timer */
     c->t_restore_s = 1.0f;      /* brake restored for 1 s after a trip */
     c->speed_window_s = 0.02f;  /* 20 ms: 20 teeth at 120 km/h, lag 10 ms, two cycles */
-    c->sensor_timeout_s = 1.5f; /* a vented wheel at mu 0.025 turns within 0.7 s (vascu.h) */
+    c->sensor_timeout_s = 1.5f; /* longer than a vented wheel takes to turn on any rail (vascu.h) */
     c->sensor_v_min = 5.0f;     /* 18 km/h: above it a turning wheel gives edges every 10 ms */
 }
 
