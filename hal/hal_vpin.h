@@ -42,4 +42,8 @@ void hal_vpin_pulse_pin(unsigned out, hal_vpin_pin_t *pin);
  * queue is full or the line is out of range (the application sees it counted as dropped). */
 bool hal_vpin_drive(unsigned line, uint64_t tick, bool level);
 
+/* The lines whose capture is off (bit per line: an event found the queue full,
+ * hal_capture.h): their edges are dropped until hal_capture_pop() has freed half the queue. */
+uint32_t hal_vpin_masked_lines(void);
+
 #endif

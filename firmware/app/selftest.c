@@ -1,7 +1,9 @@
-/* The board self-tests: `selftest loop` (outputs back through jumpers) and `selftest watchdog`. */
+/* The board self-tests: `selftest loop` (outputs back through jumpers) and `selftest watchdog`;
+ * `selftest stall` and `selftest drive` (the platform's drive-line source, QEMU only). */
 #include <string.h>
 
 #include "firmware/app/app.h"
+#include "hal/hal_linesrc.h"
 
 /* selftest loop: the pattern's first edge at 1000 ticks (inside the first step), the test
  * given up after 5 s (the pattern takes about 0.15 s), and its verdict: the edges' delay may
@@ -166,11 +168,59 @@ static void selftest_stall(const char *arg)
     say("OK selftest stall\n");
 }
 
+/* `selftest drive [MASK HIGH_NS LOW_NS | off]`: the drive lines of MASK (bit k = line k)
+ * toggled asynchronously to the step by the platform (hal_linesrc.h), during runs too; then,
+ * or alone, what it did. Refused where the lines are real (board). */
+static void selftest_drive(char **tok, int n)
+{
+    hal_linesrc_config_t cfg = {0u, 0u, 0u};
+    if (n == 5) {
+        long v[3];
+        for (int k = 0; k < 3; k++) {
+            int rc = parse_int(tok[2 + k], &v[k]);
+            if (rc != NUM_OK) {
+                cmd_error(&uart_out, ERR_BAD_VALUE, num_error(rc));
+                return;
+            }
+        }
+        if (v[0] < 1 || v[0] >= (1L << HAL_CAPTURE_MAX) || v[1] < 1 || v[1] > 1000000000L ||
+            v[2] < 1 || v[2] > 1000000000L) {
+            cmd_error(&uart_out, ERR_RANGE, "selftest drive MASK 1..255 HIGH_NS LOW_NS 1..1e9");
+            return;
+        }
+        cfg = (hal_linesrc_config_t){(uint32_t)v[0], (uint32_t)v[1], (uint32_t)v[2]};
+    } else if (n != 2 && !(n == 3 && strcmp(tok[2], "off") == 0)) {
+        cmd_error(&uart_out, ERR_SYNTAX, "usage: selftest drive [MASK HIGH_NS LOW_NS | off]");
+        return;
+    }
+    hal_linesrc_stats_t st;
+    if ((n != 2 && !hal_linesrc_set(&cfg)) || !hal_linesrc_stats(&st)) {
+        cmd_error(&uart_out, ERR_STATE, "selftest drive: no line source on this platform "
+                                        "(the unit is on the pins)");
+        return;
+    }
+    struct line l = {{0}, 0u};
+    put_kv(&l, "OK selftest drive mask=", st.cfg.mask);
+    put_kv(&l, " high_ns=", st.cfg.high_ns);
+    put_kv(&l, " low_ns=", st.cfg.low_ns);
+    put_kv(&l, " edges=", st.edges);
+    put_kv(&l, " serviced=", st.serviced);
+    put_kv(&l, " folded=", st.folded);
+    put_kv(&l, " clamped=", st.clamped);
+    put_kv(&l, " level=", st.level);
+    put_kv(&l, " late_max_ns=", st.late_max_ns);
+    line_send(&l);
+}
+
 void cmd_selftest(const char *line)
 {
     char buf[CMD_LINE_MAX + 1];
-    char *tok[3];
-    int n = cmd_split(line, buf, tok, 3);
+    char *tok[5];
+    int n = cmd_split(line, buf, tok, 5);
+    if (n >= 2 && strcmp(tok[1], "drive") == 0) {
+        selftest_drive(tok, n);
+        return;
+    }
     if (n == 3 && strcmp(tok[1], "stall") == 0) {
         selftest_stall(tok[2]);
         return;
@@ -185,7 +235,7 @@ void cmd_selftest(const char *line)
     }
     if (n != 2) {
         cmd_error(&uart_out, ERR_SYNTAX, "usage: selftest loop [fast] | selftest watchdog | "
-                                         "selftest stall N");
+                                         "selftest stall N | selftest drive ...");
         return;
     }
     if (run_active()) {

@@ -10,6 +10,12 @@
  * without pulse outputs (unit tests). */
 void hal_plat_outputs_safe(void);
 
+/* Where a capture interrupt taken now would run (the interrupt mask lifted or about to be
+ * set, the capture queue or a level read): the platform services its asynchronous
+ * drive-line source (QEMU: hal/qemu/linesrc.c, hal_linesrc.h). Returns at once if PRIMASK
+ * is set. A weak no-op in crit.c and vpin.c where there is none (board, host). */
+void hal_plat_capture_service(void);
+
 /* Last step of the fault handler, after the record is written: board resets, QEMU reports
  * and exits (or resets). Unit-test images use QEMU's. */
 void hal_plat_fault_finish(const hal_fault_record_t *rec) __attribute__((noreturn));

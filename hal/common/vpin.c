@@ -37,6 +37,9 @@ static uint32_t cap_masked;
 static uint64_t cap_masked_tick[HAL_CAPTURE_MAX];
 static bool vpin_ready;
 
+/* No asynchronous line source on this platform (QEMU has one: hal/qemu/linesrc.c). */
+__attribute__((weak)) void hal_plat_capture_service(void) {}
+
 static void vpin_init_once(void)
 {
     if (!vpin_ready) {
@@ -284,12 +287,15 @@ bool hal_vpin_drive(unsigned line, uint64_t tick, bool level)
     return true;
 }
 
+uint32_t hal_vpin_masked_lines(void) { return cap_masked; }
+
 unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
 
 /* No set-up check: an empty ring (zero indices) reads as empty before any set-up, and
  * hal_vpin_drive(), the only producer, sets it up. */
 bool hal_capture_pop(hal_capture_event_t *ev)
 {
+    hal_plat_capture_service();
     if (hal_ring_count(&cap_ring) == 0u) {
         return false;
     }
@@ -308,6 +314,7 @@ bool hal_capture_pop(hal_capture_event_t *ev)
 
 bool hal_capture_level(unsigned line)
 {
+    hal_plat_capture_service();
     return line < HAL_CAPTURE_MAX && cap_level[line] != 0u;
 }
 

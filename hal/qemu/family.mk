@@ -15,6 +15,9 @@
 #   make qemu-test      (in make test) tests/qemu/test_qemu.py: host-sim under QEMU bit-identical
 #                       with the native one, a UART conversation with the firmware image,
 #                       the firmware against host-sim, repeatable instruction counts
+#   make runstart-test  (in make test) tests/qemu/test_runstart.py: drive-line edges from the
+#                       platform's line source (hal/qemu/linesrc.c) asynchronous to the step:
+#                       run starts, a chattering line on every input
 #   make bench-fw       tools/bench_fw.py: instructions per model step of the firmware image
 #                       over scenario (c) under -icount, and the board image's sizes; then
 #                       the same keys with _recovery over programme 05 (track, recovery on)
@@ -35,7 +38,7 @@ QEMU_SELFTEST_TIMEOUT ?= 60
 
 HAL_QEMU_SRCS := $(HAL_CORTEX_SRCS) hal/qemu/board.c hal/qemu/time.c hal/qemu/nvm.c \
                  hal/qemu/wdg.c hal/qemu/reset.c hal/qemu/semihost.c hal/qemu/fault_report.c hal/common/vpin.c \
-                 hal/qemu/uart_pace.c
+                 hal/qemu/uart_pace.c hal/qemu/linesrc.c
 # what a unit-test image needs besides its own sources: startup, fault report, semihosting
 HAL_QEMU_TEST_SRCS := hal/stm32f4/startup.c hal/stm32f4/fault.c hal/qemu/fault_report.c hal/qemu/reset.c \
                       hal/qemu/semihost.c hal/common/crc32.c hal/common/fault_name.c
@@ -154,7 +157,14 @@ bench-fw: $(QEMU_DIR)/wsp-plant.elf $(BUILD)/fw/wsp-plant.elf
 realtime-test: $(QEMU_DIR)/wsp-plant.elf
 	timeout $(QEMU_TEST_TIMEOUT) $(PYTHON) tests/qemu/test_realtime.py --qemu $(QEMU) --fw-elf $<
 
-TEST_TARGETS += qemu-test realtime-test
+# Drive-line edges asynchronous to the step (tests/qemu/test_runstart.py, the platform's line
+# source `selftest drive`): run starts with a line chopped across them, every input
+# chattering; about 10 s.
+.PHONY: runstart-test
+runstart-test: $(QEMU_DIR)/wsp-plant.elf
+	timeout $(QEMU_TEST_TIMEOUT) $(PYTHON) tests/qemu/test_runstart.py --qemu $(QEMU) --fw-elf $<
+
+TEST_TARGETS += qemu-test realtime-test runstart-test
 
 # ---- HAL's own unit tests (hal/tests), natively and under QEMU -------------------------------
 -include hal/tests/hal_tests.mk

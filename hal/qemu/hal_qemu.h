@@ -25,6 +25,12 @@ uint32_t hal_qemu_reset_take(void);
  * every SysTick interrupt. */
 void hal_qemu_uptime_init(void);
 void hal_qemu_uptime_tick(void);
+/* Platform-internal (time.c, for linesrc.c; called masked): emulated ns less the periods
+ * QEMU skipped in WFI during runs; the step's clock at such a time, and its epoch (both in
+ * 84 MHz ticks): stm32f4_step_timer() = hal_qemu_step_clock_at(now) - hal_qemu_step_epoch(). */
+uint64_t hal_qemu_vtime_ns(void);
+uint64_t hal_qemu_step_clock_at(uint64_t v_ns);
+uint64_t hal_qemu_step_epoch(void);
 
 /* The RAM area standing in for flash (to corrupt it on purpose in tests). */
 uint8_t *hal_qemu_nvm_area(size_t *size);

@@ -65,12 +65,14 @@ uint64_t hal_uptime_us(void) { return uptime_ns() / 1000u; }
 static uint64_t epoch_ticks;
 static uint64_t skipped_ns;
 static uint32_t skipped_periods;
+static uint64_t skipped_before_ns;   /* the skips of the runs before this epoch */
 
 static uint64_t ns_to_ticks(uint64_t ns) { return ns * (HAL_TICK_HZ / 1000000u) / 1000u; }
 
 /* Called masked, just before SysTick starts at the step rate. */
 void stm32f4_step_epoch(void)
 {
+    skipped_before_ns += skipped_ns;
     skipped_ns = 0u;
     skipped_periods = 0u;
     epoch_ticks = ns_to_ticks(uptime_ns());
@@ -79,6 +81,19 @@ void stm32f4_step_epoch(void)
 uint64_t stm32f4_step_timer(void) { return ns_to_ticks(uptime_ns() - skipped_ns) - epoch_ticks; }
 
 void stm32f4_step_epoch_shift(uint32_t ticks) { epoch_ticks += ticks; }
+
+/* Emulated time less every period QEMU skipped in WFI during runs: continuous across runs,
+ * and at the step's rate during them. Masked (no lock: the line source calls it from its
+ * hooks inside hal_lock_exit()). */
+uint64_t hal_qemu_vtime_ns(void)
+{
+    return up_ns + (uint32_t)(TIM2->CNT - up_last) - skipped_before_ns - skipped_ns;
+}
+
+/* The step's clock (stm32f4_step_timer() plus the epoch) at virtual time v_ns. */
+uint64_t hal_qemu_step_clock_at(uint64_t v_ns) { return ns_to_ticks(v_ns + skipped_before_ns); }
+
+uint64_t hal_qemu_step_epoch(void) { return epoch_ticks; }
 
 uint32_t hal_step_idle_skipped(void) { return skipped_periods; }
 

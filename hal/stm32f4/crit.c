@@ -3,6 +3,7 @@
  * the longest stretch of each measured in hal_cycles() units. Shared by the board and QEMU. */
 #include <stdbool.h>
 
+#include "hal/common/hal_internal.h"
 #include "hal/hal_crit.h"
 #include "hal/hal_time.h"
 #include "hal/stm32f4/regs.h"
@@ -17,6 +18,9 @@ typedef struct {
 
 static stretch_t irq_off, lock;
 
+/* The board's capture interrupts are real: nothing to service (QEMU: hal/qemu/linesrc.c). */
+__attribute__((weak)) void hal_plat_capture_service(void) {}
+
 static void stretch_end(stretch_t *s)
 {
     uint32_t d = hal_cycles() - s->t0;
@@ -28,6 +32,7 @@ static void stretch_end(stretch_t *s)
 
 __attribute__((noinline)) hal_crit_t hal_crit_enter(void)
 {
+    hal_plat_capture_service();          /* an edge before the mask is taken before it */
     uint32_t primask;
     __asm__ volatile("mrs %0, primask\n"
                      "cpsid i"
@@ -47,6 +52,7 @@ void hal_crit_exit(hal_crit_t saved)
         stretch_end(&irq_off);
     }
     __asm__ volatile("msr primask, %0" : : "r"(saved) : "memory");
+    hal_plat_capture_service();          /* edges held off by the mask */
 }
 
 __attribute__((noinline)) hal_crit_t hal_lock_enter(void)
@@ -71,6 +77,7 @@ void hal_lock_exit(hal_crit_t saved)
         stretch_end(&lock);
     }
     __asm__ volatile("msr basepri, %0" : : "r"(saved) : "memory");
+    hal_plat_capture_service();
 }
 
 /* WFI for hal_idle(): the time asleep inside a PRIMASK section is not a masked stretch (a

@@ -49,7 +49,8 @@ FW_KEEP := -Wl,--undefined=stm32f4_clock_plan
 
 HAL_STM32F4_SRCS := $(HAL_CORTEX_SRCS) hal/stm32f4/board.c hal/stm32f4/time.c \
                     hal/stm32f4/pins.c hal/stm32f4/pulse.c hal/stm32f4/capture.c \
-                    hal/stm32f4/nvm.c hal/stm32f4/wdg.c hal/stm32f4/reset.c hal/stm32f4/bench.c
+                    hal/stm32f4/nvm.c hal/stm32f4/wdg.c hal/stm32f4/reset.c hal/stm32f4/bench.c \
+                    hal/stm32f4/linesrc.c
 FW_LDSCRIPT := $(BOARD_LDSCRIPT)
 
 FW_DIR := $(BUILD)/fw
