@@ -15,8 +15,8 @@ unit's do. Under -icount shift=0,align=off,sleep=off every figure is an exact co
    a stale epoch or a stamp from before the latch wrapped to about 2^64 would be), none taken
    a step or more late (capture_late=0), and valve 1 shows HOLD in every telemetry line from
    1 ms on (t_on is 0.1 ms). Over the runs the source's edges did land in the run start's
-   masked section (`clamped` > 0: made before the new epoch, serviced after it), so the
-   window the old code had open was reached.
+   masked section (`clamped` > 0: made before the new epoch, serviced after it), so edges
+   did arrive while the queue was flushed, the levels sampled and the epoch latched.
 2. A chattering line on every input (all 8 lines toggling every CHATTER_NS: 40 edges per us)
    for half of a 0.1 s run: the step stays bounded (its worst step by TIM2 within
    CHATTER_STEP_BUDGET instructions, no overrun, no lost period), the run goes on to its end
