@@ -24,7 +24,8 @@ unit's do. Under -icount shift=0,align=off,sleep=off every figure is an exact co
    and every edge is accounted for: the source's edges = serviced + folded (made while the
    line's capture was off), serviced + capture_masked = capture_events + capture_dropped
    (each masked stretch ends with one event carrying the line's level, hal_capture.h), and
-   the valve states at the end match the lines' last level.
+   the valve states at the end match the lines' last level. Then a whole run with every line
+   toggling every 1 ns: still bounded. `selftest drive` refuses what it cannot do.
 """
 import argparse
 import os
@@ -100,6 +101,10 @@ def test_chatter(a):
     link = bench_fw.FwLink(a.fw_elf, qemu=a.qemu, icount=True)
     try:
         check(link.wait_ready(30) is not None, "ready line")
+        for bad, code in (("0 1 1", "ERR 04"), ("256 1 1", "ERR 04"), ("1 0 1", "ERR 04"),
+                          ("1 1 1000000001", "ERR 04"), ("x 1 1", "ERR 03"), ("1 1", "ERR 06"),
+                          ("of", "ERR 06")):
+            expect(link, "selftest drive " + bad, code)
         for line in ("set wsp off", "set sim.t_end 0.1", "stream 100"):
             expect(link, line, "OK")
         expect(link, "run", "OK run")
@@ -137,6 +142,19 @@ def test_chatter(a):
         check(last is not None and last[-2][:2] == want,
               "the valves at the end follow the lines' last level %d: %s" %
               (s["level"], last[-2] if last else None))
+        # Edges 1 ns apart, far more than anything can service one by one: the lines' capture
+        # goes off at once and the source folds the rest, so the firmware stays responsive.
+        expect(link, "selftest drive 255 1 1", "OK selftest drive")
+        expect(link, "status", "OK state=finished")
+        expect(link, "run", "OK run")
+        fin = link.wait_finished(60)
+        st = bench_fw.kv(expect(link, "status", "OK state=finished"))
+        cpu = bench_fw.kv(expect(link, "cpu", "OK cpu"))
+        check(fin is not None and cpu.get("steps") == "1000" and cpu.get("slips") == "0" and
+              int(cpu.get("max", "0")) <= CHATTER_STEP_BUDGET,
+              "a run with every line toggling every 1 ns: %s steps, worst %s instructions, "
+              "slips %s" % (cpu.get("steps"), cpu.get("max"), cpu.get("slips")))
+        expect(link, "selftest drive off", "OK selftest drive mask=0")
         check(sum(1 for l in link.transcript if l.startswith("wsp-plant ready")) == 1,
               "no reset (one ready line)")
     finally:
