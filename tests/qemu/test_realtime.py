@@ -163,19 +163,20 @@ def test_chatter(a):
         link.close()
 
 
-def main():
+def run_parts(name, parts):
+    """The command line (--qemu, --fw-elf), each part in turn, the summary; exit status."""
     ap = argparse.ArgumentParser()
     ap.add_argument("--qemu", default="qemu-system-arm")
     ap.add_argument("--fw-elf", default="build/qemu/wsp-plant.elf")
     a = ap.parse_args()
-    for t in (test_real_time, test_stall, test_chatter):
+    for t in parts:
         try:
             t(a)
         except Exception as e:  # a crashed part is a failure, the others still run
             check(False, "%s raised %s: %s" % (t.__name__, type(e).__name__, e))
-    print("realtime-test: %d passed, %d failed" % (counts["passed"], counts["failed"]))
+    print("%s: %d passed, %d failed" % (name, counts["passed"], counts["failed"]))
     return 1 if counts["failed"] else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_parts("realtime-test", (test_real_time, test_stall, test_chatter)))

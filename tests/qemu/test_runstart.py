@@ -27,12 +27,12 @@ unit's do. Under -icount shift=0,align=off,sleep=off every figure is an exact co
    the valve states at the end match the lines' last level. Then a whole run with every line
    toggling every 1 ns: still bounded. `selftest drive` refuses what it cannot do.
 """
-import argparse
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
 import bench_fw  # noqa: E402  (FwLink, kv, parse_telemetry)
+from test_realtime import check, expect, run_parts  # noqa: E402  (the QEMU tests' reporting)
 
 RUNS = 8
 HOLD_HIGH_NS, HOLD_LOW_NS = 4000, 2000   # 33 edges a step: fewer than the step takes (64)
@@ -41,21 +41,6 @@ CHATTER_NS = 200
 # taken, the source's own servicing included); one step period is 100,000. A drain that
 # chased the edges would have no bound.
 CHATTER_STEP_BUDGET = 60000
-counts = {"passed": 0, "failed": 0}
-
-
-def check(cond, what):
-    counts["passed" if cond else "failed"] += 1
-    print(("ok   " if cond else "FAIL ") + what)
-    return cond
-
-
-def expect(link, command, prefix, timeout=20):
-    reply, _ = link.cmd(command, timeout)
-    check(reply is not None and reply.startswith(prefix), "%s -> %r" % (command, reply))
-    return reply or ""
-
-
 def tlm_fields(line):
     t = bench_fw.parse_telemetry(line)
     return t[1] if t else None
@@ -111,7 +96,7 @@ def test_chatter(a):
         expect(link, "selftest drive 255 %d %d" % (CHATTER_NS, CHATTER_NS), "OK selftest drive")
         half = link.wait_for(lambda l: int((tlm_fields(l) or [0, 0, -1])[2]) >= 50000, 60)
         check(half is not None, "the run reaches t = 50 ms with the lines chattering")
-        src = bench_fw.kv(expect(link, "selftest drive off", "OK selftest drive", 60))
+        src = bench_fw.kv(expect(link, "selftest drive off", "OK selftest drive"))
         fin = link.wait_finished(60)
         st = bench_fw.kv(expect(link, "status", "OK state=finished"))
         cpu = bench_fw.kv(expect(link, "cpu", "OK cpu"))
@@ -161,19 +146,5 @@ def test_chatter(a):
         link.close()
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--qemu", default="qemu-system-arm")
-    ap.add_argument("--fw-elf", default="build/qemu/wsp-plant.elf")
-    a = ap.parse_args()
-    for t in (test_run_start, test_chatter):
-        try:
-            t(a)
-        except Exception as e:  # a crashed part is a failure, the others still run
-            check(False, "%s raised %s: %s" % (t.__name__, type(e).__name__, e))
-    print("runstart-test: %d passed, %d failed" % (counts["passed"], counts["failed"]))
-    return 1 if counts["failed"] else 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_parts("runstart-test", (test_run_start, test_chatter)))
