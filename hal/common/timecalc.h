@@ -1,4 +1,5 @@
-/* Time-base arithmetic shared by the timer drivers (pure: unit-tested in hal/tests).
+/* Time-base arithmetic shared by the timer drivers and QEMU's line source (pure:
+ * unit-tested in hal/tests).
  *
  * The 64-bit time base is TIM2's 32-bit count plus a software high word incremented by its
  * overflow interrupt; TIM3/TIM4 (16 bit, for capture) and TIM5 (32 bit, for pulses) run
@@ -33,6 +34,26 @@ static inline uint64_t timecalc_extend16(uint64_t now, uint16_t capture)
 static inline uint64_t timecalc_since(uint64_t t, uint64_t epoch)
 {
     return t > epoch ? t - epoch : 0u;
+}
+
+/* A square wave that is `level` (0 or 1) until its next change at `*next`, then high for
+ * `high` and low for `low` (both >= 1), taken up to `now` (>= *next) in closed form: returns
+ * the number of changes at or before now (>= 1), leaves *next at the first change after
+ * now, *level at the level then and *last at the time of the last change. One 64-bit
+ * division, and only when more than a whole period has passed. */
+static inline uint64_t timecalc_toggles(uint64_t *next, uint32_t *level, uint64_t high,
+                                        uint64_t low, uint64_t now, uint64_t *last)
+{
+    uint64_t period = high + low;
+    uint64_t first = *level ? low : high;   /* the phase the next change starts */
+    uint64_t d = now - *next;
+    uint64_t full = d < period ? 0u : d / period;
+    uint64_t rem = d - full * period;
+    uint64_t n = 2u * full + 1u + (rem >= first ? 1u : 0u);
+    *next += full * period + (rem >= first ? period : first);
+    *level ^= (uint32_t)(n & 1u);
+    *last = *next - (*level ? high : low);
+    return n;
 }
 
 /* Compare value to arm for an edge due at `due` (low 32 bits of the time base) when the

@@ -54,16 +54,9 @@ static void drive_all(uint64_t t, uint32_t level)
  * with is right, hal_capture.h; its tick that of an edge to that level). */
 static void fold(uint64_t now, uint32_t lines)
 {
-    uint64_t period = (uint64_t)src.cfg.high_ns + src.cfg.low_ns;
     uint32_t level = src.level != 0u;
-    uint64_t first = phase_ns(level ^ 1u);   /* the phase the next change starts */
-    uint64_t d = now - next_ns;
-    uint64_t full = d < period ? 0u : d / period;   /* a division only for a long wait */
-    uint64_t rem = d - full * period;
-    uint64_t n = 2u * full + 1u + (rem >= first ? 1u : 0u);
-    next_ns += full * period + (rem >= first ? period : first);
-    level ^= (uint32_t)(n & 1u);
-    uint64_t last = next_ns - phase_ns(level);
+    uint64_t last;
+    uint64_t n = timecalc_toggles(&next_ns, &level, src.cfg.high_ns, src.cfg.low_ns, now, &last);
     src.edges += n * lines;
     src.folded += (n - 1u) * lines;
     src.folded += (n & 1u) ? 0u : lines;    /* an even count leaves the level: none handed on */

@@ -4,9 +4,42 @@
  * - a 16-bit capture must map to the exact 64-bit tick for every age < 65536 ticks,
  *   across 16- and 32-bit boundaries;
  * - an edge already (nearly) due is armed margin ticks after now, never 2^32 ticks late;
- * - a capture from before a run's epoch is stamped 0, not wrapped to about 2^64. */
+ * - a capture from before a run's epoch is stamped 0, not wrapped to about 2^64;
+ * - a square wave's changes counted in closed form equal a walk change by change. */
 #include "hal/common/timecalc.h"
 #include "tests/check.h"
+
+/* timecalc_toggles() against walking the wave change by change from next0 to now. */
+static bool toggles_ok(uint64_t high, uint64_t low, uint32_t level0, uint64_t next0, uint64_t now)
+{
+    uint64_t t = next0, ref_last = 0u, ref_n = 0u;
+    uint32_t ref_level = level0;
+    while (t <= now) {
+        ref_level ^= 1u;
+        ref_last = t;
+        ref_n++;
+        t += ref_level ? high : low;
+    }
+    uint64_t next = next0, last = 0u;
+    uint32_t level = level0;
+    uint64_t n = timecalc_toggles(&next, &level, high, low, now, &last);
+    return n == ref_n && next == t && level == ref_level && last == ref_last;
+}
+
+/* Every now from the next change to three periods on, and a few a million periods on. */
+static unsigned toggles_bad(uint64_t high, uint64_t low, uint32_t level0, uint64_t next0)
+{
+    unsigned bad = 0u;
+    uint64_t period = high + low;
+    for (uint64_t now = next0; now <= next0 + 3u * period; now++) {
+        bad += toggles_ok(high, low, level0, next0, now) ? 0u : 1u;
+    }
+    const uint64_t far[] = { 0u, 1u, high - 1u, high, high + 1u, period - 1u };
+    for (unsigned k = 0; k < sizeof far / sizeof far[0]; k++) {
+        bad += toggles_ok(high, low, level0, next0, next0 + 1000003u * period + far[k]) ? 0u : 1u;
+    }
+    return bad;
+}
 
 int main(void)
 {
@@ -61,5 +94,12 @@ int main(void)
     CHECK(timecalc_since(epoch, epoch) == 0u);
     CHECK(timecalc_since(epoch + 8400u, epoch) == 8400u);
     CHECK(timecalc_since(0u, epoch) == 0u);
+
+    /* toggles: unequal phases from either level, 1-tick phases, a start far from 0 */
+    CHECK(toggles_bad(4000u, 2000u, 0u, 123u) == 0u);
+    CHECK(toggles_bad(4000u, 2000u, 1u, 123u) == 0u);
+    CHECK(toggles_bad(1u, 1u, 0u, 0u) == 0u);
+    CHECK(toggles_bad(1u, 7u, 1u, ((uint64_t)5u << 40) + 3u) == 0u);
+    CHECK(toggles_bad(200u, 200u, 0u, 999u) == 0u);
     return check_report("test_hal_timecalc");
 }
