@@ -181,7 +181,9 @@ static void exec_line(const char *line)
         say("platform: cpu (step cycle statistics of this run) | at T COMMAND (timed event of"
             " every run: set of a live parameter, stream, fault, stop) | at clear | at |"
             " selftest loop [fast] (outputs jumpered to inputs) | selftest watchdog (resets) |"
-            " selftest stall N (in a run: one step of N periods) | pins [recent] (each output's"
+            " selftest stall N (in a run: one step of N periods) | selftest drive MASK HIGH_NS"
+            " LOW_NS | off (QEMU: drive lines toggling asynchronously to the step) |"
+            " pins [recent] (each output's"
             " level, open state, edges [, its last edges' ticks])\n");
     }
     /* Read-only on the configuration, long replies: no need to hold the step off. */
