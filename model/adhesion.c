@@ -80,14 +80,28 @@ static void put_on_cell(const struct adh_consts *c, struct adh_axles *a, int i, 
     }
 }
 
+static int64_t lo_max_of(const struct adh_axles *a)
+{
+    int64_t m = a->lo[0];
+    for (int i = 1; i < PLANT_AXLES; i++) {
+        m = a->lo[i] > m ? a->lo[i] : m;
+    }
+    return m;
+}
+
+static int64_t hi_min_of(const struct adh_axles *a)
+{
+    int64_t m = a->hi[0];
+    for (int i = 1; i < PLANT_AXLES; i++) {
+        m = a->hi[i] < m ? a->hi[i] : m;
+    }
+    return m;
+}
+
 static void nearest_bounds(struct adh_axles *a)
 {
-    a->lo_max = a->lo[0];
-    a->hi_min = a->hi[0];
-    for (int i = 1; i < PLANT_AXLES; i++) {
-        a->lo_max = a->lo[i] > a->lo_max ? a->lo[i] : a->lo_max;
-        a->hi_min = a->hi[i] < a->hi_min ? a->hi[i] : a->hi_min;
-    }
+    a->lo_max = lo_max_of(a);
+    a->hi_min = hi_min_of(a);
 }
 
 int32_t adhesion_cell_at(const struct adh_consts *c, double x)
@@ -95,17 +109,25 @@ int32_t adhesion_cell_at(const struct adh_consts *c, double x)
     return cell_of(c, (int64_t)(x * (double)PLANT_POS_ONE_M) - c->origin);
 }
 
-float adhesion_cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k)
+/* adhesion_cell_mu, inline for the step's cell entry. */
+static inline float cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k)
 {
     if (k < 0 || k >= c->n_cells || t->mu_q[k] == ADH_CELL_CLEAN) {
         return c->mu_clean;
     }
     float mu_d = (float)t->mu_q[k] / ADH_MU_SCALE;
-    if (!c->recovery) {
+    const float e = t->energy[k];
+    /* mu_d + (1 - lambda) (mu_c - mu_d): exactly mu_d where nothing was dissipated (e^-0 is
+     * exactly 1 in fm_expf, so the rail no wheel has cleaned skips it: wheelset 1's cells). */
+    if (!c->recovery || e == 0.0f) {
         return mu_d;
     }
-    /* mu_d + (1 - lambda) (mu_c - mu_d): exactly mu_d where nothing was dissipated. */
-    return mu_d + (1.0f - fm_expf(-t->energy[k] * c->inv_e_clean)) * (c->mu_clean - mu_d);
+    return mu_d + (1.0f - fm_expf(-e * c->inv_e_clean)) * (c->mu_clean - mu_d);
+}
+
+float adhesion_cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k)
+{
+    return cell_mu(c, t, k);
 }
 
 /* Is track coordinate x (m) inside stretch st? */
@@ -168,21 +190,40 @@ int adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_ax
     }
     a->acc[i] = 0.0f;
     /* Cells are entered one at a time (at 400 km/h a step moves 11 mm, a cell is >= 0.1 m):
-     * the neighbour, without dividing; a jump farther (none in a run) is found by division. */
-    int32_t k = x >= a->hi[i] ? old + 1 : old - 1;
-    if (old < 0) {
-        k = x >= a->hi[i] ? 0 : c->n_cells - 1;
-    }
-    if (k >= c->n_cells) {
-        k = -1;
-    }
-    const int64_t rel = x - c->origin - c->behind[i];
-    put_on_cell(c, a, i, k, rel);
-    if (!(x < a->hi[i] && x >= a->lo[i])) {
-        k = cell_of(c, rel);
+     * the neighbour inside the cells has the old cell's bound as its own (the same integers
+     * put_on_cell computes); off the ends or a jump farther (none in a run) is found by
+     * division. */
+    const int fwd = x >= a->hi[i];
+    int32_t k = fwd ? old + 1 : old - 1;
+    const int64_t lo = fwd ? a->hi[i] : a->lo[i] - c->cell_units;
+    if (old >= 0 && k >= 0 && k < c->n_cells && x >= lo && x < lo + c->cell_units) {
+        a->cell[i] = k;
+        a->lo[i] = lo;
+        a->hi[i] = lo + c->cell_units;
+        /* both bounds moved the same way: the one that moved towards the others is a new
+         * extreme or not, the other one is searched for */
+        if (fwd) {
+            a->lo_max = lo > a->lo_max ? lo : a->lo_max;
+            a->hi_min = hi_min_of(a);
+        } else {
+            a->hi_min = a->hi[i] < a->hi_min ? a->hi[i] : a->hi_min;
+            a->lo_max = lo_max_of(a);
+        }
+    } else {
+        if (old < 0) {
+            k = fwd ? 0 : c->n_cells - 1;
+        }
+        if (k >= c->n_cells) {
+            k = -1;
+        }
+        const int64_t rel = x - c->origin - c->behind[i];
         put_on_cell(c, a, i, k, rel);
+        if (!(x < a->hi[i] && x >= a->lo[i])) {
+            k = cell_of(c, rel);
+            put_on_cell(c, a, i, k, rel);
+        }
+        nearest_bounds(a);
     }
-    nearest_bounds(a);
-    a->mu[i] = adhesion_cell_mu(c, t, k);
+    a->mu[i] = cell_mu(c, t, k);
     return i;
 }
