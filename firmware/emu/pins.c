@@ -54,10 +54,13 @@ uint32_t pins_prime(const struct sim *s)
  * stamp): refused and counted, so the valve decoder never jumps ahead. */
 void pins_in(struct sim *s, struct pins_counts *c)
 {
-    uint64_t ahead = sim_tick(s) + 2u * s->ticks_per_step;
     hal_capture_event_t ev;
+    if (!hal_capture_pop(&ev)) {
+        return;                       /* most steps: the drive lines did not switch */
+    }
+    uint64_t ahead = sim_tick(s) + 2u * s->ticks_per_step;
     uint32_t taken = 0u;
-    while (taken < PINS_CAPTURE_PER_STEP && hal_capture_pop(&ev)) {
+    do {
         taken++;
         if (ev.tick > ahead) {
             c->capture_ahead++;
@@ -68,7 +71,7 @@ void pins_in(struct sim *s, struct pins_counts *c)
         c->capture_late += ev.tick + s->ticks_per_step < sim_tick(s) ? 1u : 0u;
         sim_drive_edge(s, ev.line, ev.tick, ev.level);
         c->capture_events++;
-    }
+    } while (taken < PINS_CAPTURE_PER_STEP && hal_capture_pop(&ev));
     c->capture_deferred += taken == PINS_CAPTURE_PER_STEP ? 1u : 0u;
 }
 
