@@ -12,16 +12,19 @@
 
 /* The pin's timeline: the emission ticks of the last VPIN_HIST level changes (each one flips
  * the level), so a stop can take back those not emitted yet (an output never has more than
- * its queue's HAL_PULSE_QUEUE pending) and still show the last HAL_PULSE_QUEUE emitted. */
+ * its queue's HAL_PULSE_QUEUE pending) and still show the last HAL_PULSE_QUEUE emitted. The
+ * ring holds twice that: the newest change that left the timeline is still in it (a stop that
+ * takes back every change shows its tick), so an edge only writes its own entry. */
 #define VPIN_HIST (2u * HAL_PULSE_QUEUE)
+#define VPIN_RING (2u * VPIN_HIST)
 typedef struct {
     hal_ring_t ring;
     hal_vpin_edge_t queue[HAL_PULSE_QUEUE];
     hal_vpin_pin_t pin;
     hal_pulse_stats_t stats;
-    uint64_t hist[VPIN_HIST];
-    uint32_t hist_n;        /* changes in hist (newest at pin.edges - 1) */
-    uint64_t hist_floor;    /* emission tick of the newest change that left hist */
+    uint64_t hist[VPIN_RING];
+    uint32_t hist_n;        /* changes in the timeline, at most VPIN_HIST (newest at
+                               pin.edges - 1) */
 } vout_t;
 
 static vout_t vout[HAL_PULSE_MAX];
@@ -56,12 +59,8 @@ uint32_t hal_pulse_latency_ticks(void)
 /* A level change on the pin's timeline at emission tick t. */
 static void change(vout_t *o, uint64_t t)
 {
-    if (o->hist_n == VPIN_HIST) {
-        o->hist_floor = o->hist[(o->pin.edges - VPIN_HIST) % VPIN_HIST];
-        o->hist_n--;
-    }
-    o->hist[o->pin.edges % VPIN_HIST] = t;
-    o->hist_n++;
+    o->hist[o->pin.edges % VPIN_RING] = t;
+    o->hist_n += o->hist_n < VPIN_HIST ? 1u : 0u;
     o->pin.level ^= 1u;
     o->pin.edges++;
     o->pin.last_tick = t;
@@ -122,13 +121,13 @@ void hal_pulse_reset(void)
  * from the consumer's queue (its newest entries). */
 static void flush_out(vout_t *o, uint64_t now)
 {
-    while (o->hist_n != 0u && o->hist[(o->pin.edges - 1u) % VPIN_HIST] > now) {
+    while (o->hist_n != 0u && o->hist[(o->pin.edges - 1u) % VPIN_RING] > now) {
         o->hist_n--;
         o->pin.edges--;
         o->pin.level ^= 1u;
     }
-    o->pin.last_tick = o->hist_n != 0u ? o->hist[(o->pin.edges - 1u) % VPIN_HIST]
-                                       : (o->pin.edges != 0u ? o->hist_floor : 0u);
+    /* the newest change left, in the timeline or (all taken back) just out of it */
+    o->pin.last_tick = o->pin.edges != 0u ? o->hist[(o->pin.edges - 1u) % VPIN_RING] : 0u;
     uint32_t keep = 0u;
     hal_ring_t *r = &o->ring;
     while (keep < hal_ring_count(r) && o->queue[(r->tail + keep) & r->mask].tick <= now) {
@@ -174,7 +173,6 @@ void hal_pulse_begin(void)
         o->pin.edges = 0u;
         o->pin.last_tick = 0u;
         o->hist_n = 0u;
-        o->hist_floor = 0u;
     }
 }
 
@@ -186,7 +184,7 @@ unsigned hal_pulse_recent(unsigned out, uint64_t *ticks, unsigned max)
     const vout_t *o = &vout[out];
     unsigned n = o->hist_n < max ? (unsigned)o->hist_n : max;
     for (unsigned k = 0; k < n; k++) {
-        ticks[k] = o->hist[(o->pin.edges - n + k) % VPIN_HIST];
+        ticks[k] = o->hist[(o->pin.edges - n + k) % VPIN_RING];
     }
     return n;
 }
