@@ -147,6 +147,7 @@ int sim_start(struct sim *s, const char **why)
     s->end_step = sim_steps_of(s->cfg.t_end, p.dt);
     s->v_stop = s->cfg.v_stop_kmh / 3.6f;
     s->fault_steps = 0;
+    s->valve_fault = 0;
     s->n_edges = 0;
     s->stream_every = stream_every(s->stream_hz, p.dt);
     s->stream_phase = 0;
@@ -227,16 +228,22 @@ int sim_step(struct sim *s)
         return n;
     }
     s->n_edges = n;
-    vdec_update(&s->dec, now);
-    for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
-        enum vdec_state st = vdec_state_of(&s->dec, v);
-        if (st == VDEC_FAULT) {
-            /* Vent without hold: reported by the decoder; the pneumatics keep the last legal
-             * state rather than guess what the valve does. */
-            s->fault_steps++;
-            continue;
+    /* The decoder's states change rarely: copied when they did, and while one is FAULT
+     * (counted every step). */
+    if (vdec_update(&s->dec, now) || s->valve_fault) {
+        int fault = 0;
+        for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
+            enum vdec_state st = vdec_state_of(&s->dec, v);
+            if (st == VDEC_FAULT) {
+                /* Vent without hold: reported by the decoder; the pneumatics keep the last
+                 * legal state rather than guess what the valve does. */
+                s->fault_steps++;
+                fault = 1;
+                continue;
+            }
+            s->in.valve[v] = (enum valve_state)st;
         }
-        s->in.valve[v] = (enum valve_state)st;
+        s->valve_fault = fault;
     }
     if ((s->cfg.stop_at_rest && s->stats.stopped) || s->state.step >= s->end_step) {
         s->running = 0;

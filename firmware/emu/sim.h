@@ -58,6 +58,7 @@ struct sim {
     uint64_t end_step;    /* sim.t_end in steps */
     float v_stop;         /* sim.v_stop in m/s (not live: fixed for the run) */
     uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
+    int valve_fault;      /* a valve was in FAULT after the last step */
     int n_edges;
     struct tooth_edge edges[SIM_EDGE_CAP];
     struct tooth_fault faults[TOOTH_MAX_OUTPUTS]; /* injected faults, kept across runs */

@@ -741,8 +741,6 @@ bool tooth_open_due(const struct tooth_engine *e, uint32_t output)
     return out->changed ? out->fault.drive == TOOTH_DRIVE_OPEN : out->open;
 }
 
-uint32_t tooth_open_mask(const struct tooth_engine *e) { return e != NULL ? e->open_mask : 0u; }
-
 bool tooth_is_open(const struct tooth_engine *e, uint32_t output)
 {
     return e != NULL && output < TOOTH_MAX_OUTPUTS && e->out[output].open;

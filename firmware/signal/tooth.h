@@ -201,8 +201,11 @@ bool tooth_is_open(const struct tooth_engine *e, uint32_t output);
  * pins are primed with these, so the first step's transition edge finds them there already. */
 uint8_t tooth_level_due(const struct tooth_engine *e, uint32_t output);
 bool tooth_open_due(const struct tooth_engine *e, uint32_t output);
-/* Every output's tooth_is_open() as bit o (one read per step for the glue). */
-uint32_t tooth_open_mask(const struct tooth_engine *e);
+/* Every output's tooth_is_open() as bit o (one read per step for the glue: inline). */
+static inline uint32_t tooth_open_mask(const struct tooth_engine *e)
+{
+    return e != NULL ? e->open_mask : 0u;
+}
 uint64_t tooth_edge_count(const struct tooth_engine *e, uint32_t output);
 int64_t tooth_net_count(const struct tooth_engine *e, uint32_t output);
 bool tooth_output_active(const struct tooth_engine *e, uint32_t output);

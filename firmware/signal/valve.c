@@ -121,16 +121,16 @@ size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n)
     return rejected;
 }
 
-void vdec_update(struct vdec *d, uint64_t now)
+bool vdec_update(struct vdec *d, uint64_t now)
 {
     if (d == NULL) {
-        return;
+        return false;
     }
     if (now > d->updated) {
         d->updated = now;
     }
     if (now < d->next_due) {
-        return; /* no filter changes before next_due and none to report: the states stand */
+        return false; /* no filter changes before next_due and none to report: the states stand */
     }
     uint64_t next = UINT64_MAX;
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
@@ -142,6 +142,7 @@ void vdec_update(struct vdec *d, uint64_t now)
     }
     d->next_due = next;
     uint32_t diff = d->energised ^ d->reported;
+    const bool changed = diff != 0u;
     d->reported = d->energised;
     for (uint32_t v = 0; diff != 0u; v++, diff >>= 2) {
         if ((diff & 3u) == 0u) {
@@ -158,6 +159,7 @@ void vdec_update(struct vdec *d, uint64_t now)
             out->faults++;
         }
     }
+    return changed;
 }
 
 uint64_t vdec_changed_at(const struct vdec *d, uint32_t valve)

@@ -119,8 +119,9 @@ int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level);
 size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n);
 
 /* Evaluate every line's filter at `now` (once per model step, after feeding the step's edges;
- * `now` earlier than a previous call or an edge changes nothing) and update the valve states. */
-void vdec_update(struct vdec *d, uint64_t now);
+ * `now` earlier than a previous call or an edge changes nothing) and update the valve states.
+ * Returns whether a valve state changed (most steps none: the caller's copy stands). */
+bool vdec_update(struct vdec *d, uint64_t now);
 
 /* Valve readings as of the last vdec_update(); a line's filter as of its last edge or update.
  * Out-of-range indices read FILL / false / 0. vdec_state_of is inline: the step reads it per
