@@ -121,17 +121,8 @@ size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n)
     return rejected;
 }
 
-bool vdec_update(struct vdec *d, uint64_t now)
+bool vdec_evaluate(struct vdec *d, uint64_t now)
 {
-    if (d == NULL) {
-        return false;
-    }
-    if (now > d->updated) {
-        d->updated = now;
-    }
-    if (now < d->next_due) {
-        return false; /* no filter changes before next_due and none to report: the states stand */
-    }
     uint64_t next = UINT64_MAX;
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
         struct vdec_line *l = &d->line[i];

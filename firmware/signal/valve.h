@@ -118,10 +118,26 @@ int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level);
 /* A batch of edges (each as vdec_edge_in); returns how many were rejected. */
 size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n);
 
+/* vdec_update's evaluation once a filter change is due (or one to report). */
+bool vdec_evaluate(struct vdec *d, uint64_t now);
+
 /* Evaluate every line's filter at `now` (once per model step, after feeding the step's edges;
  * `now` earlier than a previous call or an edge changes nothing) and update the valve states.
- * Returns whether a valve state changed (most steps none: the caller's copy stands). */
-bool vdec_update(struct vdec *d, uint64_t now);
+ * Returns whether a valve state changed (most steps none: the caller's copy stands). Inline:
+ * most steps end at the first comparison. */
+static inline bool vdec_update(struct vdec *d, uint64_t now)
+{
+    if (d == NULL) {
+        return false;
+    }
+    if (now > d->updated) {
+        d->updated = now;
+    }
+    if (now < d->next_due) {
+        return false; /* no filter changes before next_due and none to report: the states stand */
+    }
+    return vdec_evaluate(d, now);
+}
 
 /* Valve readings as of the last vdec_update(); a line's filter as of its last edge or update.
  * Out-of-range indices read FILL / false / 0. vdec_state_of is inline: the step reads it per
