@@ -165,21 +165,9 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     nearest_bounds(a);
 }
 
-int adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
-                  const struct plant_state *s)
+int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
+                   int64_t x)
 {
-    const int64_t x = s->x_pos;
-    if (c->recovery) {
-        const float v_body = s->v_body;
-        for (int i = 0; i < PLANT_AXLES; i++) {
-            /* Energy of one wheel in the last step: creep force times slip speed (the
-             * wheelset moves with the carbody to within its suspension's deflection rate). */
-            a->acc[i] += fm_absf(s->out[i].f_creep) * fm_absf(v_body - s->out[i].v_wheel) * c->dt;
-        }
-    }
-    if (x < a->hi_min && x >= a->lo_max) {
-        return -1;
-    }
     int i = 0;
     while (x < a->hi[i] && x >= a->lo[i]) {
         i++; /* one axle is outside its cell: the bounds say so */

@@ -54,6 +54,7 @@
 
 #include <stdint.h>
 
+#include "model/fmath.h"
 #include "model/plant.h"
 
 #define ADH_MAX_CELLS 4096   /* 4 km ahead of wheelset 1 at 1 m cells (24 KB of RAM) */
@@ -111,11 +112,31 @@ float adhesion_reach_m(const struct adh_params *p, const struct plant_params *pp
  * run (car at x_pos = 0). */
 void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, struct adh_track *t,
                     struct adh_axles *a);
+/* adhesion_step's part for an axle that left its cell, the car at x (x_pos). */
+int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
+                   int64_t x);
+
 /* One step, before plant_step: the energy each wheel dissipated in the last step (from the
  * plant's outputs) goes to its cell, and each axle's mu for the next step is a->mu[].
- * Returns the axle that entered a cell (its a->mu[] may have changed), or -1. */
-int adhesion_step(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
-                  const struct plant_state *s);
+ * Returns the axle that entered a cell (its a->mu[] may have changed), or -1. Inline: most
+ * steps end at the bounds' comparison. */
+static inline int adhesion_step(const struct adh_consts *c, struct adh_track *t,
+                                struct adh_axles *a, const struct plant_state *s)
+{
+    const int64_t x = s->x_pos;
+    if (c->recovery) {
+        const float v_body = s->v_body;
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            /* Energy of one wheel in the last step: creep force times slip speed (the
+             * wheelset moves with the carbody to within its suspension's deflection rate). */
+            a->acc[i] += fm_absf(s->out[i].f_creep) * fm_absf(v_body - s->out[i].v_wheel) * c->dt;
+        }
+    }
+    if (x < a->hi_min && x >= a->lo_max) {
+        return -1;
+    }
+    return adhesion_enter(c, t, a, x);
+}
 /* mu met in cell k (k outside the profile: clean). */
 float adhesion_cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k);
 /* The cell under track coordinate x (m), -1 outside. */
