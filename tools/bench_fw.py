@@ -2,7 +2,7 @@
 """Instruction counts of the firmware's model step under QEMU, and the board image's sizes.
 
     tools/bench_fw.py [--qemu QEMU] [--fw-elf build/qemu/wsp-plant.elf]
-                      [--board-elf build/fw/wsp-plant.elf] [--scenario FILE] [--runs N]
+                      [--board-elf build/fw/wsp-plant.elf] [--scenario FILE ...] [--runs N]
 
 Boots the QEMU firmware image (make qemu-fw) under -icount shift=0,align=off,sleep=off, where
 the cycle counter the firmware reads (hal_cycles(): TIM2 CNT, emulated ns) advances exactly one
@@ -35,7 +35,11 @@ interrupt source. Prints one key=value per line:
                          held off, edges not)
   flash_bytes, ram_bytes the board image: flash = code, constants and .data's load image;
                          RAM = .data + .bss + .noinit (the board's stack is the 64 KB CCM)
+  fw_scenario            the scenario file's name (without .wsp) the figures are of
 With --runs 2 or more it also checks that every run gives the same counts (exit 1 if not).
+With --scenario given more than once each scenario runs in turn and the figures are those of
+the one with the longest step, plus
+  fw_instr_per_step_max_each  every scenario's NAME:worst:mean, comma-separated
 
 The QEMU link class (FwLink) is shared with tests/qemu/test_qemu.py.
 """
@@ -266,12 +270,13 @@ def main():
     ap.add_argument("--qemu", default=QEMU)
     ap.add_argument("--fw-elf", default="build/qemu/wsp-plant.elf")
     ap.add_argument("--board-elf", default="build/fw/wsp-plant.elf")
-    ap.add_argument("--scenario", default="host-sim/scenarios/c_emergency_low_adhesion_wsp.wsp")
+    ap.add_argument("--scenario", action="append", default=[],
+                    help="scenario file (repeatable: the worst one's figures are printed)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="extra parameter after the scenario's (e.g. sim.t_end=3)")
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--suffix", default="",
-                    help="appended to every key (make bench: _recovery for the run of programme 05)")
+                    help="appended to every key (make bench: _recovery for the recovery-on runs)")
     a = ap.parse_args()
     for what, elf, target in (("QEMU image", a.fw_elf, "make qemu-fw"),
                               ("board image", a.board_elf, "make fw")):
@@ -280,12 +285,18 @@ def main():
                   (what, elf, target), file=sys.stderr)
             return 2
     sets = ["set %s %s" % tuple(s.split("=", 1)) for s in a.set]
-    results = []
-    t0 = time.monotonic()
-    for _ in range(a.runs):
-        cpu, _ = run_scenario(a.fw_elf, a.scenario, qemu=a.qemu, extra_sets=sets)
-        results.append(cpu)
-    host_s = (time.monotonic() - t0) / a.runs
+    scenarios = a.scenario or ["host-sim/scenarios/c_emergency_low_adhesion_wsp.wsp"]
+    each = []   # (name, runs' cpu figures, host seconds per run)
+    for scenario in scenarios:
+        results = []
+        t0 = time.monotonic()
+        for _ in range(a.runs):
+            cpu, _ = run_scenario(a.fw_elf, scenario, qemu=a.qemu, extra_sets=sets)
+            results.append(cpu)
+        name = os.path.basename(scenario)
+        name = name[:-4] if name.endswith(".wsp") else name
+        each.append((name, results, (time.monotonic() - t0) / a.runs))
+    worst, results, host_s = max(each, key=lambda e: int(e[1][0]["max"]))
     r = results[0]
     mean, peak = float(r["mean"]), int(r["max"])
     flash, ram = image_sizes(a.board_elf)
@@ -311,9 +322,14 @@ def main():
     out("fw_bench_host_s=%.1f" % host_s)
     out("fw_irq_off_max_instr=%s" % r.get("irq_off_max"))
     out("fw_lock_max_instr=%s" % r.get("lock_max"))
+    out("fw_scenario=%s" % worst)
+    if len(each) > 1:
+        out("fw_instr_per_step_max_each=%s" % ",".join(
+            "%s:%s:%.2f" % (n, rs[0]["max"], float(rs[0]["mean"])) for n, rs, _ in each))
     if a.runs > 1:
         same = all((x["steps"], x["sum"], x["max"], x["max_step"]) ==
-                   (r["steps"], r["sum"], r["max"], r["max_step"]) for x in results)
+                   (rs[0]["steps"], rs[0]["sum"], rs[0]["max"], rs[0]["max_step"])
+                   for _, rs, _ in each for x in rs)
         out("fw_repeatable=%d" % same)
         return 0 if same else 1
     return 0

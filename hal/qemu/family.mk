@@ -17,7 +17,10 @@
 #                       the firmware against host-sim, repeatable instruction counts
 #   make bench-fw       tools/bench_fw.py: instructions per model step of the firmware image
 #                       over scenario (c) under -icount, and the board image's sizes; then
-#                       the same keys with _recovery over programme 05 (track, recovery on)
+#                       the same keys with _recovery, of the worst of the programme runs in
+#                       BENCH_FW_RECOVERY (track, recovery on)
+#   make bench-fw-programme  the _recovery keys over every programme scenario with a track
+#                       profile, recovery on (the worst one's figures, and each one's worst)
 include hal/stm32f4/cross.mk
 
 QEMU ?= qemu-system-arm
@@ -140,12 +143,22 @@ qemu-test: $(BUILD)/host-sim $(QEMU_DIR)/host-sim.elf $(QEMU_DIR)/wsp-plant.elf
 	  --native $(BUILD)/host-sim --hostsim-elf $(QEMU_DIR)/host-sim.elf \
 	  --fw-elf $(QEMU_DIR)/wsp-plant.elf --out $(QEMU_DIR)/test
 
+# The _recovery keys: the worst of the programme runs with adhesion recovery on whose worst
+# steps are the longest (make bench-fw-programme: every recovery-on variant, about 15 min).
+BENCH_FW_RECOVERY ?= 02a_low_006_200_emergency 02c_low_006_200_service 04_step_015_004_160 \
+                     05_alternating_004_012_160
+BENCH_FW_PROGRAMME = $(basename $(notdir $(shell grep -l '^track' host-sim/scenarios/programme/*.wsp)))
+bench_fw_recovery = @$(PYTHON) tools/bench_fw.py --qemu $(QEMU) --fw-elf $(QEMU_DIR)/wsp-plant.elf \
+	  --board-elf $(BUILD)/fw/wsp-plant.elf --suffix _recovery --set adhesion.recovery=1 \
+	  $(foreach s,$(1),--scenario host-sim/scenarios/programme/$(s).wsp)
 bench-fw: $(QEMU_DIR)/wsp-plant.elf $(BUILD)/fw/wsp-plant.elf
 	@$(PYTHON) tools/bench_fw.py --qemu $(QEMU) --fw-elf $(QEMU_DIR)/wsp-plant.elf \
 	  --board-elf $(BUILD)/fw/wsp-plant.elf
-	@$(PYTHON) tools/bench_fw.py --qemu $(QEMU) --fw-elf $(QEMU_DIR)/wsp-plant.elf \
-	  --board-elf $(BUILD)/fw/wsp-plant.elf --suffix _recovery \
-	  --scenario host-sim/scenarios/programme/05_alternating_004_012_160.wsp
+	$(call bench_fw_recovery,$(BENCH_FW_RECOVERY))
+
+.PHONY: bench-fw-programme
+bench-fw-programme: $(QEMU_DIR)/wsp-plant.elf $(BUILD)/fw/wsp-plant.elf
+	$(call bench_fw_recovery,$(BENCH_FW_PROGRAMME))
 
 # The step against QEMU's TIM2 under -icount (tests/qemu/test_realtime.py): slips counted
 # and shown, a stalled step's lost periods, QEMU's WFI periods apart, a chattering line
