@@ -115,6 +115,7 @@ static uint32_t locate(uint32_t rev_frac, uint32_t two_n, uint32_t phase)
 static void set_teeth(struct tooth_output *out, uint32_t n)
 {
     out->two_n = 2u * n;
+    out->two_n_f = (float)out->two_n;
     out->r = 0xFFFFFFFFu / out->two_n;
 }
 
@@ -314,7 +315,7 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
     } else {
         out->up += 2u;
     }
-    const float k = dtf / ((float)out->two_n * (float)mag);
+    const float k = dtf / (out->two_n_f * (float)mag);
     /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 */
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
     uint64_t t = t0 + crossing_at(x, k, dt);
@@ -400,7 +401,7 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         if (sp.cross == 0u) {
             continue;
         }
-        const float k = (float)dt / ((float)out->two_n * (float)mag);
+        const float k = (float)dt / (out->two_n_f * (float)mag);
         uint64_t next = out->next_min; /* edges are at or after t0 anyway */
         uint8_t level = out->level;
         for (uint32_t j = 0u; j < sp.cross; j++) {
@@ -533,7 +534,7 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         w->turned = 0u;
         w->level = out->level ^ (w->transition ? 1u : 0u); /* that of half-tooth kl */
         if (w->left != 0u) {
-            w->k = (float)dt / ((float)out->two_n * (float)pl->mag);
+            w->k = (float)dt / (out->two_n_f * (float)pl->mag);
         }
         if (w->transition) {
             w->tick = w->next;

@@ -143,6 +143,7 @@ struct tooth_output {
     uint32_t win_len;    /*   cross none of this output's boundaries (a conservative window,
                              for speed; r - 1, empty after a fault change) */
     uint32_t two_n;      /* 2N, N the effective tooth count (follows the fault's) */
+    float two_n_f;       /* 2N as a float (exact), for the edge timing */
     uint32_t r;          /* floor((2^32 - 1) / 2N), for the window */
     uint32_t reach;      /* angles with angle - win_lo + r (mod 2^64) below this cross one
                             boundary at most from the window's: 3r - 1, 0 unless plain, N >= 2 */
