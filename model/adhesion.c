@@ -165,6 +165,29 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     nearest_bounds(a);
 }
 
+/* adhesion_enter's cell for axle i off the ends of the cells or farther than the neighbour
+ * (k: the neighbour, old: its cell before), its bounds and the nearest ones set. Not inlined:
+ * rare, and the neighbour's case stays short. */
+__attribute__((noinline)) static int32_t enter_far(const struct adh_consts *c,
+                                                   struct adh_axles *a, int i, int32_t k,
+                                                   int32_t old, int fwd, int64_t x)
+{
+    if (old < 0) {
+        k = fwd ? 0 : c->n_cells - 1;
+    }
+    if (k >= c->n_cells) {
+        k = -1;
+    }
+    const int64_t rel = x - c->origin - c->behind[i];
+    put_on_cell(c, a, i, k, rel);
+    if (!(x < a->hi[i] && x >= a->lo[i])) {
+        k = cell_of(c, rel);
+        put_on_cell(c, a, i, k, rel);
+    }
+    nearest_bounds(a);
+    return k;
+}
+
 int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
                    int64_t x)
 {
@@ -198,19 +221,7 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
             a->lo_max = lo_max_of(a);
         }
     } else {
-        if (old < 0) {
-            k = fwd ? 0 : c->n_cells - 1;
-        }
-        if (k >= c->n_cells) {
-            k = -1;
-        }
-        const int64_t rel = x - c->origin - c->behind[i];
-        put_on_cell(c, a, i, k, rel);
-        if (!(x < a->hi[i] && x >= a->lo[i])) {
-            k = cell_of(c, rel);
-            put_on_cell(c, a, i, k, rel);
-        }
-        nearest_bounds(a);
+        k = enter_far(c, a, i, k, old, fwd, x);
     }
     a->mu[i] = cell_mu(c, t, k);
     return i;
