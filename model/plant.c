@@ -77,6 +77,13 @@
  *     (suspension modes are below 20 Hz, h <= 1 ms).
  * Positions and wheel angles accumulate in 64-bit fixed point (2^-32 m, 2^-32 rev), each step's
  * fraction of a unit carried to the next. */
+/* GCC's partial redundancy elimination keeps values live across the unrolled bogie loop of
+ * plant_step, which then spill from the M4F's registers: without it the step takes 30 fewer
+ * instructions (make bench-fw), with the same float operations. Before the includes, so the
+ * inline functions of the headers are compiled alike and still inline. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-tree-pre")
+#endif
 #include "model/plant.h"
 
 #include "model/fmath.h"
