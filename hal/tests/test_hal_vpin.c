@@ -70,6 +70,17 @@ static void check_flush(void)
     for (unsigned k = 0; k < HAL_PULSE_QUEUE; k++) {
         CHECK(rec[k] == 100u * (59u + k) + 16800u);
     }
+    /* a stop that takes back the whole timeline (its 64 changes all pending, after 236 that
+     * left it): the last change left shows, the one before the 64 */
+    hal_pulse_reset();
+    for (unsigned i = 0; i < 300u; i++) {            /* 1 0 1 0 ... at 0, 100, ... 29900 */
+        CHECK(hal_pulse_push(5u, 100u * i, (i & 1u) == 0u));
+    }
+    fake_now = 100u * 235u + 16800u;                 /* changes 236..299 not emitted */
+    hal_pulse_flush();
+    hal_pulse_pin(5u, &pin);
+    CHECK(pin.edges == 236u && pin.level == 0u && pin.last_tick == 100u * 235u + 16800u);
+    CHECK(hal_pulse_recent(5u, rec, HAL_PULSE_QUEUE) == 0u);
     fake_now = 0u;
     hal_pulse_reset();
 }
