@@ -217,7 +217,6 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
         g->cz = 2.0f * p->cz_ps;
         g->ax_a = lead_sign(i) * p->l2;
     }
-    c->inv_n_disk = p->brake.n_disk > 0 ? 1.0f / (float)p->brake.n_disk : 0.0f;
     c->m_i_ws = p->m_ws * p->i_ws;
     for (int i = 0; i < PLANT_AXLES; i++) {
         c->h_r[i] = p->dt * p->r_wheel[i];
@@ -466,7 +465,6 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
             s->pad_fz[i] = pad;
             /* The force actually transmitted over the step, from the linearised solution. */
             s->out[i].f_creep = 0.5f * (ws[k].f2 + ws[k].fv * dv + ws[k].fw * dw);
-            s->out[i].brake_force = fm_absf(pad) * c->inv_n_disk;
             s->out[i].v_wheel = p->r_wheel[i] * s->w_ws[i];
         }
     }

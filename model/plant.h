@@ -69,7 +69,6 @@ struct plant_consts {
     float mass_total;             /* all bodies, kg */
     struct plant_conn conn[PLANT_CONNS];
     float h_m_body, h_i_body, h_m_bogie, h_i_bogie; /* step over mass / inertia */
-    float inv_n_disk;             /* 1 / n_disk (0 without disks) */
     float cal_arm;                /* l2 - r_disk: caliper's distance from the bogie centre, m */
     float w_same, w_cross;        /* frame part of the pad solve's matrix, same / other axle */
     /* Products the wheelset step uses, each the same float operation done once: */
@@ -88,7 +87,6 @@ struct plant_axle_out {
     float creep;       /* creepage (V - r w) / V, regularised near standstill */
     float f_creep;     /* creep force per wheel, N, positive braking */
     float n_wheel;     /* wheel load per wheel, N */
-    float brake_force; /* friction force per disk actually transmitted, N (>= 0) */
     float v_wheel;     /* peripheral speed r w, m/s */
 };
 
