@@ -143,6 +143,7 @@ struct tooth_output {
     uint32_t win_len;    /*   cross none of this output's boundaries (a conservative window,
                              for speed; r - 1, empty after a fault change) */
     uint32_t two_n;      /* 2N, N the effective tooth count (follows the fault's) */
+    float two_n_f;       /* 2N as a float (exact), for the edge timing */
     uint32_t r;          /* floor((2^32 - 1) / 2N), for the window */
     uint32_t reach;      /* angles with angle - win_lo + r (mod 2^64) below this cross one
                             boundary at most from the window's: 3r - 1, 0 unless plain, N >= 2 */
@@ -201,8 +202,11 @@ bool tooth_is_open(const struct tooth_engine *e, uint32_t output);
  * pins are primed with these, so the first step's transition edge finds them there already. */
 uint8_t tooth_level_due(const struct tooth_engine *e, uint32_t output);
 bool tooth_open_due(const struct tooth_engine *e, uint32_t output);
-/* Every output's tooth_is_open() as bit o (one read per step for the glue). */
-uint32_t tooth_open_mask(const struct tooth_engine *e);
+/* Every output's tooth_is_open() as bit o (one read per step for the glue: inline). */
+static inline uint32_t tooth_open_mask(const struct tooth_engine *e)
+{
+    return e != NULL ? e->open_mask : 0u;
+}
 uint64_t tooth_edge_count(const struct tooth_engine *e, uint32_t output);
 int64_t tooth_net_count(const struct tooth_engine *e, uint32_t output);
 bool tooth_output_active(const struct tooth_engine *e, uint32_t output);
