@@ -625,6 +625,135 @@ static void test_ways_agree(void)
     CHECK(few_edges > 1000 / TEST_SCALE);
 }
 
+/* A step in which a faulted output leaves its window while healthy ones cross boundaries gives
+ * the healthy outputs' edges the direct way and the faulted ones' merged, then merges the two
+ * lists (firmware/signal/tooth.c, run_split()). Its edges must be those of each axle alone, in
+ * one order: by tick, the lower output on a tie. A 4-axle engine (checked against the
+ * reference) runs beside four 1-axle engines with the same motion and faults; the latter's
+ * edges, renumbered and sorted here by (tick, output), must equal the former's exactly, with
+ * the same levels and counters. Axles 0 and 1 turn together with the same tooth count, so
+ * their edges fall on the same ticks: ties between a faulted and a healthy output, the faulted
+ * one the lower or the higher output. Faults (missing teeth, small jitter, open, stuck, wrong
+ * tooth count) move at random over outputs 0..3 and are set and cleared mid-run. */
+static struct tooth_engine g_axle[TOOTH_MAX_AXLES];
+static struct tooth_edge g_axle_buf[EDGE_BUF], g_axle_all[EDGE_BUF];
+
+static void test_split_order(void)
+{
+    struct harness *h = &g_h;
+    static const uint32_t teeth[4] = {100, 100, 80, 120};
+    uint32_t seed = 777u;
+    bool same = true;
+    uint64_t mixed = 0, faulted_first = 0, healthy_first = 0, ties_fh = 0, ties_hf = 0;
+    uint64_t mismatches = 0; /* of both runs against the reference */
+    for (int run = 0; run < 2; run++) {
+        const bool both = run == 1;
+        int64_t ang[4] = {ANGLE0[0], ANGLE0[0], ANGLE0[2], ANGLE0[3]};
+        h_init(h, 4, teeth, both, ang, TICK0);
+        for (uint32_t a = 0; a < 4; a++) {
+            struct tooth_config c = {.axles = 1, .teeth = {teeth[a]}, .channel_b = both};
+            CHECK(tooth_init(&g_axle[a], &c, &ang[a], TICK0) == 0);
+        }
+        double rate[4] = {20.0, 20.0, -15.0, 30.0}; /* rev/s */
+        uint64_t tick = TICK0;
+        for (int i = 0; i < 40000 / TEST_SCALE; i++) {
+            if (i % 200 == 0) { /* a new fault on one of outputs 0..3, or all cleared */
+                uint32_t o = lcg(&seed) % 4u;
+                if (!both) {
+                    o &= ~1u;
+                }
+                struct tooth_fault f = {0};
+                switch (lcg(&seed) % 6u) {
+                case 0: f.missing_first = 3; f.missing_count = 2; break;
+                case 1: f.jitter_ticks = 3; f.jitter_seed = lcg(&seed); break;
+                case 2: f.drive = TOOTH_DRIVE_OPEN; break;
+                case 3: f.drive = TOOTH_DRIVE_STUCK_HIGH; break;
+                case 4: f.teeth = 97; f.missing_first = 1; f.missing_count = 1; break;
+                default: break; /* clear */
+                }
+                for (uint32_t q = 0; q < 4; q++) { /* one faulted output at a time */
+                    const struct tooth_fault none = {0};
+                    const struct tooth_fault *g = q == o ? &f : &none;
+                    if (both || (q & 1u) == 0u) {
+                        same = same && h_fault(h, q, g) == 0 &&
+                               tooth_set_fault(&g_axle[q >> 1], q & 1u, g) == 0;
+                    }
+                }
+            }
+            const uint32_t dt = STEP / 2u + lcg(&seed) % (2u * STEP);
+            for (int a = 0; a < 4; a++) {
+                if (a != 1) {
+                    rate[a] += ((double)(lcg(&seed) % 2001u) - 1000.0) / 200.0;
+                    rate[a] = rate[a] > 40.0 ? 40.0 : rate[a] < -40.0 ? -40.0 : rate[a];
+                    ang[a] += (int64_t)(rate[a] * (dt / TIMER_HZ) * 4294967296.0);
+                }
+            }
+            ang[1] = ang[0];
+            tick += dt;
+            const int n = h_step(h, ang, tick, EDGE_BUF);
+            /* each axle alone, renumbered, sorted by (tick, output) by insertion */
+            int m = 0;
+            for (uint32_t a = 0; a < 4; a++) {
+                int k = tooth_step(&g_axle[a], &ang[a], tick, g_axle_buf, EDGE_BUF);
+                same = same && k >= 0;
+                for (int j = 0; j < k; j++) {
+                    struct tooth_edge ed = g_axle_buf[j];
+                    ed.output = (uint8_t)(2u * a + ed.output);
+                    int p = m++;
+                    for (; p > 0 && (g_axle_all[p - 1].tick > ed.tick ||
+                                     (g_axle_all[p - 1].tick == ed.tick &&
+                                      g_axle_all[p - 1].output > ed.output));
+                         p--) {
+                        g_axle_all[p] = g_axle_all[p - 1];
+                    }
+                    g_axle_all[p] = ed;
+                }
+            }
+            same = same && n == m;
+            for (int j = 0; same && j < n; j++) {
+                same = h->buf[j].tick == g_axle_all[j].tick &&
+                       h->buf[j].output == g_axle_all[j].output &&
+                       h->buf[j].level == g_axle_all[j].level;
+            }
+            for (uint32_t o = 0; o < TOOTH_MAX_OUTPUTS; o++) {
+                const struct tooth_engine *s1 = &g_axle[o >> 1];
+                same = same && tooth_level(&h->e, o) == tooth_level(s1, o & 1u) &&
+                       tooth_is_open(&h->e, o) == tooth_is_open(s1, o & 1u) &&
+                       tooth_edge_count(&h->e, o) == tooth_edge_count(s1, o & 1u) &&
+                       tooth_net_count(&h->e, o) == tooth_net_count(s1, o & 1u);
+            }
+            /* steps where the order between faulted and healthy edges matters */
+            int first_f = -1, first_h = -1, last_f = -1, last_h = -1;
+            for (int j = 0; j < n; j++) {
+                const bool fo = tooth_faulted(&h->e, h->buf[j].output);
+                int *first = fo ? &first_f : &first_h, *last = fo ? &last_f : &last_h;
+                *first = *first < 0 ? j : *first;
+                *last = j;
+                if (j > 0 && h->buf[j - 1].tick == h->buf[j].tick) {
+                    const bool fp = tooth_faulted(&h->e, h->buf[j - 1].output);
+                    ties_fh += fp && !fo;
+                    ties_hf += !fp && fo;
+                }
+            }
+            if (first_f >= 0 && first_h >= 0) {
+                mixed++;
+                faulted_first += first_f < first_h && last_f > first_h;
+                healthy_first += first_h < first_f && last_h > first_f;
+            }
+        }
+        mismatches += h->mismatches;
+    }
+    printf("split order: %llu steps with faulted and healthy edges (interleaved: %llu faulted "
+           "first, %llu healthy first; ties %llu faulted-healthy, %llu healthy-faulted)\n",
+           (unsigned long long)mixed, (unsigned long long)faulted_first,
+           (unsigned long long)healthy_first, (unsigned long long)ties_fh,
+           (unsigned long long)ties_hf);
+    CHECK(mismatches == 0);
+    CHECK(same);
+    CHECK(mixed > 1000 / TEST_SCALE);
+    CHECK(faulted_first > 0 && healthy_first > 0 && ties_fh > 0 && ties_hf > 0);
+}
+
 /* Constant-speed drive of one axle for `steps` steps of 100 us. */
 static void drive(struct harness *h, double rev_s, int steps)
 {
@@ -1089,6 +1218,7 @@ static void run_at(double hz)
     test_exact_boundaries();
     test_random_motion();
     test_ways_agree();
+    test_split_order();
     test_reach_limit();
     test_channel_b_direction();
     test_channel_b_off();

@@ -68,11 +68,13 @@ struct planned {
     uint32_t frac1; /* fraction of its half-tooth the step ends at, for the new window */
     uint8_t o;      /* output */
     bool back;      /* the axle turns backwards */
+    bool plain;     /* healthy: every boundary an edge, no fault change waiting */
 };
 
 /* The outputs a merged step attends to, in output order. */
 struct plan {
     uint32_t count;
+    uint32_t plain_edges; /* edges of the healthy ones */
     struct planned s[TOOTH_MAX_OUTPUTS];
 };
 
@@ -360,6 +362,29 @@ static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
     return (int)n;
 }
 
+/* A healthy output's edges in a step by mag (the boundaries of sp, every one an edge),
+ * inserted among the n sorted edges[], and its counters; the new number of edges. */
+static inline uint32_t plain_edges(struct tooth_output *out, uint32_t o, const struct span *sp,
+                                   uint32_t mag, bool back, uint64_t t0, uint32_t dt,
+                                   struct tooth_edge *edges, uint32_t n)
+{
+    if (sp->cross == 0u) {
+        return n;
+    }
+    const float k = (float)dt / (out->two_n_f * (float)mag);
+    uint64_t next = out->next_min; /* edges are at or after t0 anyway */
+    uint8_t level = out->level;
+    for (uint32_t j = 0u; j < sp->cross; j++) {
+        uint64_t t = t0 + crossing(sp->d0, sp->m + j, k, dt);
+        t = t < next ? next : t;
+        next = t + 1u;
+        level ^= 1u;
+        n = insert(edges, n, t, o, level);
+    }
+    record(out, back, level, sp->cross, sp->cross, next);
+    return n;
+}
+
 /* A direct step (see above) from e->angle to angle[] ending at `tick`, the outputs outside
  * their windows bit o of `leave`: its edges in edges[] and their number, or INDIRECT with the
  * engine unchanged. */
@@ -398,20 +423,7 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         (void)motion(a0, a1, &mag, &flip);
         const struct span sp = span_of(out, o, a0, mag, flip);
         out->win_lo = window_lo(out, a1, sp.frac1); /* a healthy output's win_len is r - 1 */
-        if (sp.cross == 0u) {
-            continue;
-        }
-        const float k = (float)dt / (out->two_n_f * (float)mag);
-        uint64_t next = out->next_min; /* edges are at or after t0 anyway */
-        uint8_t level = out->level;
-        for (uint32_t j = 0u; j < sp.cross; j++) {
-            uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
-            t = t < next ? next : t;
-            next = t + 1u;
-            level ^= 1u; /* every boundary of a healthy output is an edge */
-            n = insert(edges, n, t, o, level);
-        }
-        record(out, flip != 0u, level, sp.cross, sp.cross, next);
+        n = plain_edges(out, o, &sp, mag, flip != 0u, t0, dt, edges, n);
     }
     return (int)n;
 }
@@ -422,7 +434,7 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct plan 
 {
     const uint32_t stride = e->cfg.channel_b ? 1u : 2u;
     int need = 0;
-    uint32_t n = 0u;
+    uint32_t n = 0u, plain = 0u;
     for (uint32_t o = 0u; o < 2u * e->cfg.axles; o += stride) {
         const struct tooth_output *out = &e->out[o];
         const int64_t a1 = angle[o >> 1];
@@ -443,9 +455,12 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct plan 
         pl->frac1 = sp.frac1;
         pl->d0 = sp.d0;
         pl->m = sp.m;
+        pl->plain = out->plain;
+        plain += out->plain ? pl->left : 0u;
         need += (int)pl->left + (transition_due(out, o, (uint32_t)a0) ? 1 : 0);
     }
     p->count = n;
+    p->plain_edges = plain;
     return need;
 }
 
@@ -501,9 +516,10 @@ static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint
 }
 
 /* A merged step (see above), planned and within capacity: each output's fault change applied,
- * its sweep started, then the earliest pending edge taken next, the lower output on a tie. */
+ * its sweep started, then the earliest pending edge taken next, the lower output on a tie.
+ * With faulted_only, the planned healthy outputs are left alone (run_split() takes them). */
 static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
-                      const struct plan *p, struct tooth_edge *edges)
+                      const struct plan *p, struct tooth_edge *edges, bool faulted_only)
 {
     const uint64_t t0 = e->tick;
     const uint32_t dt = (uint32_t)(tick - t0);
@@ -512,6 +528,9 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
     uint32_t np = 0u;
     for (uint32_t i = 0u; i < p->count; i++) {
         const struct planned *pl = &p->s[i];
+        if (faulted_only && pl->plain) {
+            continue;
+        }
         const uint32_t a0 = (uint32_t)e->angle[pl->o >> 1];
         struct sweep *w = &ws[i];
         struct tooth_output *out = &e->out[pl->o];
@@ -567,6 +586,45 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         }
     }
     return n;
+}
+
+/* Whether edge a goes after edge b in a step: later, or at the same tick of a higher output. */
+static bool after(const struct tooth_edge *a, const struct tooth_edge *b)
+{
+    return a->tick > b->tick || (a->tick == b->tick && a->output > b->output);
+}
+
+/* A planned step with faults whose healthy outputs have at most DIRECT_MAX edges: those edges
+ * the direct way into a buffer of their own, the faulted outputs' merged among themselves into
+ * edges[], then the two sorted lists merged from their ends (the same order as run_merged():
+ * by tick, the lower output on a tie). */
+static int run_split(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
+                     const struct plan *p, struct tooth_edge *edges)
+{
+    const uint64_t t0 = e->tick;
+    const uint32_t dt = (uint32_t)(tick - t0);
+    struct tooth_edge healthy[DIRECT_MAX];
+    uint32_t nh = 0u;
+    for (uint32_t i = 0u; i < p->count; i++) {
+        const struct planned *pl = &p->s[i];
+        if (!pl->plain) {
+            continue;
+        }
+        struct tooth_output *out = &e->out[pl->o];
+        const struct span sp = {pl->left, pl->d0, pl->m, pl->frac1};
+        out->win_lo = window_lo(out, angle[pl->o >> 1], pl->frac1); /* win_len is r - 1 */
+        nh = plain_edges(out, pl->o, &sp, pl->mag, pl->back, t0, dt, healthy, nh);
+    }
+    uint32_t nf = (uint32_t)run_merged(e, angle, tick, p, edges, true);
+    const uint32_t n = nf + nh;
+    for (uint32_t w = n; nh != 0u;) {
+        if (nf != 0u && after(&edges[nf - 1u], &healthy[nh - 1u])) {
+            edges[--w] = edges[--nf];
+        } else {
+            edges[--w] = healthy[--nh];
+        }
+    }
+    return (int)n;
 }
 
 int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int64_t *angle,
@@ -658,7 +716,10 @@ static NOINLINE int step_general(struct tooth_engine *e, const int64_t *angle, u
         if ((size_t)n > capacity) {
             return TOOTH_ERR_CAPACITY;
         }
-        n = run_merged(e, angle, tick, &p, edges); /* cannot fail */
+        /* cannot fail; with faults, the healthy outputs the direct way if they have few edges */
+        n = (leave & LEAVE_FAULT) != 0u && p.plain_edges <= DIRECT_MAX
+                ? run_split(e, angle, tick, &p, edges)
+                : run_merged(e, angle, tick, &p, edges, false);
     }
     return n;
 }
