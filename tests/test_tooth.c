@@ -625,20 +625,20 @@ static void test_ways_agree(void)
     CHECK(few_edges > 1000 / TEST_SCALE);
 }
 
-/* A step in which a faulted output leaves its window while healthy ones cross boundaries gives
- * the healthy outputs' edges the direct way and the faulted ones' merged, then merges the two
- * lists (firmware/signal/tooth.c, run_split()). Its edges must be those of each axle alone, in
- * one order: by tick, the lower output on a tie. A 4-axle engine (checked against the
+/* A step in which a faulted output leaves its window while healthy ones cross boundaries takes
+ * the direct way with its faults in force (firmware/signal/tooth.c, run_direct()) and the
+ * merged way when one is being applied. Either way its edges must be those of each axle alone,
+ * in one order: by tick, the lower output on a tie. A 4-axle engine (checked against the
  * reference) runs beside four 1-axle engines with the same motion and faults; the latter's
  * edges, renumbered and sorted here by (tick, output), must equal the former's exactly, with
  * the same levels and counters. Axles 0 and 1 turn together with the same tooth count, so
  * their edges fall on the same ticks: ties between a faulted and a healthy output, the faulted
  * one the lower or the higher output. Faults (missing teeth, small jitter, open, stuck, wrong
- * tooth count) move at random over outputs 0..3 and are set and cleared mid-run. */
+ * tooth count with a missing tooth) move at random over outputs 0..3, set and cleared mid-run. */
 static struct tooth_engine g_axle[TOOTH_MAX_AXLES];
 static struct tooth_edge g_axle_buf[EDGE_BUF], g_axle_all[EDGE_BUF];
 
-static void test_split_order(void)
+static void test_fault_order(void)
 {
     struct harness *h = &g_h;
     static const uint32_t teeth[4] = {100, 100, 80, 120};
@@ -743,7 +743,7 @@ static void test_split_order(void)
         }
         mismatches += h->mismatches;
     }
-    printf("split order: %llu steps with faulted and healthy edges (interleaved: %llu faulted "
+    printf("fault order: %llu steps with faulted and healthy edges (interleaved: %llu faulted "
            "first, %llu healthy first; ties %llu faulted-healthy, %llu healthy-faulted)\n",
            (unsigned long long)mixed, (unsigned long long)faulted_first,
            (unsigned long long)healthy_first, (unsigned long long)ties_fh,
@@ -1218,7 +1218,7 @@ static void run_at(double hz)
     test_exact_boundaries();
     test_random_motion();
     test_ways_agree();
-    test_split_order();
+    test_fault_order();
     test_reach_limit();
     test_channel_b_direction();
     test_channel_b_off();

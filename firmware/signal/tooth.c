@@ -35,12 +35,14 @@
  * being applied) and ends within reach, and the caller has room for an edge per output.
  * near_step() then takes each such output once, updating it in place and inserting its edge,
  * if any, among the step's others (sorted by insertion: next to nothing for so few). Else
- * the direct way, when those outputs are healthy and cross up to DIRECT_MAX boundaries in
- * all: run_direct() checks that first, changing nothing, then does the same with an output's
- * edges in turn. Else (faults, or many edges, where insertion would cost the square of their
- * number) plan() bounds the step's edges against the caller's capacity, then run_merged()
- * lets each output's sweep yield its edges one at a time and takes the earliest pending one
- * next. */
+ * the direct way, when no fault change waits on those outputs and they cross up to DIRECT_MAX
+ * boundaries in all: run_direct() checks that first, changing nothing, then does the same with
+ * an output's edges in turn (a fault in force only filters and moves them: missing teeth
+ * swallow some, jitter moves each, a drive fault has none). Else (a fault change to apply, or
+ * many edges, where insertion would cost the square of their number) plan() bounds the step's
+ * edges against the caller's capacity, then run_merged() lets each output's sweep yield its
+ * edges one at a time and takes the earliest pending one next. Both sort by tick, the lower
+ * output first on a tie. */
 #include "firmware/signal/tooth.h"
 
 #define PHASE_B 0x80000000u        /* channel B lag: a quarter tooth, scaled units */
@@ -48,8 +50,7 @@
 #define SEED_FOR_ZERO 0x9E3779B9u  /* xorshift32 must never hold 0 */
 #define DIRECT_MAX 8u              /* most edges a direct step takes (sorted by insertion) */
 #define INDIRECT (-1)              /* run_direct(): the step takes the merged way */
-#define LEAVE_FAR 0x80000000u      /* tooth_step(): not the near way (bits 0..7: outputs), */
-#define LEAVE_FAULT 0x40000000u    /*   nor the direct way (an unhealthy output) */
+#define LEAVE_FAR 0x80000000u      /* tooth_step(): not the near way (bits 0..7: outputs) */
 
 /* The steps with edges run in functions of their own, so that the common step without any
  * keeps its few registers (a code-generation hint only: C11 does not need it). */
@@ -68,13 +69,11 @@ struct planned {
     uint32_t frac1; /* fraction of its half-tooth the step ends at, for the new window */
     uint8_t o;      /* output */
     bool back;      /* the axle turns backwards */
-    bool plain;     /* healthy: every boundary an edge, no fault change waiting */
 };
 
 /* The outputs a merged step attends to, in output order. */
 struct plan {
     uint32_t count;
-    uint32_t plain_edges; /* edges of the healthy ones */
     struct planned s[TOOTH_MAX_OUTPUTS];
 };
 
@@ -157,15 +156,12 @@ static bool inside(const struct tooth_output *out, int64_t angle)
 
 /* inside() for tooth_step's scan: outside the window, `bit` is set in *leave, and LEAVE_FAR
  * too unless the angle is within the window's reach (below win_lo wraps to just under 2^64:
- * adding r brings the whole reach to 0 .. 3r - 2); LEAVE_FAULT as well if unhealthy. */
+ * adding r brings the whole reach to 0 .. 3r - 2; an unhealthy output has no reach). */
 static void outside(const struct tooth_output *out, int64_t angle, uint32_t bit, uint32_t *leave)
 {
     const uint64_t d = (uint64_t)angle - out->win_lo;
     if (d >= out->win_len) {
-        *leave |= bit;
-        if (d + out->r >= out->reach) {
-            *leave |= out->plain ? LEAVE_FAR : LEAVE_FAR | LEAVE_FAULT;
-        }
+        *leave |= d + out->r >= out->reach ? bit | LEAVE_FAR : bit;
     }
 }
 
@@ -362,27 +358,63 @@ static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
     return (int)n;
 }
 
-/* A healthy output's edges in a step by mag (the boundaries of sp, every one an edge),
- * inserted among the n sorted edges[], and its counters; the new number of edges. */
-static inline uint32_t plain_edges(struct tooth_output *out, uint32_t o, const struct span *sp,
-                                   uint32_t mag, bool back, uint64_t t0, uint32_t dt,
-                                   struct tooth_edge *edges, uint32_t n)
+/* The half-tooth after kl (of 2N) turning forwards, or before it turning backwards. */
+static uint32_t next_half(uint32_t kl, uint32_t two_n, bool back)
 {
-    if (sp->cross == 0u) {
-        return n;
+    if (!back) {
+        return (kl + 1u == two_n) ? 0u : kl + 1u;
     }
-    const float k = (float)dt / (out->two_n_f * (float)mag);
-    uint64_t next = out->next_min; /* edges are at or after t0 anyway */
-    uint8_t level = out->level;
+    return (kl == 0u ? two_n : kl) - 1u;
+}
+
+/* Final tick of an angle-driven edge at or after t0: jitter, then never before the step start
+ * nor before `next` (the output's previous edge + 1, or later). */
+static uint64_t place(struct tooth_output *out, uint64_t nominal, uint64_t t0, uint64_t next)
+{
+    uint64_t t = nominal;
+    uint32_t j = out->fault.jitter_ticks;
+    if (j != 0u) {
+        /* multiply-high maps the 32-bit draw onto 0..2J without a division */
+        uint32_t u = (uint32_t)(((uint64_t)xorshift32(&out->rng) * (2u * (uint64_t)j + 1u)) >> 32);
+        if (u >= j) {
+            t += (uint64_t)(u - j);
+        } else {
+            uint64_t back = (uint64_t)(j - u);
+            t = t - t0 > back ? t - back : t0;
+        }
+    }
+    return t < next ? next : t;
+}
+
+/* The edges of a direct step's output with missing teeth or jitter in force, drive normal (see
+ * run_direct()): each boundary of sp that changes the level (missing teeth swallow some) at its
+ * crossing, jittered, inserted among the *n sorted edges[]; *next and *level follow the output,
+ * from its own. Returns the number of edges. */
+static uint32_t faulted_edges(struct tooth_output *out, uint32_t o, uint32_t a0,
+                              const struct span *sp, bool back, float k, uint64_t t0, uint32_t dt,
+                              uint64_t *next, uint8_t *level, struct tooth_edge *edges,
+                              uint32_t *n)
+{
+    const uint32_t two_n = out->two_n;
+    uint32_t kl = locate(a0, two_n, phase_of(o)); /* half-tooth reached */
+    uint32_t emitted = 0u;
     for (uint32_t j = 0u; j < sp->cross; j++) {
-        uint64_t t = t0 + crossing(sp->d0, sp->m + j, k, dt);
-        t = t < next ? next : t;
-        next = t + 1u;
-        level ^= 1u;
-        n = insert(edges, n, t, o, level);
+        if (out->fault.missing_count == 0u) {
+            *level ^= 1u; /* every boundary flips the level */
+        } else {
+            kl = next_half(kl, two_n, back);
+            const uint8_t lv = angle_level(&out->fault, kl, two_n >> 1);
+            if (lv == *level) {
+                continue;
+            }
+            *level = lv;
+        }
+        const uint64_t t = place(out, t0 + crossing(sp->d0, sp->m + j, k, dt), t0, *next);
+        *next = t + 1u;
+        *n = insert(edges, *n, t, o, *level);
+        emitted++;
     }
-    record(out, back, level, sp->cross, sp->cross, next);
-    return n;
+    return emitted;
 }
 
 /* A direct step (see above) from e->angle to angle[] ending at `tick`, the outputs outside
@@ -391,7 +423,8 @@ static inline uint32_t plain_edges(struct tooth_output *out, uint32_t o, const s
 static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
                       struct tooth_edge *edges, size_t capacity, uint32_t leave)
 {
-    /* first, changing nothing: are they healthy, in range, within room? */
+    /* first, changing nothing: no fault change waiting, in range, within room (counting
+     * crossings: missing teeth may swallow some)? */
     const uint32_t room = capacity < DIRECT_MAX ? (uint32_t)capacity : DIRECT_MAX;
     uint32_t need = 0u;
     for (uint32_t o = 0u; o < TOOTH_MAX_OUTPUTS; o++) {
@@ -401,10 +434,10 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         const struct tooth_output *out = &e->out[o];
         const int64_t a0 = e->angle[o >> 1];
         uint32_t mag, flip;
-        if (!out->plain || !motion(a0, angle[o >> 1], &mag, &flip)) {
+        if (out->changed || !motion(a0, angle[o >> 1], &mag, &flip)) {
             return INDIRECT;
         }
-        need += span_of(out, o, a0, mag, flip).cross;
+        need += out->fault.drive == TOOTH_DRIVE_NORMAL ? span_of(out, o, a0, mag, flip).cross : 0u;
     }
     if (need > room) {
         return INDIRECT;
@@ -422,8 +455,29 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         uint32_t mag, flip;
         (void)motion(a0, a1, &mag, &flip);
         const struct span sp = span_of(out, o, a0, mag, flip);
-        out->win_lo = window_lo(out, a1, sp.frac1); /* a healthy output's win_len is r - 1 */
-        n = plain_edges(out, o, &sp, mag, flip != 0u, t0, dt, edges, n);
+        out->win_lo = window_lo(out, a1, sp.frac1); /* win_len is r - 1: no change waiting */
+        if (sp.cross == 0u || out->fault.drive != TOOTH_DRIVE_NORMAL) {
+            continue; /* a drive fault: no edges */
+        }
+        const float k = (float)dt / (out->two_n_f * (float)mag);
+        uint64_t next = out->next_min; /* edges are at or after t0 anyway */
+        uint8_t level = out->level;
+        uint32_t emitted = sp.cross;
+        if (out->plain) {
+            for (uint32_t j = 0u; j < sp.cross; j++) {
+                uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
+                t = t < next ? next : t;
+                next = t + 1u;
+                level ^= 1u; /* every boundary of a healthy output is an edge */
+                n = insert(edges, n, t, o, level);
+            }
+        } else {
+            emitted = faulted_edges(out, o, (uint32_t)a0, &sp, flip != 0u, k, t0, dt, &next,
+                                    &level, edges, &n);
+        }
+        if (emitted != 0u) {
+            record(out, flip != 0u, level, emitted, emitted, next);
+        }
     }
     return (int)n;
 }
@@ -434,7 +488,7 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct plan 
 {
     const uint32_t stride = e->cfg.channel_b ? 1u : 2u;
     int need = 0;
-    uint32_t n = 0u, plain = 0u;
+    uint32_t n = 0u;
     for (uint32_t o = 0u; o < 2u * e->cfg.axles; o += stride) {
         const struct tooth_output *out = &e->out[o];
         const int64_t a1 = angle[o >> 1];
@@ -455,33 +509,10 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct plan 
         pl->frac1 = sp.frac1;
         pl->d0 = sp.d0;
         pl->m = sp.m;
-        pl->plain = out->plain;
-        plain += out->plain ? pl->left : 0u;
         need += (int)pl->left + (transition_due(out, o, (uint32_t)a0) ? 1 : 0);
     }
     p->count = n;
-    p->plain_edges = plain;
     return need;
-}
-
-/* Final tick of an angle-driven edge at or after t0: jitter, then never before the step start
- * nor on/before the output's previous edge. */
-static uint64_t place(struct tooth_output *out, const struct sweep *w, uint64_t nominal,
-                      uint64_t t0)
-{
-    uint64_t t = nominal;
-    uint32_t j = out->fault.jitter_ticks;
-    if (j != 0u) {
-        /* multiply-high maps the 32-bit draw onto 0..2J without a division */
-        uint32_t u = (uint32_t)(((uint64_t)xorshift32(&out->rng) * (2u * (uint64_t)j + 1u)) >> 32);
-        if (u >= j) {
-            t += (uint64_t)(u - j);
-        } else {
-            uint64_t back = (uint64_t)(j - u);
-            t = t - t0 > back ? t - back : t0;
-        }
-    }
-    return t < w->next ? w->next : t;
 }
 
 /* Visits boundaries up to the next one that changes the level (missing teeth swallow some)
@@ -499,11 +530,7 @@ static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint
             break;
         }
         const uint32_t two_n = out->two_n;
-        if (!w->pl->back) {
-            w->kl = (w->kl + 1u == two_n) ? 0u : w->kl + 1u;
-        } else {
-            w->kl = (w->kl == 0u ? two_n : w->kl) - 1u;
-        }
+        w->kl = next_half(w->kl, two_n, w->pl->back);
         uint8_t lv = angle_level(&out->fault, w->kl, two_n >> 1);
         if (lv != w->level) {
             w->level = lv;
@@ -511,15 +538,14 @@ static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint
         }
     }
     w->transition = false;
-    w->tick = place(out, w, t0 + crossing(w->pl->d0, w->m - 1u, w->k, dt), t0);
+    w->tick = place(out, t0 + crossing(w->pl->d0, w->m - 1u, w->k, dt), t0, w->next);
     return true;
 }
 
 /* A merged step (see above), planned and within capacity: each output's fault change applied,
- * its sweep started, then the earliest pending edge taken next, the lower output on a tie.
- * With faulted_only, the planned healthy outputs are left alone (run_split() takes them). */
+ * its sweep started, then the earliest pending edge taken next, the lower output on a tie. */
 static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
-                      const struct plan *p, struct tooth_edge *edges, bool faulted_only)
+                      const struct plan *p, struct tooth_edge *edges)
 {
     const uint64_t t0 = e->tick;
     const uint32_t dt = (uint32_t)(tick - t0);
@@ -528,9 +554,6 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
     uint32_t np = 0u;
     for (uint32_t i = 0u; i < p->count; i++) {
         const struct planned *pl = &p->s[i];
-        if (faulted_only && pl->plain) {
-            continue;
-        }
         const uint32_t a0 = (uint32_t)e->angle[pl->o >> 1];
         struct sweep *w = &ws[i];
         struct tooth_output *out = &e->out[pl->o];
@@ -586,45 +609,6 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         }
     }
     return n;
-}
-
-/* Whether edge a goes after edge b in a step: later, or at the same tick of a higher output. */
-static bool after(const struct tooth_edge *a, const struct tooth_edge *b)
-{
-    return a->tick > b->tick || (a->tick == b->tick && a->output > b->output);
-}
-
-/* A planned step with faults whose healthy outputs have at most DIRECT_MAX edges: those edges
- * the direct way into a buffer of their own, the faulted outputs' merged among themselves into
- * edges[], then the two sorted lists merged from their ends (the same order as run_merged():
- * by tick, the lower output on a tie). */
-static int run_split(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
-                     const struct plan *p, struct tooth_edge *edges)
-{
-    const uint64_t t0 = e->tick;
-    const uint32_t dt = (uint32_t)(tick - t0);
-    struct tooth_edge healthy[DIRECT_MAX];
-    uint32_t nh = 0u;
-    for (uint32_t i = 0u; i < p->count; i++) {
-        const struct planned *pl = &p->s[i];
-        if (!pl->plain) {
-            continue;
-        }
-        struct tooth_output *out = &e->out[pl->o];
-        const struct span sp = {pl->left, pl->d0, pl->m, pl->frac1};
-        out->win_lo = window_lo(out, angle[pl->o >> 1], pl->frac1); /* win_len is r - 1 */
-        nh = plain_edges(out, pl->o, &sp, pl->mag, pl->back, t0, dt, healthy, nh);
-    }
-    uint32_t nf = (uint32_t)run_merged(e, angle, tick, p, edges, true);
-    const uint32_t n = nf + nh;
-    for (uint32_t w = n; nh != 0u;) {
-        if (nf != 0u && after(&edges[nf - 1u], &healthy[nh - 1u])) {
-            edges[--w] = edges[--nf];
-        } else {
-            edges[--w] = healthy[--nh];
-        }
-    }
-    return (int)n;
 }
 
 int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int64_t *angle,
@@ -705,8 +689,7 @@ int tooth_step_need(const struct tooth_engine *e, const int64_t *angle)
 static NOINLINE int step_general(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
                                  struct tooth_edge *edges, size_t capacity, uint32_t leave)
 {
-    int n = (leave & LEAVE_FAULT) == 0u ? run_direct(e, angle, tick, edges, capacity, leave)
-                                        : INDIRECT;
+    int n = run_direct(e, angle, tick, edges, capacity, leave);
     if (n == INDIRECT) {
         struct plan p;
         n = plan(e, angle, &p);
@@ -716,10 +699,7 @@ static NOINLINE int step_general(struct tooth_engine *e, const int64_t *angle, u
         if ((size_t)n > capacity) {
             return TOOTH_ERR_CAPACITY;
         }
-        /* cannot fail; with faults, the healthy outputs the direct way if they have few edges */
-        n = (leave & LEAVE_FAULT) != 0u && p.plain_edges <= DIRECT_MAX
-                ? run_split(e, angle, tick, &p, edges)
-                : run_merged(e, angle, tick, &p, edges, false);
+        n = run_merged(e, angle, tick, &p, edges); /* cannot fail */
     }
     return n;
 }
@@ -735,8 +715,7 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     }
     const bool both = e->cfg.channel_b;
     const struct tooth_output *out = e->out;
-    /* bit o: output o outside its window; LEAVE_FAR: one of them not within reach (and
-     * LEAVE_FAULT: not healthy) */
+    /* bit o: output o outside its window; LEAVE_FAR: one of them not within reach */
     uint32_t leave = 0u;
     for (uint32_t a = 0u; a < e->cfg.axles; a++, out += 2) {
         const int64_t x = angle[a];
