@@ -74,7 +74,7 @@
  * B too: ~150 without an exit, mean 263, worst 644. A step in which an output leaving its
  * window has a fault in force, or ends more than about a half-tooth away, takes a slower way
  * that inserts each edge (a fault in force filters and moves the edges); at about 60 km/h with
- * 5 missing teeth on output 0: worst ~620 with one edge, ~830 with three, against ~1260 when
+ * 5 missing teeth on output 0: worst ~620 with one edge, ~820 with three, against ~1260 when
  * these steps merged every output's edges one at a time. A step applying a fault change, or
  * with more than 8 edges, merges them that way. */
 #ifndef WSP_FIRMWARE_TOOTH_H
