@@ -35,12 +35,14 @@
  * being applied) and ends within reach, and the caller has room for an edge per output.
  * near_step() then takes each such output once, updating it in place and inserting its edge,
  * if any, among the step's others (sorted by insertion: next to nothing for so few). Else
- * the direct way, when those outputs are healthy and cross up to DIRECT_MAX boundaries in
- * all: run_direct() checks that first, changing nothing, then does the same with an output's
- * edges in turn. Else (faults, or many edges, where insertion would cost the square of their
- * number) plan() bounds the step's edges against the caller's capacity, then run_merged()
- * lets each output's sweep yield its edges one at a time and takes the earliest pending one
- * next. */
+ * the direct way, when no fault change waits on those outputs and they cross up to DIRECT_MAX
+ * boundaries in all: run_direct() checks that first, changing nothing, then does the same with
+ * an output's edges in turn (a fault in force only filters and moves them: missing teeth
+ * swallow some, jitter moves each, a drive fault has none). Else (a fault change to apply, or
+ * many edges, where insertion would cost the square of their number) plan() bounds the step's
+ * edges against the caller's capacity, then run_merged() lets each output's sweep yield its
+ * edges one at a time and takes the earliest pending one next. Both sort by tick, the lower
+ * output first on a tie. */
 #include "firmware/signal/tooth.h"
 
 #define PHASE_B 0x80000000u        /* channel B lag: a quarter tooth, scaled units */
@@ -48,8 +50,7 @@
 #define SEED_FOR_ZERO 0x9E3779B9u  /* xorshift32 must never hold 0 */
 #define DIRECT_MAX 8u              /* most edges a direct step takes (sorted by insertion) */
 #define INDIRECT (-1)              /* run_direct(): the step takes the merged way */
-#define LEAVE_FAR 0x80000000u      /* tooth_step(): not the near way (bits 0..7: outputs), */
-#define LEAVE_FAULT 0x40000000u    /*   nor the direct way (an unhealthy output) */
+#define LEAVE_FAR 0x80000000u      /* tooth_step(): not the near way (bits 0..7: outputs) */
 
 /* The steps with edges run in functions of their own, so that the common step without any
  * keeps its few registers (a code-generation hint only: C11 does not need it). */
@@ -155,15 +156,12 @@ static bool inside(const struct tooth_output *out, int64_t angle)
 
 /* inside() for tooth_step's scan: outside the window, `bit` is set in *leave, and LEAVE_FAR
  * too unless the angle is within the window's reach (below win_lo wraps to just under 2^64:
- * adding r brings the whole reach to 0 .. 3r - 2); LEAVE_FAULT as well if unhealthy. */
+ * adding r brings the whole reach to 0 .. 3r - 2; an unhealthy output has no reach). */
 static void outside(const struct tooth_output *out, int64_t angle, uint32_t bit, uint32_t *leave)
 {
     const uint64_t d = (uint64_t)angle - out->win_lo;
     if (d >= out->win_len) {
-        *leave |= bit;
-        if (d + out->r >= out->reach) {
-            *leave |= out->plain ? LEAVE_FAR : LEAVE_FAR | LEAVE_FAULT;
-        }
+        *leave |= d + out->r >= out->reach ? bit | LEAVE_FAR : bit;
     }
 }
 
@@ -360,13 +358,73 @@ static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
     return (int)n;
 }
 
+/* The half-tooth after kl (of 2N) turning forwards, or before it turning backwards. */
+static uint32_t next_half(uint32_t kl, uint32_t two_n, bool back)
+{
+    if (!back) {
+        return (kl + 1u == two_n) ? 0u : kl + 1u;
+    }
+    return (kl == 0u ? two_n : kl) - 1u;
+}
+
+/* Final tick of an angle-driven edge at or after t0: jitter, then never before the step start
+ * nor before `next` (the output's previous edge + 1, or later). */
+static uint64_t place(struct tooth_output *out, uint64_t nominal, uint64_t t0, uint64_t next)
+{
+    uint64_t t = nominal;
+    uint32_t j = out->fault.jitter_ticks;
+    if (j != 0u) {
+        /* multiply-high maps the 32-bit draw onto 0..2J without a division */
+        uint32_t u = (uint32_t)(((uint64_t)xorshift32(&out->rng) * (2u * (uint64_t)j + 1u)) >> 32);
+        if (u >= j) {
+            t += (uint64_t)(u - j);
+        } else {
+            uint64_t back = (uint64_t)(j - u);
+            t = t - t0 > back ? t - back : t0;
+        }
+    }
+    return t < next ? next : t;
+}
+
+/* The edges of a direct step's output with missing teeth or jitter in force, drive normal (see
+ * run_direct()): each boundary of sp that changes the level (missing teeth swallow some) at its
+ * crossing, jittered, inserted among the *n sorted edges[]; *next and *level follow the output,
+ * from its own. Returns the number of edges. */
+static uint32_t faulted_edges(struct tooth_output *out, uint32_t o, uint32_t a0,
+                              const struct span *sp, bool back, float k, uint64_t t0, uint32_t dt,
+                              uint64_t *next, uint8_t *level, struct tooth_edge *edges,
+                              uint32_t *n)
+{
+    const uint32_t two_n = out->two_n;
+    uint32_t kl = locate(a0, two_n, phase_of(o)); /* half-tooth reached */
+    uint32_t emitted = 0u;
+    for (uint32_t j = 0u; j < sp->cross; j++) {
+        if (out->fault.missing_count == 0u) {
+            *level ^= 1u; /* every boundary flips the level */
+        } else {
+            kl = next_half(kl, two_n, back);
+            const uint8_t lv = angle_level(&out->fault, kl, two_n >> 1);
+            if (lv == *level) {
+                continue;
+            }
+            *level = lv;
+        }
+        const uint64_t t = place(out, t0 + crossing(sp->d0, sp->m + j, k, dt), t0, *next);
+        *next = t + 1u;
+        *n = insert(edges, *n, t, o, *level);
+        emitted++;
+    }
+    return emitted;
+}
+
 /* A direct step (see above) from e->angle to angle[] ending at `tick`, the outputs outside
  * their windows bit o of `leave`: its edges in edges[] and their number, or INDIRECT with the
  * engine unchanged. */
 static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
                       struct tooth_edge *edges, size_t capacity, uint32_t leave)
 {
-    /* first, changing nothing: are they healthy, in range, within room? */
+    /* first, changing nothing: no fault change waiting, in range, within room (counting
+     * crossings: missing teeth may swallow some)? */
     const uint32_t room = capacity < DIRECT_MAX ? (uint32_t)capacity : DIRECT_MAX;
     uint32_t need = 0u;
     for (uint32_t o = 0u; o < TOOTH_MAX_OUTPUTS; o++) {
@@ -376,10 +434,10 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         const struct tooth_output *out = &e->out[o];
         const int64_t a0 = e->angle[o >> 1];
         uint32_t mag, flip;
-        if (!out->plain || !motion(a0, angle[o >> 1], &mag, &flip)) {
+        if (out->changed || !motion(a0, angle[o >> 1], &mag, &flip)) {
             return INDIRECT;
         }
-        need += span_of(out, o, a0, mag, flip).cross;
+        need += out->fault.drive == TOOTH_DRIVE_NORMAL ? span_of(out, o, a0, mag, flip).cross : 0u;
     }
     if (need > room) {
         return INDIRECT;
@@ -397,21 +455,29 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         uint32_t mag, flip;
         (void)motion(a0, a1, &mag, &flip);
         const struct span sp = span_of(out, o, a0, mag, flip);
-        out->win_lo = window_lo(out, a1, sp.frac1); /* a healthy output's win_len is r - 1 */
-        if (sp.cross == 0u) {
-            continue;
+        out->win_lo = window_lo(out, a1, sp.frac1); /* win_len is r - 1: no change waiting */
+        if (sp.cross == 0u || out->fault.drive != TOOTH_DRIVE_NORMAL) {
+            continue; /* a drive fault: no edges */
         }
         const float k = (float)dt / (out->two_n_f * (float)mag);
         uint64_t next = out->next_min; /* edges are at or after t0 anyway */
         uint8_t level = out->level;
-        for (uint32_t j = 0u; j < sp.cross; j++) {
-            uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
-            t = t < next ? next : t;
-            next = t + 1u;
-            level ^= 1u; /* every boundary of a healthy output is an edge */
-            n = insert(edges, n, t, o, level);
+        uint32_t emitted = sp.cross;
+        if (out->plain) {
+            for (uint32_t j = 0u; j < sp.cross; j++) {
+                uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
+                t = t < next ? next : t;
+                next = t + 1u;
+                level ^= 1u; /* every boundary of a healthy output is an edge */
+                n = insert(edges, n, t, o, level);
+            }
+        } else {
+            emitted = faulted_edges(out, o, (uint32_t)a0, &sp, flip != 0u, k, t0, dt, &next,
+                                    &level, edges, &n);
         }
-        record(out, flip != 0u, level, sp.cross, sp.cross, next);
+        if (emitted != 0u) {
+            record(out, flip != 0u, level, emitted, emitted, next);
+        }
     }
     return (int)n;
 }
@@ -449,26 +515,6 @@ static int plan(const struct tooth_engine *e, const int64_t *angle, struct plan 
     return need;
 }
 
-/* Final tick of an angle-driven edge at or after t0: jitter, then never before the step start
- * nor on/before the output's previous edge. */
-static uint64_t place(struct tooth_output *out, const struct sweep *w, uint64_t nominal,
-                      uint64_t t0)
-{
-    uint64_t t = nominal;
-    uint32_t j = out->fault.jitter_ticks;
-    if (j != 0u) {
-        /* multiply-high maps the 32-bit draw onto 0..2J without a division */
-        uint32_t u = (uint32_t)(((uint64_t)xorshift32(&out->rng) * (2u * (uint64_t)j + 1u)) >> 32);
-        if (u >= j) {
-            t += (uint64_t)(u - j);
-        } else {
-            uint64_t back = (uint64_t)(j - u);
-            t = t - t0 > back ? t - back : t0;
-        }
-    }
-    return t < w->next ? w->next : t;
-}
-
 /* Visits boundaries up to the next one that changes the level (missing teeth swallow some)
  * and times its edge; false when the step has no more. */
 static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint32_t dt)
@@ -484,11 +530,7 @@ static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint
             break;
         }
         const uint32_t two_n = out->two_n;
-        if (!w->pl->back) {
-            w->kl = (w->kl + 1u == two_n) ? 0u : w->kl + 1u;
-        } else {
-            w->kl = (w->kl == 0u ? two_n : w->kl) - 1u;
-        }
+        w->kl = next_half(w->kl, two_n, w->pl->back);
         uint8_t lv = angle_level(&out->fault, w->kl, two_n >> 1);
         if (lv != w->level) {
             w->level = lv;
@@ -496,7 +538,7 @@ static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint
         }
     }
     w->transition = false;
-    w->tick = place(out, w, t0 + crossing(w->pl->d0, w->m - 1u, w->k, dt), t0);
+    w->tick = place(out, t0 + crossing(w->pl->d0, w->m - 1u, w->k, dt), t0, w->next);
     return true;
 }
 
@@ -647,8 +689,7 @@ int tooth_step_need(const struct tooth_engine *e, const int64_t *angle)
 static NOINLINE int step_general(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
                                  struct tooth_edge *edges, size_t capacity, uint32_t leave)
 {
-    int n = (leave & LEAVE_FAULT) == 0u ? run_direct(e, angle, tick, edges, capacity, leave)
-                                        : INDIRECT;
+    int n = run_direct(e, angle, tick, edges, capacity, leave);
     if (n == INDIRECT) {
         struct plan p;
         n = plan(e, angle, &p);
@@ -674,8 +715,7 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     }
     const bool both = e->cfg.channel_b;
     const struct tooth_output *out = e->out;
-    /* bit o: output o outside its window; LEAVE_FAR: one of them not within reach (and
-     * LEAVE_FAULT: not healthy) */
+    /* bit o: output o outside its window; LEAVE_FAR: one of them not within reach */
     uint32_t leave = 0u;
     for (uint32_t a = 0u; a < e->cfg.axles; a++, out += 2) {
         const int64_t x = angle[a];
