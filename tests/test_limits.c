@@ -14,6 +14,7 @@
  * seen in issue 30: 0.15 s). Then the step limit itself, against the integrator: the plant
  * at 0.95 of config_step_limit stays bounded, at 1.1 of it the same configuration diverges,
  * for each suspension element that dominates in turn. */
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -195,6 +196,111 @@ static int plant_bounded(float h)
     return 1;
 }
 
+/* The step guard as floats compare (sim.h's definition, written out here): what
+ * sim_guard_of's integer comparisons must give for every state. */
+static const char *guard_ref(const struct sim *g, float v_cm_prev, float *v_cm)
+{
+    const struct plant_state *st = &g->state;
+    const struct plant_params *p = &g->consts.p;
+    float sum = st->v_body + st->vz_body + st->om_body + st->z_body + st->th_body;
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        sum += st->v_bogie[j] + st->vz_bogie[j] + st->om_bogie[j] + st->z_bogie[j] +
+               st->th_bogie[j] + st->dx_bogie[j];
+    }
+    for (int i = 0; i < PLANT_AXLES; i++) sum += st->v_ws[i] + st->w_ws[i] + st->dx_ws[i];
+    if (!(sum - sum == 0.0f)) return "finite";
+    float m = p->m_body * st->v_body + p->m_bogie * (st->v_bogie[0] + st->v_bogie[1]) +
+              p->m_ws * ((st->v_ws[0] + st->v_ws[1]) + (st->v_ws[2] + st->v_ws[3]));
+    *v_cm = m / g->consts.mass_total;
+    float dv = *v_cm - v_cm_prev;
+    if (dv > g->guard_dv || -dv > g->guard_dv) return "accel";
+    const float lo = -SIM_GUARD_V_NEG, hi = g->guard_v_max;
+    int ok = st->v_body >= lo && st->v_body <= hi;
+    for (int j = 0; j < PLANT_BOGIES; j++) ok &= st->v_bogie[j] >= lo && st->v_bogie[j] <= hi;
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        float rim = st->out[i].v_wheel;
+        ok &= st->v_ws[i] >= lo && st->v_ws[i] <= hi && rim >= -SIM_GUARD_RIM_NEG && rim <= hi;
+    }
+    return ok ? NULL : "range";
+}
+
+/* The guard's verdict in guard_ref's words (its texts: sim.c). */
+static const char *guard_word(const char *why)
+{
+    if (why == NULL) return NULL;
+    if (strstr(why, "not finite")) return "finite";
+    if (strstr(why, "acceleration")) return "accel";
+    if (strstr(why, "speed below")) return "range";
+    return "?";
+}
+
+/* sim_guard_of against guard_ref on the state of a running car with one speed set to each
+ * value at and next to the bounds (and 0, -0, subnormals, the largest floats, inf, NaN of
+ * either sign), and with the centre of mass's change at and next to its bound: the same
+ * verdict and the same centre-of-mass speed, bit for bit. Returns the cases that differed. */
+static int guard_cases(void)
+{
+    const float hi = s.guard_v_max, lo = -SIM_GUARD_V_NEG, rim = -SIM_GUARD_RIM_NEG;
+    const float probe[] = {lo, nextafterf(lo, -INFINITY), nextafterf(lo, 0.0f), hi,
+                           nextafterf(hi, INFINITY), nextafterf(hi, 0.0f), rim,
+                           nextafterf(rim, -INFINITY), nextafterf(rim, 0.0f), 0.0f, -0.0f,
+                           1e-45f, -1e-45f, 1.0f, -1.0f, FLT_MAX, -FLT_MAX, INFINITY,
+                           -INFINITY, NAN, -NAN, 2.0f * hi, -hi};
+    const struct plant_state keep = s.state;
+    int bad = 0, n = 0;
+    /* each range-tested speed in turn: v_body, v_bogie[2], v_ws[4], the rims out[4] */
+    for (int f = 0; f < 11; f++) {
+        for (size_t k = 0; k < sizeof probe / sizeof probe[0]; k++) {
+            s.state = keep;
+            struct plant_state *st = &s.state;
+            float *x = f == 0 ? &st->v_body : f < 3 ? &st->v_bogie[f - 1]
+                     : f < 7 ? &st->v_ws[f - 3] : &st->out[f - 7].v_wheel;
+            *x = probe[k];
+            float cm_ref = -1.0f, cm = -1.0f, cm0 = 0.0f;
+            (void)guard_ref(&s, 0.0f, &cm0); /* the probed state's own speed: no accel */
+            const char *want = guard_ref(&s, cm0, &cm_ref);
+            const char *got = guard_word(sim_guard_of(&s, cm0, &cm));
+            n++;
+            if (want != got || (want == NULL && memcmp(&cm, &cm_ref, sizeof cm) != 0)) {
+                printf("guard: speed %d = %a: %s, the floats' guard %s\n", f, (double)probe[k],
+                       got ? got : "ok", want ? want : "ok");
+                bad++;
+            }
+        }
+    }
+    /* the speed before the step at and next to cm0 -+ guard_dv (3 floats either side: the
+     * change as the guard computes it crosses its bound), and 10 bounds away */
+    s.state = keep;
+    float cm0 = 0.0f;
+    (void)guard_ref(&s, 0.0f, &cm0);
+    const float d = s.guard_dv;
+    for (int side = 0; side < 2; side++) {
+        const float base = side ? cm0 + d : cm0 - d;
+        float prevs[9];
+        prevs[0] = base;
+        for (int u = 1; u <= 3; u++) {
+            prevs[u] = nextafterf(prevs[u - 1], INFINITY);
+            prevs[3 + u] = nextafterf(u == 1 ? base : prevs[3 + u - 1], -INFINITY);
+        }
+        prevs[7] = side ? cm0 + 10.0f * d : cm0 - 10.0f * d;
+        prevs[8] = cm0;
+        for (int k = 0; k < 9; k++) {
+            float cm_ref = 0.0f, cm = 0.0f;
+            const char *want = guard_ref(&s, prevs[k], &cm_ref);
+            const char *got = guard_word(sim_guard_of(&s, prevs[k], &cm));
+            n++;
+            if (want != got) {
+                printf("guard: change %a: %s, the floats' guard %s\n", (double)(cm0 - prevs[k]),
+                       got ? got : "ok", want ? want : "ok");
+                bad++;
+            }
+        }
+    }
+    s.state = keep;
+    printf("guard: %d cases as the floats' comparisons give, %d differ\n", n, bad);
+    return bad;
+}
+
 int main(void)
 {
     sim_init(&s);
@@ -289,6 +395,15 @@ int main(void)
                dominant[k][0], dominant[k][1], (double)lim, name, below, above);
         CHECK(name != NULL && strcmp(name, dominant[k][0]) == 0);
         CHECK(below && !above);
+    }
+    /* The step guard's integer comparisons against the floats' (guard_ref), on a car at
+     * speed with its wheels rolling. */
+    s.cfg = def;
+    {
+        const char *why = "";
+        CHECK(sim_start(&s, &why) == 0);
+        for (int i = 0; i < 100; i++) CHECK(sim_step(&s) == 0);
+        CHECK(guard_cases() == 0);
     }
     /* The step guard: a state outside physics ends the run as an error, never as a stop. */
     static const char *const pokes[] = {"NaN heave", "the car rolling backwards",

@@ -1,6 +1,7 @@
 #include "firmware/emu/sim.h"
 
 #include "hal/hal_time.h"
+#include "model/fmath.h"
 
 /* The rail's cells: 24 KB, once per program (sim.h). */
 static struct adh_track track_cells;
@@ -229,6 +230,18 @@ static float momentum_speed(const struct sim *s)
     return m / s->consts.mass_total;
 }
 
+/* lo <= x <= hi for lo < 0 < hi, from x's bits (lo_bits, hi_bits: the bounds' bits), in
+ * integer comparisons (a float comparison is VCMP, VMRS and a branch; these are CMP and a
+ * branch). Exact for every x: a float x >= lo (negative) when its bits as unsigned are at most
+ * lo's (the positive ones all are: their sign bit is clear; a negative float's magnitude grows
+ * with its bits), and x <= hi (positive) when its bits as signed are at most hi's (the negative
+ * ones all are). A NaN fails one of the two, as it fails the float comparisons: with its sign
+ * bit set it is above lo's bits, without it above hi's. */
+static inline int speed_in(uint32_t x_bits, uint32_t lo_bits, int32_t hi_bits)
+{
+    return x_bits <= lo_bits && (int32_t)x_bits <= hi_bits;
+}
+
 static const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
 {
     const struct plant_state *st = &s->state;
@@ -239,24 +252,31 @@ static const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
     }
     for (int i = 0; i < PLANT_AXLES; i++) sum += st->v_ws[i] + st->w_ws[i] + st->dx_ws[i];
     if (!(sum - sum == 0.0f)) return "the model's state is not finite (NaN or inf)";
-    const float lo = -SIM_GUARD_V_NEG, hi = s->guard_v_max;
     *v_cm = momentum_speed(s);
-    float dv = *v_cm - v_cm_prev;
-    if (dv > s->guard_dv || -dv > s->guard_dv) {
+    /* |dv| > guard_dv: dv > guard_dv or -dv > guard_dv (the state is finite here) */
+    if (fm_absf(*v_cm - v_cm_prev) > s->guard_dv) {
         return "the car's acceleration beyond 50 m/s^2 (5 g; the rail's friction brakes at most"
                " 1 g)";
     }
-    int ok = st->v_body >= lo && st->v_body <= hi;
-    for (int j = 0; j < PLANT_BOGIES; j++) ok &= st->v_bogie[j] >= lo && st->v_bogie[j] <= hi;
+    /* guard_v_max >= SIM_GUARD_V_NEG > 0 (train.v0 >= 0): speed_in's bounds */
+    const uint32_t lo = fm_float_to_bits(-SIM_GUARD_V_NEG), rim_lo = fm_float_to_bits(-SIM_GUARD_RIM_NEG);
+    const int32_t hi = (int32_t)fm_float_to_bits(s->guard_v_max);
+    int ok = speed_in(fm_float_to_bits(st->v_body), lo, hi);
+    for (int j = 0; j < PLANT_BOGIES; j++) ok = ok && speed_in(fm_float_to_bits(st->v_bogie[j]), lo, hi);
     for (int i = 0; i < PLANT_AXLES; i++) {
-        float rim = st->out[i].v_wheel;
-        ok &= st->v_ws[i] >= lo && st->v_ws[i] <= hi && rim >= -SIM_GUARD_RIM_NEG && rim <= hi;
+        ok = ok && speed_in(fm_float_to_bits(st->v_ws[i]), lo, hi) &&
+             speed_in(fm_float_to_bits(st->out[i].v_wheel), rim_lo, hi);
     }
     if (!ok) {
         return "a body speed below -0.3 m/s, a rim speed below -2 m/s, or either above 1.05"
                " train.v0 + 0.3 m/s";
     }
     return NULL;
+}
+
+const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm)
+{
+    return guard(s, v_cm_prev, v_cm);
 }
 
 int sim_step(struct sim *s)

@@ -3,6 +3,7 @@
 #ifndef WSP_FIRMWARE_STATS_H
 #define WSP_FIRMWARE_STATS_H
 
+#include "model/fmath.h"
 #include "model/plant.h"
 
 #define STATS_SLIDE_CREEP 0.05f  /* creepage above which a wheelset counts as sliding */
@@ -41,17 +42,24 @@ static inline void stats_update(struct run_stats *st, const struct plant_consts 
         st->stop_distance_m = plant_position_m(s);
     }
     const int lock_check = v_body > STATS_LOCK_MIN_V;
-    const float v_lock = STATS_LOCK_RATIO * v_body;
+    /* The comparisons on the floats' bits as signed integers (CMP, not VCMP and VMRS): for
+     * floats a, b, not NaN, with b >= +0, a > b exactly when bits(a) > bits(b) as signed
+     * (the negative floats are the negative integers). No NaN: the creep is the last state's
+     * slip over a speed of at least contact.v_reg, the state checked finite by the step
+     * guard, and max_creep starts at 0; v_wheel passed the guard's range test; v_lock > 0
+     * while lock_check. */
+    const int32_t slide_bits = (int32_t)fm_float_to_bits(STATS_SLIDE_CREEP);
+    const int32_t lock_bits = (int32_t)fm_float_to_bits(STATS_LOCK_RATIO * v_body);
     for (int i = 0; i < PLANT_AXLES; i++) {
-        const float cr = s->out[i].creep;
-        const float vw = s->out[i].v_wheel;
-        if (cr > st->max_creep[i]) {
-            st->max_creep[i] = cr;
+        const int32_t cr = (int32_t)fm_float_to_bits(s->out[i].creep);
+        const int32_t vw = (int32_t)fm_float_to_bits(s->out[i].v_wheel);
+        if (cr > (int32_t)fm_float_to_bits(st->max_creep[i])) {
+            st->max_creep[i] = fm_bits_to_float((uint32_t)cr);
         }
-        if (cr > STATS_SLIDE_CREEP) {
+        if (cr > slide_bits) {
             st->slide_steps[i]++;
         }
-        if (lock_check && vw < v_lock) {
+        if (lock_check && vw < lock_bits) {
             st->locked_steps[i]++;
         }
     }
