@@ -59,18 +59,20 @@ uint32_t hal_pulse_latency_ticks(void)
     return HAL_PULSE_LATENCY_STEPS * hal_step_period_ticks();
 }
 
-/* A level change on the pin's timeline at emission tick t. */
-static void change(vout_t *o, uint64_t t)
+/* A level change on the pin's timeline at emission tick t, to level (the pin's level
+ * flipped: the caller read it). */
+static void change_to(vout_t *o, uint64_t t, uint8_t level)
 {
     /* read first: the 64-bit stores could alias them and force reloads */
     const uint32_t edges = o->pin.edges, hist_n = o->hist_n;
-    const uint8_t level = o->pin.level;
     o->hist[edges % VPIN_RING] = t;
     o->hist_n = hist_n + (hist_n < VPIN_HIST ? 1u : 0u);
-    o->pin.level = level ^ 1u;
+    o->pin.level = level;
     o->pin.edges = edges + 1u;
     o->pin.last_tick = t;
 }
+
+static void change(vout_t *o, uint64_t t) { change_to(o, t, o->pin.level ^ 1u); }
 
 /* Called for every edge of every step: no set-up check (a ring is only used once
  * hal_vpin_attach() has set it up; before that the bus is a sink). The producer's own head is
@@ -102,7 +104,7 @@ bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
         r->head = head + 1u;
     }
     o->stats.pushed++;
-    change(o, emit);
+    change_to(o, emit, lv);
     return true;
 }
 
