@@ -78,9 +78,11 @@ void pins_in(struct sim *s, struct pins_counts *c)
 
 void pins_out(const struct sim *s, struct pins_counts *c)
 {
-    for (int k = 0; k < s->n_edges; k++) {
+    const int n = s->n_edges; /* read once: the push could alias it */
+    for (int k = 0; k < n; k++) {
         const struct tooth_edge *e = &s->edges[k];
-        if (!hal_pulse_push(pins_pulse_out(e->output), e->tick, e->level != 0u)) {
+        /* an edge's level is 0 or 1 (tooth.h): bit 0 is the bool, with no compare */
+        if (!hal_pulse_push(pins_pulse_out(e->output), e->tick, (e->level & 1u) != 0u)) {
             c->pulse_refused++;
         }
     }
