@@ -259,10 +259,13 @@ static const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
                " 1 g)";
     }
     /* guard_v_max >= SIM_GUARD_V_NEG > 0 (train.v0 >= 0): speed_in's bounds */
-    const uint32_t lo = fm_float_to_bits(-SIM_GUARD_V_NEG), rim_lo = fm_float_to_bits(-SIM_GUARD_RIM_NEG);
+    const uint32_t lo = fm_float_to_bits(-SIM_GUARD_V_NEG);
+    const uint32_t rim_lo = fm_float_to_bits(-SIM_GUARD_RIM_NEG);
     const int32_t hi = (int32_t)fm_float_to_bits(s->guard_v_max);
     int ok = speed_in(fm_float_to_bits(st->v_body), lo, hi);
-    for (int j = 0; j < PLANT_BOGIES; j++) ok = ok && speed_in(fm_float_to_bits(st->v_bogie[j]), lo, hi);
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        ok = ok && speed_in(fm_float_to_bits(st->v_bogie[j]), lo, hi);
+    }
     for (int i = 0; i < PLANT_AXLES; i++) {
         ok = ok && speed_in(fm_float_to_bits(st->v_ws[i]), lo, hi) &&
              speed_in(fm_float_to_bits(st->out[i].v_wheel), rim_lo, hi);
