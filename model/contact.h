@@ -103,46 +103,48 @@ struct contact_result {
 float contact_kalker_factor(const struct contact_params *p, float r0);
 
 /* Polach's law's constants for one parameter set, folded once per run
- * (contact_polach_fold): the step reads them instead of recomputing 1 - A and -B. */
+ * (contact_polach_fold): 2/pi into the friction's terms and 1/2 into the reduction factors,
+ * so the step multiplies by neither (contact_force_polach_k). */
 struct contact_polach_k {
-    float one_m_a; /* 1 - A */
-    float a_inf;   /* A */
+    float one_m_a; /* (2/pi) (1 - A) */
+    float a_inf;   /* (2/pi) A */
     float neg_b;   /* -B, s/m */
-    float ka, ks;  /* Polach's reduction factors */
+    float ka, ks;  /* Polach's reduction factors over 2: kA/2, kS/2 */
 };
 
 static inline struct contact_polach_k contact_polach_fold(const struct contact_params *p)
 {
+    const float TWO_PI_INV = 0.636619772f;
     struct contact_polach_k k;
-    k.one_m_a = 1.0f - p->a_inf;
-    k.a_inf = p->a_inf;
+    k.one_m_a = TWO_PI_INV * (1.0f - p->a_inf);
+    k.a_inf = TWO_PI_INV * p->a_inf;
     k.neg_b = -p->b_decay;
-    k.ka = p->ka;
-    k.ks = p->ks;
+    k.ka = 0.5f * p->ka;
+    k.ks = 0.5f * p->ks;
     return k;
 }
 
 /* Polach's law for n > 0 and mu > 0 (contact_force's second half), on folded constants.
- * With nm = N mu_w: eps = (pi/4) f s / nm (one division), the force (2/pi) nm (kA eps /
- * (1 + (kA eps)^2) + atan(kS eps)) and its derivative over the creepage, (2/pi) nm eps / s =
- * f / 2 times the bracket's derivative. e^(-B w) by fm_expf_neg and atan by fm_atanf_poly:
- * both within fm_expf's and fm_atanf's bounds (tests/test_fmath.c), not their bits (the
- * Kalker path calls neither). Inline with the functions it calls: per wheelset per step. */
+ * With nm = (2/pi) N mu_w (mu_w the falling friction): eps = (pi/4) f s / (N mu_w) =
+ * f s / (2 nm) (one division), the force nm (kA eps / (1 + (kA eps)^2) + atan(kS eps)) and
+ * its derivative over the creepage, f / 2 times the bracket's derivative over eps.
+ * e^(-B w) by fm_expf_neg and atan by fm_atanf_tab: both within fm_expf's and fm_atanf's
+ * bounds (tests/test_fmath.c), not their bits (the Kalker path calls neither). Inline with
+ * the functions it calls: per wheelset per step. */
 static inline struct contact_result contact_force_polach_k(const struct contact_polach_k *k,
                                                            float f_lin, float s, float w_slip,
                                                            float n, float mu)
 {
     struct contact_result r;
-    const float PI_4 = 0.785398163f, TWO_PI_INV = 0.636619772f;
     /* Polach: the friction coefficient falls with slip velocity. */
     float nm = n * (mu * (k->one_m_a * fm_expf_neg(k->neg_b * fm_absf(w_slip)) + k->a_inf));
-    float eps = PI_4 * f_lin * s / nm;
-    float ae = k->ka * eps;
-    float se = k->ks * eps;
+    float q = f_lin * s / nm; /* 2 eps */
+    float ae = k->ka * q;     /* kA eps */
+    float se = k->ks * q;     /* kS eps */
     float ae2 = ae * ae;
     float inv_den = 1.0f / (1.0f + ae2);
-    r.force = TWO_PI_INV * nm * (ae * inv_den + fm_atanf_poly(se));
-    float d = 0.5f * f_lin * (k->ka * (1.0f - ae2) * inv_den * inv_den + k->ks / (1.0f + se * se));
+    r.force = nm * (ae * inv_den + fm_atanf_tab(se));
+    float d = f_lin * (k->ka * (1.0f - ae2) * inv_den * inv_den + k->ks / (1.0f + se * se));
     r.dfds = d > 0.0f ? d : 0.0f; /* falling branch: keep the implicit part non-negative */
     return r;
 }

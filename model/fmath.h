@@ -111,68 +111,60 @@ static inline float fm_atanf(float x)
     return neg ? -r : r;
 }
 
-/* fm_expf_neg's range split (fm_expf's, written out there so that its code stays as it is):
- * x = n ln2 + r, |r| <= ln2/2 for n rounded, ln2 split in a high part with a short mantissa
- * so n * LN2_HI is exact and r keeps full precision; and 2^n p by building the exponent field
- * (n >= -151). */
-static inline float fm_exp_rest(float x, float fn)
-{
-    const float LN2_HI = 0.693145752f; /* 0x3f317200: 16 significant bits */
-    const float LN2_LO = 1.42860677e-6f;
-    return (x - fn * LN2_HI) - fn * LN2_LO;
-}
+/* Tables for fm_expf_neg and fm_atanf_tab (model/fmath.c; tests/test_fmath.c checks every
+ * entry against its closed form in double, rounded to float). */
+#define FM_EXP2_N 64 /* fm_exp2_tab[j] = 2^(j/64) */
+#define FM_ATAN_N 32 /* fm_atan_tab's nodes z_k = k/32, k = 0..32 */
+extern const float fm_exp2_tab[FM_EXP2_N];
+extern const float fm_atan_tab[2 * (FM_ATAN_N + 1)][4];
 
-static inline float fm_exp_scale(float p, int32_t n)
-{
-    if (n < -126) {
-        return p * fm_bits_to_float((uint32_t)(n + 126 + 127) << 23) * fm_bits_to_float(1u << 23);
-    }
-    return p * fm_bits_to_float((uint32_t)(n + 127) << 23);
-}
-
-/* e^x for x <= 0, the plant's decays (e^(-B |w|), e^(-tau W)); x > 0 is taken as 0 (1).
- * Relative error below 2e-7 for x in [-87, 0] (tests/test_fmath.c: every 64th float), 0
- * below, e^0 = 1 exactly. 47 instructions on the M4F against fm_expf's 58 (QEMU -icount,
- * x < 0): no overflow test, and p(r) = 1 + r q(r) with q of degree 4 fitted to (e^r - 1)/r
- * for this project (Remez exchange on |r| <= 0.3466, weighted by the relative error of p:
- * 9.2e-8 before rounding) in place of fm_expf's degree-7 Taylor series. Not bit-identical
- * to fm_expf: a drop-in for new terms, or where a changed last bit is accepted. */
+/* e^x for x <= 0, the plant's decays (e^(-B |w|), e^(-tau W_f), the cells' e^(-E/E0)); x > 0
+ * is taken as 0 (1), x < -87 gives 0 (NaN: 1 or 0 by its sign bit). Relative error below
+ * 2e-7 over [-87, 0] (tests/test_fmath.c: every 64th float), e^0 = 1 exactly.
+ * x = (n/64) ln2 + r with n = round(64 x / ln2) (by the 1.5 * 2^23 shifter: n ends up in the
+ * low mantissa bits of t), |r| <= ln2/128; e^x = 2^(n >> 6) 2^((n & 63)/64) e^r, the first
+ * two by adding n >> 6 to the exponent field of the table's 2^(j/64) (a normal float for x
+ * >= -87: n >= -8033, n >> 6 >= -126), e^r = 1 + q with q = r + r^2/2 (truncation |r|^3/6 <
+ * 2.7e-8). Bound: table entry 6e-8 + truncation 2.7e-8 + the final add's rounding 6e-8.
+ * ln(2)/64 split in a high part of 11 significant bits (n * EXP_C_HI exact for |n| < 2^13)
+ * and the rest, so r keeps full precision. */
 static inline float fm_expf_neg(float x)
 {
-    const float LOG2E = 1.44269504f;
-    if (x < -87.0f) {
-        return 0.0f;
+    const float K = 92.3324826f;         /* 64 / ln2 */
+    const float SHIFT = 12582912.0f;     /* 1.5 * 2^23 */
+    const float EXP_C_HI = 1.082611084e-02f; /* 0x3c316000: ln2/64 to 11 significant bits */
+    const float EXP_C_LO = 4.313856607e-06f; /* ln2/64 - EXP_C_HI */
+    uint32_t u = fm_float_to_bits(x);
+    if (u - 0x80000000u > 0x42ae0000u) { /* outside [-87, -0]: 0x42ae0000 is 87's bits */
+        return u < 0x80000000u ? 1.0f : 0.0f;
     }
-    x = x < 0.0f ? x : 0.0f;
-    int32_t n = (int32_t)(x * LOG2E - 0.5f); /* to nearest: the argument is <= -0.5 */
-    float fn = (float)n;
-    float r = fm_exp_rest(x, fn);
-    float p = 1.0f + r * (9.999997071e-01f + r * (4.999914927e-01f + r * (1.666763649e-01f +
-              r * (4.189796439e-02f + r * 8.290308237e-03f))));
-    return fm_exp_scale(p, n);
+    float t = x * K + SHIFT;
+    float fn = t - SHIFT;
+    uint32_t tb = fm_float_to_bits(t);
+    float r = (x - fn * EXP_C_HI) - fn * EXP_C_LO;
+    float s = fm_bits_to_float(fm_float_to_bits(fm_exp2_tab[tb & 63u]) + ((tb >> 6) << 23));
+    float q = r + r * r * 0.5f;
+    return s + s * q;
 }
 
 /* atan(x) in radians for every finite x, for Polach's law (not fm_atanf's bits: the Kalker
- * path never calls either). One range split, z = min(|x|, 1/|x|) (one division, taken only
- * for |x| > 1; atan(x) = pi/2 - atan(1/x) there), then z p(z^2) with p of degree 7 fitted to
- * atan(z)/z for this project (Remez exchange on [0, 1], absolute error 3.7e-8 before
- * rounding) in place of fm_atanf's second reduction and its Taylor series. Absolute error
- * below fm_atanf's 2e-7 (1.73e-7 over every 64th float of either sign: tests/test_fmath.c).
- * 39 instructions a call on the M4F in the plant against fm_atanf's 47 (make bench-profile,
- * fw_plant_self_*, QEMU -icount): one VDIV at most, none for |x| <= 1, where fm_atanf has up
- * to two (on silicon a VDIV takes 14 cycles, under QEMU -icount it counts as one). */
-static inline float fm_atanf_poly(float x)
+ * path never calls either). z = min(|x|, 1/|x|) (one division, for |x| > 1 only: atan(x) =
+ * pi/2 - atan(1/x) there), then the cubic Taylor polynomial of atan (or of pi/2 - atan) at
+ * the nearest node z_k = k/32, in d = z - z_k, |d| <= 1/64 (fm_atan_tab: row k for |x| <= 1,
+ * row 33 + k for |x| > 1). Truncation below 0.195 |d|^4 = 1.2e-8 (the quartic coefficient
+ * z(1 - z^2)/(1 + z^2)^4 is below 0.195 on [0, 1]); with the rows' and the final add's
+ * rounding, absolute error below fm_atanf's 2e-7 (tests/test_fmath.c: every 64th float of
+ * either sign). Exactly odd, atan(0) = 0. */
+static inline float fm_atanf_tab(float x)
 {
-    const float PI_2 = 1.57079633f;
     float a = fm_absf(x);
-    int invert = a > 1.0f;
-    float z = invert ? 1.0f / a : a;
-    float z2 = z * z;
-    float r = z * (9.999993443e-01f + z2 * (-3.332985938e-01f + z2 * (1.994656622e-01f +
-              z2 * (-1.390863061e-01f + z2 * (9.642200172e-02f + z2 * (-5.591236800e-02f +
-              z2 * (2.186298743e-02f + z2 * -4.054575693e-03f)))))));
-    r = invert ? PI_2 - r : r;
-    return x < 0.0f ? -r : r;
+    int32_t inv = a > 1.0f;
+    float z = inv ? 1.0f / a : a;
+    int32_t k = (int32_t)(z * (float)FM_ATAN_N + 0.5f); /* z >= 0: truncation is floor */
+    const float *c = fm_atan_tab[k] + (inv ? 4 * (FM_ATAN_N + 1) : 0);
+    float d = z - (float)k * (1.0f / (float)FM_ATAN_N);
+    float r = c[0] + d * (c[1] + d * (c[2] + d * c[3]));
+    return (int32_t)fm_float_to_bits(x) < 0 ? -r : r; /* the sign bit: one integer test */
 }
 
 #endif

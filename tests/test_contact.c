@@ -52,6 +52,43 @@ static double mu_avail_error(struct contact_params *p, const char *name)
     return worst;
 }
 
+/* contact_force_polach against Polach's law written out in double with libm's exp and atan,
+ * over creepages of either sign (1e-6 .. 1), slip speeds 0 .. 100 m/s, loads and friction
+ * coefficients: the largest force error over (2/pi) N mu (the law's scale) and the largest
+ * error of the slope over f (kA + kS)/2 (its small-creep value). */
+static void polach_vs_double(const struct contact_params *p, float f_lin, double *err_f,
+                             double *err_d)
+{
+    const float loads[] = {20000.0f, 48000.0f, 80000.0f};
+    const float mus[] = {0.02f, 0.06f, 0.3f, 0.55f};
+    const float slips[] = {0.0f, 0.01f, 0.3f, 3.0f, 30.0f, 100.0f};
+    const double PI = 4.0 * atan(1.0);
+    *err_f = *err_d = 0.0;
+    for (unsigned a = 0; a < sizeof loads / sizeof loads[0]; a++) {
+        for (unsigned b = 0; b < sizeof mus / sizeof mus[0]; b++) {
+            for (unsigned c = 0; c < sizeof slips / sizeof slips[0]; c++) {
+                for (int i = 0; i <= 600; i++) {
+                    const float s = (i % 2 ? -1.0f : 1.0f) * (float)pow(10.0, -6.0 + i / 100.0);
+                    const float n = loads[a], mu = mus[b], w = slips[c];
+                    const double mw = mu * ((1.0 - p->a_inf) * exp(-(double)p->b_decay * w) +
+                                            p->a_inf);
+                    const double eps = PI / 4.0 * f_lin * s / (n * mw);
+                    const double ae = p->ka * eps, se = p->ks * eps;
+                    const double f = 2.0 / PI * n * mw * (ae / (1.0 + ae * ae) + atan(se));
+                    double d = 0.5 * f_lin * (p->ka * (1.0 - ae * ae) / ((1.0 + ae * ae) *
+                               (1.0 + ae * ae)) + p->ks / (1.0 + se * se));
+                    d = d > 0.0 ? d : 0.0;
+                    struct contact_result r = contact_force_polach(p, f_lin, s, w, n, mu);
+                    double ef = fabs(r.force - f) / (2.0 / PI * n * mu);
+                    double ed = fabs(r.dfds - d) / (0.5 * f_lin * (p->ka + p->ks));
+                    *err_f = ef > *err_f ? ef : *err_f;
+                    *err_d = ed > *err_d ? ed : *err_d;
+                }
+            }
+        }
+    }
+}
+
 int main(void)
 {
     struct contact_params p = {CONTACT_KALKER, 2.1e11f, 0.3f, 4.3f, 0.1f, 1.0f, 0.4f, 0.4f, 0.6f, 0, 0.0f, 1.0f, 1.0f, 0.3f};
@@ -105,6 +142,18 @@ int main(void)
     contact_polach_wet(&p);
     r = contact_force(&p, k, 1e-6f, 0.0f, n, mu);
     CHECK_NEAR(r.dfds, f_ref * 0.2, f_ref * 1e-4);
+
+    /* Polach's law in float against the same law in double, both sets: force within 1e-6 of
+     * (2/pi) N mu (fm_expf_neg 2e-7 relative, fm_atanf_tab 2e-7 absolute, a few roundings),
+     * slope within 1e-6 of its small-creep value. */
+    for (int set = 0; set < 2; set++) {
+        double ef, ed;
+        if (set == 0) contact_polach_dry(&p); else contact_polach_wet(&p);
+        polach_vs_double(&p, k, &ef, &ed);
+        printf("polach %s against double: force %.2e of 2/pi N mu, slope %.2e of f (kA+kS)/2\n",
+               set == 0 ? "dry" : "wet", ef, ed);
+        CHECK(ef < 1e-6 && ed < 1e-6);
+    }
 
     /* Available adhesion. Kalker: the saturation, mu; no load or friction: 0. */
     static struct contact_peak peak;

@@ -38,7 +38,7 @@ static double sweep_expf_neg(void)
     return max;
 }
 
-/* fm_atanf_poly's largest absolute error over every STRIDE-th positive finite float (from the
+/* fm_atanf_tab's largest absolute error over every STRIDE-th positive finite float (from the
  * smallest denormal to FLT_MAX) and, by its symmetry checked on the way, their negatives. */
 static double sweep_atanf_poly(int *odd)
 {
@@ -47,14 +47,36 @@ static double sweep_atanf_poly(int *odd)
     *odd = 1;
     for (uint32_t u = lo;; u = hi - u < STRIDE ? hi : u + STRIDE) {
         const float x = bits_float(u);
-        const double err = fabs((double)fm_atanf_poly(x) - atan((double)x));
+        const double err = fabs((double)fm_atanf_tab(x) - atan((double)x));
         max = err > max ? err : max;
-        *odd = *odd && fm_atanf_poly(-x) == -fm_atanf_poly(x);
+        *odd = *odd && fm_atanf_tab(-x) == -fm_atanf_tab(x);
         if (u == hi) {
             break;
         }
     }
     return max;
+}
+
+/* Entries of fm_exp2_tab and fm_atan_tab that differ from their closed forms in double,
+ * rounded to float (bit for bit). */
+static int table_mismatches(void)
+{
+    int bad = 0;
+    for (int j = 0; j < FM_EXP2_N; j++) {
+        bad += fm_exp2_tab[j] != (float)exp2((double)j / FM_EXP2_N);
+    }
+    for (int inv = 0; inv < 2; inv++) {
+        for (int k = 0; k <= FM_ATAN_N; k++) {
+            const double z = (double)k / FM_ATAN_N, w = 1.0 + z * z;
+            const double sg = inv ? -1.0 : 1.0;
+            const double c[4] = {inv ? 2.0 * atan(1.0) - atan(z) : atan(z), sg / w, sg * -z / (w * w),
+                                 sg * (3.0 * z * z - 1.0) / (3.0 * w * w * w)};
+            for (int i = 0; i < 4; i++) {
+                bad += fm_atan_tab[inv * (FM_ATAN_N + 1) + k][i] != (float)c[i];
+            }
+        }
+    }
+    return bad;
 }
 
 int main(void)
@@ -122,16 +144,22 @@ int main(void)
     CHECK(max_exp_neg < 2e-7);
     CHECK(fm_expf_neg(0.0f) == 1.0f && fm_expf_neg(-0.0f) == 1.0f);
     CHECK(fm_expf_neg(-100.0f) == 0.0f && fm_expf_neg(-INFINITY) == 0.0f);
-    CHECK(fm_expf_neg(0.5f) == 1.0f); /* outside its domain: taken as 0 */
-    /* fm_atanf_poly over every STRIDE-th finite float of either sign, its exact points. */
+    CHECK(fm_expf_neg(0.5f) == 1.0f && fm_expf_neg(INFINITY) == 1.0f); /* taken as 0 */
+    CHECK(fm_expf_neg(-87.0f) > 1.17549435e-38f); /* the low end: a normal float */
+    CHECK(fm_expf_neg(nextafterf(-87.0f, -INFINITY)) == 0.0f);
+    /* Every table entry against its closed form in double. */
+    const int bad = table_mismatches();
+    printf("table entries off their closed forms: %d\n", bad);
+    CHECK(bad == 0);
+    /* fm_atanf_tab over every STRIDE-th finite float of either sign, its exact points. */
     int odd = 0;
     const double max_atan_poly = sweep_atanf_poly(&odd);
-    printf("fm_atanf_poly max abs err %.3g (every %u-th positive float, and its negative)\n",
+    printf("fm_atanf_tab max abs err %.3g (every %u-th positive float, and its negative)\n",
            max_atan_poly, (unsigned)STRIDE);
     CHECK(max_atan_poly < 2e-7);
     CHECK(odd);
-    CHECK(fm_atanf_poly(0.0f) == 0.0f);
-    CHECK_NEAR(fm_atanf_poly(1.0f), 0.78539816339744831, 2e-7);
-    CHECK_NEAR(fm_atanf_poly(-3.4e38f), -1.5707963267948966, 2e-7);
+    CHECK(fm_atanf_tab(0.0f) == 0.0f);
+    CHECK_NEAR(fm_atanf_tab(1.0f), 0.78539816339744831, 2e-7);
+    CHECK_NEAR(fm_atanf_tab(-3.4e38f), -1.5707963267948966, 2e-7);
     return check_report("test_fmath");
 }
