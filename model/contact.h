@@ -143,9 +143,10 @@ static inline struct contact_result contact_force_polach_k(const struct contact_
     float se = k->ks * q;     /* kS eps */
     float ae2 = ae * ae;
     float inv_den = 1.0f / (1.0f + ae2);
-    r.force = nm * (ae * inv_den + fm_atanf_tab(se));
+    /* the slope first: fewer values live across atan */
     float d = f_lin * (k->ka * (1.0f - ae2) * inv_den * inv_den + k->ks / (1.0f + se * se));
     r.dfds = d > 0.0f ? d : 0.0f; /* falling branch: keep the implicit part non-negative */
+    r.force = nm * (ae * inv_den + fm_atanf_tab(se));
     return r;
 }
 

@@ -161,7 +161,7 @@ static inline float fm_atanf_tab(float x)
     int32_t inv = a > 1.0f;
     float z = inv ? 1.0f / a : a;
     int32_t k = (int32_t)(z * (float)FM_ATAN_N + 0.5f); /* z >= 0: truncation is floor */
-    const float *c = fm_atan_tab[k] + (inv ? 4 * (FM_ATAN_N + 1) : 0);
+    const float *c = (inv ? fm_atan_tab[FM_ATAN_N + 1] : fm_atan_tab[0]) + 4 * k;
     float d = z - (float)k * (1.0f / (float)FM_ATAN_N);
     float r = c[0] + d * (c[1] + d * (c[2] + d * c[3]));
     return (int32_t)fm_float_to_bits(x) < 0 ? -r : r; /* the sign bit: one integer test */

@@ -40,7 +40,7 @@ static double sweep_expf_neg(void)
 
 /* fm_atanf_tab's largest absolute error over every STRIDE-th positive finite float (from the
  * smallest denormal to FLT_MAX) and, by its symmetry checked on the way, their negatives. */
-static double sweep_atanf_poly(int *odd)
+static double sweep_atanf_tab(int *odd)
 {
     const uint32_t lo = 1u, hi = 0x7f7fffffu;
     double max = 0.0;
@@ -153,10 +153,10 @@ int main(void)
     CHECK(bad == 0);
     /* fm_atanf_tab over every STRIDE-th finite float of either sign, its exact points. */
     int odd = 0;
-    const double max_atan_poly = sweep_atanf_poly(&odd);
+    const double max_atan_tab = sweep_atanf_tab(&odd);
     printf("fm_atanf_tab max abs err %.3g (every %u-th positive float, and its negative)\n",
-           max_atan_poly, (unsigned)STRIDE);
-    CHECK(max_atan_poly < 2e-7);
+           max_atan_tab, (unsigned)STRIDE);
+    CHECK(max_atan_tab < 2e-7);
     CHECK(odd);
     CHECK(fm_atanf_tab(0.0f) == 0.0f);
     CHECK_NEAR(fm_atanf_tab(1.0f), 0.78539816339744831, 2e-7);
