@@ -134,9 +134,11 @@ static inline float fm_expf_neg(float x)
     const float SHIFT = 12582912.0f;     /* 1.5 * 2^23 */
     const float EXP_C_HI = 1.082611084e-02f; /* 0x3c316000: ln2/64 to 11 significant bits */
     const float EXP_C_LO = 4.313856607e-06f; /* ln2/64 - EXP_C_HI */
-    uint32_t u = fm_float_to_bits(x);
-    if (u - 0x80000000u > 0x42ae0000u) { /* outside [-87, -0]: 0x42ae0000 is 87's bits */
-        return u < 0x80000000u ? 1.0f : 0.0f;
+    /* [-87, -0] is the bits [0x80000000, 0xc2ae0000] (-87's), as signed integers the ones up
+     * to 0xc2ae0000: one compare; above it x < -87 (or -inf, -NaN), or a clear sign bit. */
+    const int32_t u = (int32_t)fm_float_to_bits(x);
+    if (u > (int32_t)0xc2ae0000u) {
+        return u >= 0 ? 1.0f : 0.0f;
     }
     float t = x * K + SHIFT;
     float fn = t - SHIFT;
@@ -160,7 +162,8 @@ static inline float fm_atanf_tab(float x)
     float a = fm_absf(x);
     int32_t inv = a > 1.0f;
     float z = inv ? 1.0f / a : a;
-    int32_t k = (int32_t)(z * (float)FM_ATAN_N + 0.5f); /* z >= 0: truncation is floor */
+    /* the nearest node: (z + 1/64) 32 truncated (z >= 0), one fixed-point conversion */
+    int32_t k = (int32_t)((z + 0.5f / (float)FM_ATAN_N) * (float)FM_ATAN_N);
     const float *c = (inv ? fm_atan_tab[FM_ATAN_N + 1] : fm_atan_tab[0]) + 4 * k;
     float d = z - (float)k * (1.0f / (float)FM_ATAN_N);
     float r = c[0] + d * (c[1] + d * (c[2] + d * c[3]));
