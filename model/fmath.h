@@ -114,9 +114,9 @@ static inline float fm_atanf(float x)
 /* Tables for fm_expf_neg and fm_atanf_tab (model/fmath.c; tests/test_fmath.c checks every
  * entry against its closed form in double, rounded to float). */
 #define FM_EXP2_N 64 /* fm_exp2_tab[j] = 2^(j/64) */
-#define FM_ATAN_N 32 /* fm_atan_tab's nodes z_k = k/32, k = 0..32 */
+#define FM_ATAN_N 128 /* fm_atan_tab's nodes z_k = k/128, k = 0..128 */
 extern const float fm_exp2_tab[FM_EXP2_N];
-extern const float fm_atan_tab[2 * (FM_ATAN_N + 1)][4];
+extern const float fm_atan_tab[2 * (FM_ATAN_N + 1)][3];
 
 /* e^x for x <= 0, the plant's decays (e^(-B |w|), e^(-tau W_f), the cells' e^(-E/E0)); x > 0
  * is taken as 0 (1), x < -87 gives 0 (NaN: 1 or 0 by its sign bit). Relative error below
@@ -151,22 +151,23 @@ static inline float fm_expf_neg(float x)
 
 /* atan(x) in radians for every finite x, for Polach's law (not fm_atanf's bits: the Kalker
  * path never calls either). z = min(|x|, 1/|x|) (one division, for |x| > 1 only: atan(x) =
- * pi/2 - atan(1/x) there), then the cubic Taylor polynomial of atan (or of pi/2 - atan) at
- * the nearest node z_k = k/32, in d = z - z_k, |d| <= 1/64 (fm_atan_tab: row k for |x| <= 1,
- * row 33 + k for |x| > 1). Truncation below 0.195 |d|^4 = 1.2e-8 (the quartic coefficient
- * z(1 - z^2)/(1 + z^2)^4 is below 0.195 on [0, 1]); with the rows' and the final add's
- * rounding, absolute error below fm_atanf's 2e-7 (tests/test_fmath.c: every 64th float of
- * either sign). Exactly odd, atan(0) = 0. */
+ * pi/2 - atan(1/x) there), then the quadratic Taylor polynomial of atan (or of pi/2 - atan)
+ * at the nearest node z_k = k/128, in d = z - z_k, |d| <= 1/256 (fm_atan_tab: row k for
+ * |x| <= 1, row 129 + k for |x| > 1). Truncation below |d|^3 / 3 = 2e-8 (the cubic
+ * coefficient (3 z^2 - 1)/(3 (1 + z^2)^3) is at most 1/3 in size on [0, 1]); with the rows'
+ * rounding (3e-8, 6e-8 for values above 1) and the final add's (the same), absolute error
+ * below fm_atanf's 2e-7 (tests/test_fmath.c: every 64th float of either sign). Exactly odd,
+ * atan(0) = 0, relative precision kept near 0 (row 0 is {0, 1, 0}). */
 static inline float fm_atanf_tab(float x)
 {
     float a = fm_absf(x);
     int32_t inv = a > 1.0f;
     float z = inv ? 1.0f / a : a;
-    /* the nearest node: (z + 1/64) 32 truncated (z >= 0), one fixed-point conversion */
+    /* the nearest node: (z + 1/256) 128 truncated (z >= 0), one fixed-point conversion */
     int32_t k = (int32_t)((z + 0.5f / (float)FM_ATAN_N) * (float)FM_ATAN_N);
-    const float *c = (inv ? fm_atan_tab[FM_ATAN_N + 1] : fm_atan_tab[0]) + 4 * k;
+    const float *c = (inv ? fm_atan_tab[FM_ATAN_N + 1] : fm_atan_tab[0]) + 3 * k;
     float d = z - (float)k * (1.0f / (float)FM_ATAN_N);
-    float r = c[0] + d * (c[1] + d * (c[2] + d * c[3]));
+    float r = c[0] + d * (c[1] + d * c[2]);
     return (int32_t)fm_float_to_bits(x) < 0 ? -r : r; /* the sign bit: one integer test */
 }
 

@@ -69,9 +69,9 @@ static int table_mismatches(void)
         for (int k = 0; k <= FM_ATAN_N; k++) {
             const double z = (double)k / FM_ATAN_N, w = 1.0 + z * z;
             const double sg = inv ? -1.0 : 1.0;
-            const double c[4] = {inv ? 2.0 * atan(1.0) - atan(z) : atan(z), sg / w, sg * -z / (w * w),
-                                 sg * (3.0 * z * z - 1.0) / (3.0 * w * w * w)};
-            for (int i = 0; i < 4; i++) {
+            const double c[3] = {inv ? 2.0 * atan(1.0) - atan(z) : atan(z), sg / w,
+                                 sg * -z / (w * w)};
+            for (int i = 0; i < 3; i++) {
                 bad += fm_atan_tab[inv * (FM_ATAN_N + 1) + k][i] != (float)c[i];
             }
         }
