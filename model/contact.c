@@ -1,5 +1,7 @@
 #include "model/contact.h"
 
+#include <math.h>
+
 #include "model/fmath.h"
 
 void contact_polach_dry(struct contact_params *p)
@@ -84,7 +86,7 @@ void contact_peak_prepare(const struct contact_params *p, struct contact_peak *t
         return;
     }
     const float PI = 3.14159265f;
-    t->c_num = p->b_decay > 0.0f ? PI / (4.0f * p->b_decay) : 0.0f;
+    t->c_num = p->b_decay > 0.0f ? PI / (4.0f * p->b_decay) : INFINITY;
     for (int k = 0; k < CONTACT_PEAK_N; k++) {
         float c = fm_bits_to_float((uint32_t)((127 + CONTACT_PEAK_E_MIN) * 8 + k) << 20);
         t->phi[k] = contact_peak_phi(p, c);

@@ -55,7 +55,7 @@ struct contact_params {
 
 struct contact_peak {
     float phi[CONTACT_PEAK_N]; /* Phi at the nodes; all 1 for the Kalker law (peak mu N) */
-    float c_num;               /* pi / (4 B): c = c_num f / (N mu0 D); 0 when B = 0 */
+    float c_num;               /* pi / (4 B): c = c_num f / (N mu0 D); +inf when B = 0 */
 };
 
 /* The table for p (Kalker: Phi = 1). About 30 000 evaluations of Polach's law: once per run. */
@@ -80,7 +80,7 @@ static inline float contact_mu_avail(const struct contact_params *p, const struc
     float c = t->c_num * f_lin / (n * d * mu);
     uint32_t bits = fm_float_to_bits(c);
     int32_t k = ((int32_t)(bits >> 20) & 0x7FF) - (127 + CONTACT_PEAK_E_MIN) * 8;
-    if (k >= last || !(t->c_num > 0.0f)) {
+    if (k >= last) { /* also c = inf or NaN: B = 0 (c_num = +inf) */
         return mu * t->phi[last];
     }
     if (k < 0) {

@@ -170,5 +170,13 @@ int main(void)
     CHECK(mu_avail_error(&p, "polach dry") < 2e-3);
     contact_polach_wet(&p);
     CHECK(mu_avail_error(&p, "polach wet") < 2e-3);
+    /* No falling friction (B = 0) is c = inf: the table's last node, at any load and speed
+     * (the curve's supremum over all creepages, not only up to 1). */
+    p.b_decay = 0.0f;
+    contact_peak_prepare(&p, &peak);
+    CHECK(contact_mu_avail(&p, &peak, k, n, 30.0f, mu) == mu * peak.phi[CONTACT_PEAK_N - 1]);
+    CHECK(contact_mu_avail(&p, &peak, k, 20000.0f, 0.1f, mu) == mu * peak.phi[CONTACT_PEAK_N - 1]);
+    CHECK(contact_mu_avail(&p, &peak, 0.0f, n, 30.0f, mu) == mu * peak.phi[CONTACT_PEAK_N - 1]);
+    CHECK(peak.phi[CONTACT_PEAK_N - 1] > 0.99f && peak.phi[CONTACT_PEAK_N - 1] <= 1.0f);
     return check_report("test_contact");
 }
