@@ -39,12 +39,11 @@ static inline float fm_clampf(float x, float lo, float hi) { return x < lo ? lo 
  * Inline: the plant calls it per wheelset per step, and the Newton step is a few operations. */
 static inline float fm_cbrtf_near(float x, float guess)
 {
-    if (!(x > 0.0f) || !(guess > 0.0f)) {
-        return fm_cbrtf(x);
-    }
     float g3 = guess * guess * guess;
     float diff = g3 - x;
-    if (fm_absf(diff) >= 6e-4f * x) {
+    /* One test for every case: x <= 0 (no |diff| is below 6e-4 x), guess <= 0 with x > 0
+     * (|diff| >= x), a NaN or an infinity on either side (the comparison is false). */
+    if (!(fm_absf(diff) < 6e-4f * x)) {
         return fm_cbrtf(x);
     }
     /* Relative error of the guess below 2e-4: Newton squares it (4e-8) plus rounding. */

@@ -120,6 +120,13 @@ int main(void)
     printf("fm_cbrtf_near max rel err %.3g\n", max_near);
     CHECK(max_near < 3e-7);
     CHECK(fm_cbrtf_near(8.0f, 0.0f) == fm_cbrtf(8.0f));
+    /* Guesses and arguments outside the window take fm_cbrtf: a negative, infinite or NaN
+     * guess, x <= 0 (0), x = NaN (0). */
+    CHECK(fm_cbrtf_near(8.0f, -2.0f) == fm_cbrtf(8.0f) && fm_cbrtf_near(8.0f, INFINITY) == fm_cbrtf(8.0f));
+    CHECK(fm_cbrtf_near(8.0f, NAN) == fm_cbrtf(8.0f) && fm_cbrtf_near(8.0f, 1e-30f) == fm_cbrtf(8.0f));
+    CHECK(fm_cbrtf_near(0.0f, 2.0f) == 0.0f && fm_cbrtf_near(-8.0f, -2.0f) == 0.0f);
+    CHECK(fm_cbrtf_near(NAN, 2.0f) == 0.0f && fm_cbrtf_near(0.0f, 0.0f) == 0.0f);
+    CHECK(fm_cbrtf_near(1e-44f, 2e-15f) == fm_cbrtf(1e-44f)); /* 6e-4 x underflows to 0 */
     printf("fm_expf max rel err %.3g, fm_atanf max abs err %.3g, fm_cbrtf max rel err %.3g\n",
            max_exp, max_atan, max_cbrt);
     CHECK(max_exp < 2e-7);
