@@ -162,9 +162,12 @@ static inline float fm_atanf_tab(float x)
     float a = fm_absf(x);
     int32_t inv = a > 1.0f;
     float z = inv ? 1.0f / a : a;
-    /* the nearest node: (z + 1/256) 128 truncated (z >= 0), one fixed-point conversion */
+    /* the nearest node: (z + 1/256) 128 truncated (z >= 0), one fixed-point conversion. A
+     * NaN converts to 0 (VCVT, AArch64) or INT32_MIN (x86), whose byte offset 12 k wraps to
+     * 0 in 32 bits: row 0 and a NaN result, never a row outside the table. */
     int32_t k = (int32_t)((z + 0.5f / (float)FM_ATAN_N) * (float)FM_ATAN_N);
-    const float *c = (inv ? fm_atan_tab[FM_ATAN_N + 1] : fm_atan_tab[0]) + 3 * k;
+    const char *row0 = (const char *)(inv ? fm_atan_tab[FM_ATAN_N + 1] : fm_atan_tab[0]);
+    const float *c = (const float *)(const void *)(row0 + (uint32_t)k * (uint32_t)sizeof fm_atan_tab[0]);
     float d = z - (float)k * (1.0f / (float)FM_ATAN_N);
     float r = c[0] + d * (c[1] + d * c[2]);
     return (int32_t)fm_float_to_bits(x) < 0 ? -r : r; /* the sign bit: one integer test */

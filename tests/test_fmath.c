@@ -166,6 +166,9 @@ int main(void)
     CHECK(max_atan_tab < 2e-7);
     CHECK(odd);
     CHECK(fm_atanf_tab(0.0f) == 0.0f);
+    volatile float nan_in = NAN; /* at run time, not folded by the compiler */
+    CHECK(isnan(fm_atanf_tab(nan_in)) && isnan(fm_atanf_tab(-nan_in))); /* no row outside: ASan */
+    CHECK_NEAR(fm_atanf_tab(INFINITY), 1.5707963267948966, 2e-7);
     CHECK_NEAR(fm_atanf_tab(1.0f), 0.78539816339744831, 2e-7);
     CHECK_NEAR(fm_atanf_tab(-3.4e38f), -1.5707963267948966, 2e-7);
     return check_report("test_fmath");
