@@ -38,23 +38,45 @@ static double sweep_expf_neg(void)
     return max;
 }
 
-/* fm_atanf_poly's largest absolute error over every STRIDE-th positive finite float (from the
+/* fm_atanf_tab's largest absolute error over every STRIDE-th positive finite float (from the
  * smallest denormal to FLT_MAX) and, by its symmetry checked on the way, their negatives. */
-static double sweep_atanf_poly(int *odd)
+static double sweep_atanf_tab(int *odd)
 {
     const uint32_t lo = 1u, hi = 0x7f7fffffu;
     double max = 0.0;
     *odd = 1;
     for (uint32_t u = lo;; u = hi - u < STRIDE ? hi : u + STRIDE) {
         const float x = bits_float(u);
-        const double err = fabs((double)fm_atanf_poly(x) - atan((double)x));
+        const double err = fabs((double)fm_atanf_tab(x) - atan((double)x));
         max = err > max ? err : max;
-        *odd = *odd && fm_atanf_poly(-x) == -fm_atanf_poly(x);
+        *odd = *odd && fm_atanf_tab(-x) == -fm_atanf_tab(x);
         if (u == hi) {
             break;
         }
     }
     return max;
+}
+
+/* Entries of fm_exp2_tab and fm_atan_tab that differ from their closed forms in double,
+ * rounded to float (bit for bit). */
+static int table_mismatches(void)
+{
+    int bad = 0;
+    for (int j = 0; j < FM_EXP2_N; j++) {
+        bad += fm_exp2_tab[j] != (float)exp2((double)j / FM_EXP2_N);
+    }
+    for (int inv = 0; inv < 2; inv++) {
+        for (int k = 0; k <= FM_ATAN_N; k++) {
+            const double z = (double)k / FM_ATAN_N, w = 1.0 + z * z;
+            const double sg = inv ? -1.0 : 1.0;
+            const double c[3] = {inv ? 2.0 * atan(1.0) - atan(z) : atan(z), sg / w,
+                                 sg * -z / (w * w)};
+            for (int i = 0; i < 3; i++) {
+                bad += fm_atan_tab[inv * (FM_ATAN_N + 1) + k][i] != (float)c[i];
+            }
+        }
+    }
+    return bad;
 }
 
 int main(void)
@@ -98,6 +120,13 @@ int main(void)
     printf("fm_cbrtf_near max rel err %.3g\n", max_near);
     CHECK(max_near < 3e-7);
     CHECK(fm_cbrtf_near(8.0f, 0.0f) == fm_cbrtf(8.0f));
+    /* Guesses and arguments outside the window take fm_cbrtf: a negative, infinite or NaN
+     * guess, x <= 0 (0), x = NaN (0). */
+    CHECK(fm_cbrtf_near(8.0f, -2.0f) == fm_cbrtf(8.0f) && fm_cbrtf_near(8.0f, INFINITY) == fm_cbrtf(8.0f));
+    CHECK(fm_cbrtf_near(8.0f, NAN) == fm_cbrtf(8.0f) && fm_cbrtf_near(8.0f, 1e-30f) == fm_cbrtf(8.0f));
+    CHECK(fm_cbrtf_near(0.0f, 2.0f) == 0.0f && fm_cbrtf_near(-8.0f, -2.0f) == 0.0f);
+    CHECK(fm_cbrtf_near(NAN, 2.0f) == 0.0f && fm_cbrtf_near(0.0f, 0.0f) == 0.0f);
+    CHECK(fm_cbrtf_near(1e-44f, 2e-15f) == fm_cbrtf(1e-44f)); /* 6e-4 x underflows to 0 */
     printf("fm_expf max rel err %.3g, fm_atanf max abs err %.3g, fm_cbrtf max rel err %.3g\n",
            max_exp, max_atan, max_cbrt);
     CHECK(max_exp < 2e-7);
@@ -122,16 +151,25 @@ int main(void)
     CHECK(max_exp_neg < 2e-7);
     CHECK(fm_expf_neg(0.0f) == 1.0f && fm_expf_neg(-0.0f) == 1.0f);
     CHECK(fm_expf_neg(-100.0f) == 0.0f && fm_expf_neg(-INFINITY) == 0.0f);
-    CHECK(fm_expf_neg(0.5f) == 1.0f); /* outside its domain: taken as 0 */
-    /* fm_atanf_poly over every STRIDE-th finite float of either sign, its exact points. */
+    CHECK(fm_expf_neg(0.5f) == 1.0f && fm_expf_neg(INFINITY) == 1.0f); /* taken as 0 */
+    CHECK(fm_expf_neg(-87.0f) > 1.17549435e-38f); /* the low end: a normal float */
+    CHECK(fm_expf_neg(nextafterf(-87.0f, -INFINITY)) == 0.0f);
+    /* Every table entry against its closed form in double. */
+    const int bad = table_mismatches();
+    printf("table entries off their closed forms: %d\n", bad);
+    CHECK(bad == 0);
+    /* fm_atanf_tab over every STRIDE-th finite float of either sign, its exact points. */
     int odd = 0;
-    const double max_atan_poly = sweep_atanf_poly(&odd);
-    printf("fm_atanf_poly max abs err %.3g (every %u-th positive float, and its negative)\n",
-           max_atan_poly, (unsigned)STRIDE);
-    CHECK(max_atan_poly < 2e-7);
+    const double max_atan_tab = sweep_atanf_tab(&odd);
+    printf("fm_atanf_tab max abs err %.3g (every %u-th positive float, and its negative)\n",
+           max_atan_tab, (unsigned)STRIDE);
+    CHECK(max_atan_tab < 2e-7);
     CHECK(odd);
-    CHECK(fm_atanf_poly(0.0f) == 0.0f);
-    CHECK_NEAR(fm_atanf_poly(1.0f), 0.78539816339744831, 2e-7);
-    CHECK_NEAR(fm_atanf_poly(-3.4e38f), -1.5707963267948966, 2e-7);
+    CHECK(fm_atanf_tab(0.0f) == 0.0f);
+    volatile float nan_in = NAN; /* at run time, not folded by the compiler */
+    CHECK(isnan(fm_atanf_tab(nan_in)) && isnan(fm_atanf_tab(-nan_in))); /* no row outside: ASan */
+    CHECK_NEAR(fm_atanf_tab(INFINITY), 1.5707963267948966, 2e-7);
+    CHECK_NEAR(fm_atanf_tab(1.0f), 0.78539816339744831, 2e-7);
+    CHECK_NEAR(fm_atanf_tab(-3.4e38f), -1.5707963267948966, 2e-7);
     return check_report("test_fmath");
 }
