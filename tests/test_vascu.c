@@ -308,6 +308,32 @@ int main(void)
         CHECK(e > -0.03 && e < 0.03);
     }
 
+    /* 2e. The mirror of 2c: a_learn learned low, the train then faster. The train brakes at
+     * 0.3 m/s^2 from 108 km/h until 1 s (a_learn learns 0.3), then at 1 m/s^2 while every axle
+     * slides (as ALL_SLIDE), so a_learn learns no more (05's 0.04 / 0.12 patches: a_learn kept
+     * its start value, the train 0.5 m/s^2 on average, 0.9 on the 0.12 patches). The slope
+     * between true points (a_meas) is newer than a_learn and is the bound's, higher or lower:
+     * from 4 s to 9 s the reference is never more than 3 % above the train. On a_learn alone
+     * (a_meas only where lower) the bound stays 0.575 m/s^2 and the reference runs above. */
+    run_init(&r, 30.0, 0.3, VASCU_REF);
+    r.t2 = 1.0;
+    r.a2 = 1.0;
+    {
+        double high = 0.0;
+        while (r.now < 9u * HZ) {
+            slice(&r, ALL_SLIDE);
+            const double t = secs(r.now), e = ((double)r.u.v_ref - train_v(&r, t)) / train_v(&r, t);
+            if (t >= 4.0 && e > high) high = e;
+        }
+        printf("every axle sliding, the train from 0.3 to 1 m/s^2 at 1 s: a_learn %.2f, a_meas "
+               "%.2f, bound %.2f m/s^2, v_ref at most %.1f %% above the train from 4 s, "
+               "%u re-measurements\n", (double)r.u.a_learn, (double)r.u.a_meas,
+               (double)r.u.a_bound, 100.0 * high, (unsigned)r.u.remeasures);
+        CHECK(r.u.a_learn < 0.5f);
+        CHECK(r.u.a_meas > 0.7f && r.u.a_bound > 1.0f);
+        CHECK(high < 0.03);
+    }
+
     /* 3. A slide that recovers: vent within 50 ms of its start, held once the wheel
      * re-accelerates (before it is back), re-applied (a first fill toward the pressure
      * memory, then pulse-and-pause stages) and back to fill; the other bogie's valve never

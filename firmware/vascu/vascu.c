@@ -276,7 +276,7 @@ static void reference(struct vascu *u)
     for (uint32_t i = 0; i < VASCU_AXLES; i++) {
         if (!u->failed[i] && u->v[i] > vmax) vmax = u->v[i];
     }
-    const float a_train = u->a_meas >= 0.0f && u->a_meas < u->a_learn ? u->a_meas : u->a_learn;
+    const float a_train = u->a_meas >= 0.0f ? u->a_meas : u->a_learn;
     u->a_bound = c->a_gain * a_train + c->a_margin;
     if (u->a_bound < c->a_ref_min) u->a_bound = c->a_ref_min;
     if (u->a_bound > c->a_ref_max) u->a_bound = c->a_ref_max;

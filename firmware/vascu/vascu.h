@@ -27,7 +27,8 @@
  *  4. Reference speed: the fastest calibrated plausible wheel, rising at most a_up, falling
  *     at most a_bound = clamp(a_gain a + a_margin, a_ref_min, a_ref_max), a = a_learn, the
  *     train's deceleration learned (filter a_learn_tau_s) while every wheel is near the
- *     reference and every valve fills, or a_meas where lower: the slope between true speed
+ *     reference and every valve fills, or a_meas while there is one (newer, higher or
+ *     lower): the slope between true speed
  *     points (a re-measurement's end, the last cycle learning) at least t_slope_min_s apart,
  *     each new slope averaged with the last in equal parts, forgotten once a_learn has learned
  *     for t_slope_min_s without a break (the wheels roll alike again: a_learn is the train's). When no wheel reaches the bound for t_remeasure_s
