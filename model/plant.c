@@ -268,6 +268,7 @@ void plant_reset(const struct plant_consts *c, struct plant_state *s, float v0, 
         s->out[i].n_wheel = c->n_static[i];
         s->out[i].v_wheel = v0;
         s->lam_own[i] = 1.0f;
+        s->own_mu_in[i] = -1.0f; /* no rail mu is negative: the first step blends */
     }
     brake_reset(&s->brake, p_start, c->p.brake.p_charge);
 }
@@ -359,6 +360,16 @@ static inline struct pad_result pad_solve(float w00, float w01, float w11, float
     return pad_solve_general(w00, w01, w11, g0, g1, cap0, cap1);
 }
 
+/* The friction the contact law is evaluated with: the rail's mu blended with the recovered
+ * curve's by the wheel's lambda. */
+static inline float own_mu(const struct plant_consts *restrict c,
+                           const struct plant_state *restrict s, int i, float mu)
+{
+    const struct contact_params *cp = &c->p.contact;
+    float mu_r = fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
+    return mu_r + s->lam_own[i] * (mu - mu_r);
+}
+
 /* The wheel's own contact (adhesion.own): W = |F s| / A from the last step's force and
  * creepage (A = pi ab and f = G ab C11, f from the last step's load), through its lag, and
  * lambda = e^(-tau W_f), for one wheel per step (each every 4 steps: 0.4 ms at the default
@@ -376,16 +387,7 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
     float w_spec = fm_absf(s->out[i].f_creep * s->out[i].creep) * c->own_area_k / f_lin;
     s->w_own[i] += (w_spec - s->w_own[i]) * c->own_k4;
     s->lam_own[i] = fm_expf_neg(-c->p.contact.tau_own * s->w_own[i]);
-}
-
-/* The friction the contact law is evaluated with: the rail's mu blended with the recovered
- * curve's by the wheel's lambda. */
-static inline float own_mu(const struct plant_consts *restrict c,
-                           const struct plant_state *restrict s, int i, float mu)
-{
-    const struct contact_params *cp = &c->p.contact;
-    float mu_r = fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
-    return mu_r + s->lam_own[i] * (mu - mu_r);
+    s->out[i].mu_own = own_mu(c, s, i, s->own_mu_in[i]);
 }
 
 /* Wheelset i's contact linearised and its pad-free step, with the pads' coefficients: fext
@@ -417,10 +419,17 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
     s->n13[i] = n13;
     const float f_lin = c->kalker_k[i] * n13 * n13;
     /* avail_mask (plant_step): bit i set when this wheel's mu_avail is updated this step */
+    /* The blend depends only on mu and lam_own[i]: recomputed when the rail's mu changes
+     * (a cell entry) and by own_update when lam_own[i] does, kept in out[i].mu_own between. */
     if (c->extra && p->contact.own) {
-        mu = own_mu(c, s, i, mu);
+        if (mu != s->own_mu_in[i]) {
+            s->own_mu_in[i] = mu;
+            s->out[i].mu_own = own_mu(c, s, i, mu);
+        }
+        mu = s->out[i].mu_own;
+    } else {
+        s->out[i].mu_own = mu;
     }
-    s->out[i].mu_own = mu;
     /* Polach's law on the folded constants, behind contact_force's guard written out here:
      * contact_force on them (its model test after the guard) costs 12 instructions a step
      * more on 02c (bench_fw, QEMU -icount) for the same bits. */

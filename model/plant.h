@@ -125,6 +125,7 @@ struct plant_state {
     float n13[PLANT_AXLES];        /* cube root of the last wheel load (start for the next) */
     float w_own[PLANT_AXLES];      /* own contact: specific energy through its lag, N/m^2 */
     float lam_own[PLANT_AXLES];    /* own contact: weight of the degraded curve, 1 at reset */
+    float own_mu_in[PLANT_AXLES];  /* own contact: the rail mu out[].mu_own was blended from */
     struct brake_state brake;
     struct plant_axle_out out[PLANT_AXLES];
 };

@@ -416,7 +416,8 @@ static void test_stability_sweep(void)
  * from the creepage, slip speed and load the step used; with the own contact on, its friction
  * against lambda = e^(-tau W_f) recomputed from the outputs (W from the last step's force,
  * creepage and load), W_f's lag stepped at the wheel's turn (every 4th step) by
- * 1 - (1 - h / t_w)^4. */
+ * 1 - (1 - h / t_w)^4; the rail's mu falls from 0.06 to 0.05 at 3.5 s, and the friction
+ * follows both changes the step they happen. */
 static void test_locked_polach(int own)
 {
     struct plant_params p = base(1e-4f);
@@ -426,13 +427,17 @@ static void test_locked_polach(int own)
     CHECK(plant_prepare(&p, &c) == 0);
     plant_reset(&c, &s, 100.0f / 3.6f, 400e3f);
     struct plant_inputs in = inputs(0.06f, 400e3f);
-    const double h = p.dt, mu_d = 0.06;
+    const double h = p.dt, mu_d = 0.06, mu_late = 0.05;
     const double mu_r = fmin(p.contact.r_own * mu_d, p.contact.mu_clean);
+    const double mu_r_late = fmin(p.contact.r_own * mu_late, p.contact.mu_clean);
     const double g_shear = p.contact.e_young / (2.0 * (1.0 + p.contact.poisson));
     double w_f = 0.0, lam = 1.0, creep_prev = 0.0, f_lin_prev = 0.0, worst_f = 0.0, worst_mu = 0.0, f_prev = 0.0, mu_3s = 0.0;
     long locked_steps = 0;
     for (long k = 0; k < 40000; k++) {
         double v = s.v_ws[0], w = s.w_ws[0], r = p.r_wheel[0];
+        /* a cell entry at 3.5 s: the blend follows the rail's new mu at once */
+        const int late = k >= 35000;
+        for (int i = 0; i < PLANT_AXLES; i++) in.mu[i] = late ? (float)mu_late : (float)mu_d;
         plant_step(&c, &s, &in);
         const struct plant_axle_out *o = &s.out[0];
         double n = o->n_wheel, slip = fabs(v - r * w), creep = o->creep;
@@ -443,7 +448,8 @@ static void test_locked_polach(int own)
             w_f += (w_spec - w_f) * (1.0 - pow(1.0 - h / p.contact.t_own, 4.0));
             lam = exp(-p.contact.tau_own * w_f);
         }
-        double mu0 = own ? mu_r + lam * (mu_d - mu_r) : mu_d;
+        const double mu_rail = late ? mu_late : mu_d, mu_rec = late ? mu_r_late : mu_r;
+        double mu0 = own ? mu_rec + lam * (mu_rail - mu_rec) : mu_rail;
         f_prev = o->f_creep;
         creep_prev = creep;
         f_lin_prev = f_lin;
@@ -467,7 +473,7 @@ static void test_locked_polach(int own)
      * step): 1e-4 */
     CHECK(worst_f < 1e-4);
     /* the same sampled filter in double: float sums only (8.4e-7 measured) */
-    CHECK(worst_mu < 5e-5 * mu_d);
+    CHECK(worst_mu < 5e-5 * mu_late);
     if (own) {
         CHECK(mu_3s > mu_d + 0.2 * (mu_r - mu_d)); /* the long slide's own mu has risen */
     } else {
