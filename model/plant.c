@@ -392,11 +392,12 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
 
 /* Wheelset i's contact linearised and its pad-free step, with the pads' coefficients: fext
  * the primary's longitudinal force on it, fz its vertical force (primary and last step's
- * pads), vz / om its frame's vertical and pitch velocity after the frame's pad-free step. */
+ * pads), vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap
+ * its pads' capacity n_disk F_brk. */
 static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
                                          struct plant_state *restrict s, int i, float fext,
-                                         float fz, float mu, float vz, float om, float a_car,
-                                         uint32_t avail_mask)
+                                         float fz, float mu, float vz, float om, float cap,
+                                         float a_car, uint32_t avail_mask)
 {
     const struct plant_params *p = &c->p;
     const float h = p->dt;
@@ -479,8 +480,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
      * this pad's force through the wheel. */
     l.g0 = -sgn * r_disk * (w + l.dw0) - vz + sgn * c->cal_arm * om;
     l.w_pad = -sgn * r_disk * l.dw_p;
-    l.cap = c->n_disk_f *
-            brake_disk_force(&c->brake, s->brake.p_cyl[plant_cylinder_of_axle(c, i)]);
+    l.cap = cap;
     if (c->extra && p->brake.ideal) {
         /* The ideal controller: the pad force whose torque the peak's creep force balances
          * while the wheel decelerates with the car, I w' = I a / r = 2 r F - r_disk P. */
@@ -548,13 +548,22 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     for (int j = 0; j < PLANT_BOGIES; j++) {
         const float dvz0 = fz_bogie[j] * c->h_m_bogie;
         const float dom0 = my_bogie[j] * c->h_i_bogie;
+        /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
+        float cap[2];
+        cap[0] = c->n_disk_f *
+                 brake_disk_force(&c->brake, s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j)]);
+        cap[1] = c->n_cyl == PLANT_AXLES
+                     ? c->n_disk_f * brake_disk_force(
+                                         &c->brake,
+                                         s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j + 1)])
+                     : cap[0];
         struct ws_lin ws[2];
 #pragma GCC unroll 2
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
             ws[k] = wheelset_lin(c, s, i, -pri[i].fx, s->pad_fz[i] - pri[i].fz, in->mu[i],
-                                 s->vz_bogie[j] + dvz0, s->om_bogie[j] + dom0, a_car,
-                                 avail_mask);
+                                 s->vz_bogie[j] + dvz0, s->om_bogie[j] + dom0, cap[k],
+                                 a_car, avail_mask);
         }
         struct pad_result pr = pad_solve(c->w_same + ws[0].w_pad, c->w_cross,
                                          c->w_same + ws[1].w_pad, ws[0].g0, ws[1].g0,

@@ -528,6 +528,41 @@ static double test_mu_avail_turns(int ideal)
     return worst_stale;
 }
 
+/* Brake per axle (brake.per_axle 1): each wheelset's pads carry the capacity of its own
+ * cylinder. Cylinders 1 and 3 fill to 400 kPa, 2 and 4 vent; while the wheels roll the pads
+ * slide, so |P_i| is exactly that capacity, n_disk mu_pad l_r eta (p A_p - F_spring p / P_max)
+ * in double from the parameters (the seed's spring model) at the cylinder's pressure. */
+static void test_per_axle_pads(void)
+{
+    struct plant_params p = base(1e-4f);
+    p.brake.per_axle = 1;
+    CHECK(plant_prepare(&p, &c) == 0);
+    plant_reset(&c, &s, 100.0f / 3.6f, 0.0f);
+    struct plant_inputs in = inputs(0.3f, 400e3f);
+    in.valve[1] = in.valve[3] = VALVE_VENT;
+    double worst = 0.0, least_ratio = 1e9, most_ratio = 0.0;
+    for (long k = 0; k < 20000; k++) {
+        plant_step(&c, &s, &in);
+        if (k < 10000) continue; /* past dead time and most of the fill */
+        double cap[PLANT_AXLES];
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            const struct brake_params *b = &p.brake;
+            double pc = s.brake.p_cyl[i];
+            cap[i] = b->n_disk * b->mu_pad * b->lever * b->eta *
+                     (pc * b->a_piston - b->f_spring * pc / b->p_max);
+            double err = fabs(fabs(s.pad_fz[i]) - fmax(cap[i], 0.0));
+            worst = fmax(worst, err / (fabs(cap[0]) + 1.0));
+        }
+        least_ratio = fmin(least_ratio, fabs(s.pad_fz[0]) / (fabs(s.pad_fz[1]) + 1.0));
+        most_ratio = fmax(most_ratio, fabs(s.pad_fz[2]) / (fabs(s.pad_fz[0]) + 1.0));
+    }
+    printf("per-axle brake: pad forces against each cylinder's capacity %.2e (relative), "
+           "filled over vented axle >= %.0f, axle 3 / axle 1 <= %.4f\n", worst, least_ratio, most_ratio);
+    CHECK(worst < 1e-6);        /* float against double: a few ulp of a 20 kN force */
+    CHECK(least_ratio > 100.0); /* the vented cylinders are empty */
+    CHECK(most_ratio < 1.0001); /* the two filled cylinders fill alike */
+}
+
 int main(void)
 {
     test_coasting();
@@ -535,6 +570,7 @@ int main(void)
     test_closed_form_and_convergence();
     test_static_loads();
     test_lock();
+    test_per_axle_pads();
     test_stability_sweep();
     test_locked_polach(0);
     test_locked_polach(1);
