@@ -146,6 +146,7 @@ docs-test:
 integration-test: $(BUILD)/host-sim
 	$(PYTHON) tests/test_scenarios.py
 	$(PYTHON) tests/test_seed_ref.py
+	$(PYTHON) tests/test_slow_div.py
 	$(PYTHON) tests/test_ideal.py
 	$(PYTHON) tests/test_bench.py
 	$(PYTHON) tests/test_refusals.py

@@ -86,4 +86,5 @@ void plant_params_default(struct plant_params *p)
     p->brake.tau_vent = 0.3f;
     p->brake.per_axle = 0;
     p->brake.spring_model = BRAKE_SPRING_SEED; /* the seed's formula; threshold on request */
+    p->slow_div = 1; /* every connector group every step: the seed's figures as they are */
 }

@@ -60,7 +60,9 @@
  *
  * Integrator, per step h:
  *  1. pneumatics (model/brake.c) with this step's valve states;
- *  2. connector forces and wheel loads from the current positions and velocities (the pad
+ *  2. connector forces and wheel loads from the current positions and velocities (with
+ *     slow_div > 1 each connector group only every slow_div steps, in turn, its forces held
+ *     in the state between: model/README.md, "Multi-rate step"; the pad
  *     forces in the loads from the last step: through the creep force a pad force's change
  *     feeds back at most mu r / r_disk of itself, a contraction for mu < r_disk / r (0.58);
  *     above it the default car's pads cannot hold a locked wheel anyway: 21 kN of 48 kN);
@@ -90,11 +92,6 @@
 
 enum { BODY_CAR = 0, BODY_BOGIE0 = 1, BODY_WS0 = 3 };
 
-/* Forces of one connector group: fx, fz on body a (body b gets the opposite) and the pitch
- * moments ma on a and mb on b of its longitudinal elements. */
-struct group_force {
-    float fx, fz, ma, mb;
-};
 
 /* Add one longitudinal element (stiffness k, damping c) at heights az_a / az_b below the
  * CGs of bodies a and b to a connector group: the group keeps the sums and first and second
@@ -120,12 +117,13 @@ static void group_add_x(struct plant_conn *g, float k, float cdamp, float az_a, 
  * summed: F_a = sum f_i, M_a = sum az_a,i f_i, M_b = -sum az_b,i f_i (M = az Fx - ax Fz); its
  * vertical element acts between (ax_a, .) on the carbody and the bogie's centre. Longitudinal
  * positions are relative to the carbody, whose own is therefore 0. */
-static struct group_force secondary(const struct plant_conn *g, const struct plant_state *s,
+static inline __attribute__((always_inline)) struct plant_conn_force
+secondary(const struct plant_conn *g, const struct plant_state *s,
                                     int j)
 {
     float d = 0.0f - s->dx_bogie[j], dv = s->v_body - s->v_bogie[j];
     float tha = s->th_body, oma = s->om_body, thb = s->th_bogie[j], omb = s->om_bogie[j];
-    struct group_force r;
+    struct plant_conn_force r;
     r.fx = -(g->k0 * d + g->ka * tha - g->kb * thb) - (g->c0 * dv + g->ca * oma - g->cb * omb);
     r.ma = -(g->ka * d + g->kaa * tha - g->kab * thb) - (g->ca * dv + g->caa * oma - g->cab * omb);
     r.mb = (g->kb * d + g->kab * tha - g->kbb * thb) + (g->cb * dv + g->cab * oma - g->cbb * omb);
@@ -137,13 +135,14 @@ static struct group_force secondary(const struct plant_conn *g, const struct pla
 
 /* A primary group, bogie (a) to wheelset i (b): the same with b's pitch and height zero (a
  * wheelset follows the rail and does not pitch), so those terms are left out. */
-static struct group_force primary(const struct plant_conn *g, const struct plant_state *s,
+static inline __attribute__((always_inline)) struct plant_conn_force
+primary(const struct plant_conn *g, const struct plant_state *s,
                                   int i)
 {
     int j = i / 2;
     float d = s->dx_bogie[j] - s->dx_ws[i], dv = s->v_bogie[j] - s->v_ws[i];
     float tha = s->th_bogie[j], oma = s->om_bogie[j];
-    struct group_force r;
+    struct plant_conn_force r;
     r.fx = -(g->k0 * d + g->ka * tha) - (g->c0 * dv + g->ca * oma);
     r.ma = -(g->ka * d + g->kaa * tha) - (g->ca * dv + g->caa * oma);
     r.mb = 0.0f;
@@ -183,6 +182,9 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
         if (!(p->r_wheel[i] > 0.0f)) {
             return ERR_INVALID;
         }
+    }
+    if (p->slow_div < 1 || p->slow_div > PLANT_SLOW_DIV_MAX) {
+        return ERR_INVALID;
     }
     struct brake_consts bc;
     if (brake_prepare(&p->brake, p->dt, &bc) != 0) {
@@ -251,6 +253,17 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
         c->own_k4 = 1.0f - q * q;
     }
     c->polach = contact_polach_fold(&p->contact);
+    /* The multi-rate cycle: groups 0, 1 the secondaries (about twice a primary's cost), 2..5
+     * the primaries; each phase refreshes about the same share. */
+    static const uint8_t due[PLANT_SLOW_DIV_MAX][PLANT_SLOW_DIV_MAX] = {
+        {0x3F, 0, 0, 0},          /* 1: all */
+        {0x0D, 0x32, 0, 0},       /* 2: sec 1 + pri 1, 2 | sec 2 + pri 3, 4 */
+        {0x05, 0x12, 0x28, 0},    /* 3: sec 1 + pri 1 | sec 2 + pri 3 | pri 2, 4 */
+        {0x01, 0x02, 0x0C, 0x30}, /* 4: sec 1 | sec 2 | pri 1, 2 | pri 3, 4 */
+    };
+    for (int k = 0; k < PLANT_SLOW_DIV_MAX; k++) {
+        c->slow_due[k] = due[p->slow_div - 1][k];
+    }
     contact_peak_prepare(&p->contact, &c->peak);
     return 0;
 }
@@ -503,20 +516,39 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     /* 1. Pneumatics. */
     brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
 
-    /* 2. Connector forces, summed per body (x forward, z down, pitch moment). */
-    struct group_force sec[PLANT_BOGIES], pri[PLANT_AXLES];
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        sec[j] = secondary(&c->conn[j], s, j);
-    }
-    for (int i = 0; i < PLANT_AXLES; i++) {
-        pri[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+    /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
+     * in this phase of the multi-rate cycle from the current positions and velocities, the
+     * others as last refreshed (every group every step at slow_div 1). */
+    struct plant_conn_force sec[PLANT_BOGIES], pri[PLANT_AXLES];
+    if (p->slow_div == 1) {
+        for (int j = 0; j < PLANT_BOGIES; j++) {
+            sec[j] = secondary(&c->conn[j], s, j);
+        }
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            pri[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+        }
+    } else {
+        const uint32_t due = c->slow_due[s->slow_phase];
+        for (int j = 0; j < PLANT_BOGIES; j++) {
+            if ((due >> j) & 1u) {
+                s->conn_f[j] = secondary(&c->conn[j], s, j);
+            }
+            sec[j] = s->conn_f[j];
+        }
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            if ((due >> (PLANT_BOGIES + i)) & 1u) {
+                s->conn_f[PLANT_BOGIES + i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+            }
+            pri[i] = s->conn_f[PLANT_BOGIES + i];
+        }
+        s->slow_phase = s->slow_phase + 1u < (uint32_t)p->slow_div ? s->slow_phase + 1u : 0u;
     }
     float fx_body = sec[0].fx + sec[1].fx, fz_body = sec[0].fz + sec[1].fz;
     float my_body = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) +
                     (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
     float fx_bogie[PLANT_BOGIES], fz_bogie[PLANT_BOGIES], my_bogie[PLANT_BOGIES];
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        const struct group_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
+        const struct plant_conn_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
         const struct plant_conn *g0 = &c->conn[PLANT_BOGIES + 2 * j], *g1 = g0 + 1;
         fx_bogie[j] = (p0->fx - sec[j].fx) + p1->fx;
         fz_bogie[j] = (p0->fz - sec[j].fz) + p1->fz;

@@ -49,7 +49,14 @@ struct plant_params {
 
     struct contact_params contact;
     struct brake_params brake;
+
+    /* Multi-rate step: each suspension connector group's forces are refreshed every
+     * slow_div steps, in turn (PLANT_SLOW_DIV_MAX at most), and held between (model/README.md);
+     * 1 = every group every step. */
+    int32_t slow_div;
 };
+
+#define PLANT_SLOW_DIV_MAX 4
 
 #define PLANT_CONNS 6 /* connector groups: 2 secondary suspensions, 4 primary */
 
@@ -58,6 +65,12 @@ struct plant_conn {
     float k0, ka, kb, kaa, kab, kbb;  /* longitudinal stiffness: sum and moments over heights */
     float c0, ca, cb, caa, cab, cbb;  /* longitudinal damping, likewise */
     float kz, cz, ax_a;               /* vertical element, at ax_a on body a (b: its centre) */
+};
+
+/* The forces of one connector group: fx, fz on body a (body b gets the opposite) and the
+ * pitch moments ma on a and mb on b. */
+struct plant_conn_force {
+    float fx, fz, ma, mb;
 };
 
 /* Constants derived once from the parameters: a plant_step never recomputes them. */
@@ -89,6 +102,8 @@ struct plant_consts {
     float own_k4;                 /* 1 - (1 - h / t_own)^4: W_f's lag over the 4 steps
                                      between one wheel's updates */
     struct contact_polach_k polach; /* Polach's law's constants (contact_polach_fold) */
+    uint8_t slow_due[PLANT_SLOW_DIV_MAX]; /* per phase of the multi-rate cycle: bit g set when
+                                             connector group g (conn[g]) is refreshed */
 };
 
 /* Outputs of one step, per wheelset, for telemetry and logging. */
@@ -128,6 +143,8 @@ struct plant_state {
     float own_mu_in[PLANT_AXLES];  /* own contact: the rail mu out[].mu_own was blended from */
     struct brake_state brake;
     struct plant_axle_out out[PLANT_AXLES];
+    struct plant_conn_force conn_f[PLANT_CONNS]; /* connector forces, held between refreshes */
+    uint32_t slow_phase;                         /* phase of the multi-rate cycle, < slow_div */
 };
 
 struct plant_inputs {

@@ -563,6 +563,211 @@ static void test_per_axle_pads(void)
     CHECK(most_ratio < 1.0001); /* the two filled cylinders fill alike */
 }
 
+/* The multi-rate step's schedule: plant_prepare takes slow_div 1..PLANT_SLOW_DIV_MAX only, and
+ * each cycle refreshes every connector group exactly once, a non-empty share each phase. */
+static void test_multirate_schedule(void)
+{
+    struct plant_params p = base(1e-4f);
+    for (int d = 0; d <= PLANT_SLOW_DIV_MAX + 1; d++) {
+        p.slow_div = d;
+        const int ok = plant_prepare(&p, &c) == 0;
+        CHECK(ok == (d >= 1 && d <= PLANT_SLOW_DIV_MAX));
+        if (!ok) continue;
+        unsigned all = 0;
+        int disjoint = 1, each = 1;
+        for (int k = 0; k < d; k++) {
+            disjoint &= (all & c.slow_due[k]) == 0;
+            each &= c.slow_due[k] != 0;
+            all |= c.slow_due[k];
+        }
+        CHECK(all == (1u << PLANT_CONNS) - 1u);
+        CHECK(disjoint && each);
+    }
+}
+
+/* One run for test_multirate: loads coasting at 1 s (static), under a constant 6 kN per disk
+ * from 1 s on at 11 s (braking, the suspension settled), each step's loads kept; the stop. */
+struct mr_run {
+    double n_static[PLANT_AXLES], n_brake[PLANT_AXLES], distance;
+    float *n_steps; /* PLANT_AXLES per step, MR_STEPS steps */
+};
+#define MR_STEPS 30000
+
+static void mr_run(int div, float pc, int step_at_0, struct mr_run *r)
+{
+    struct plant_params p = base(1e-4f);
+    p.slow_div = div;
+    CHECK(plant_prepare(&p, &c) == 0);
+    plant_reset(&c, &s, 100.0f / 3.6f, step_at_0 ? pc : 0.0f);
+    struct plant_inputs in = inputs(0.3f, 0.0f);
+    for (long k = 0; s.v_body > 1e-3f && k < 2000000; k++) {
+        in.p_demand = k < 10000 && !step_at_0 ? 0.0f : pc;
+        plant_step(&c, &s, &in);
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            if (k < MR_STEPS) r->n_steps[PLANT_AXLES * k + i] = s.out[i].n_wheel;
+            if (k == 9999) r->n_static[i] = s.out[i].n_wheel;
+            if (k == 109999) r->n_brake[i] = s.out[i].n_wheel;
+        }
+    }
+    r->distance = plant_position_m(&s);
+}
+
+/* The multi-rate step at slow_div 4 against every group every step (1): the stop of a constant
+ * 6 kN per disk and the static and braking wheel loads within 1e-4 relative (0.01 %); the
+ * seed's (b), axle 1 at 5 % adhesion, locks as long within 1e-4. Each step's loads through
+ * the cylinder's fill held to 1e-4 too; at a force step from t = 0 (the seed's (a)), where
+ * the frames' 7-11 Hz modes ring for 0.1 s, they differ more: printed, held to 5e-3 (a held
+ * force is a delay of 1.5 steps on average: model/README.md). */
+static void test_multirate(void)
+{
+    struct plant_params p = base(1e-4f);
+    struct brake_consts bc;
+    brake_prepare(&p.brake, p.dt, &bc);
+    const float pc = brake_pressure_for_force(&p.brake, &bc, 6000.0f);
+    static float steps1[MR_STEPS * PLANT_AXLES], steps4[MR_STEPS * PLANT_AXLES];
+    struct mr_run r1 = {.n_steps = steps1}, r4 = {.n_steps = steps4};
+    /* the seed's (a): the force from t = 0, a step */
+    mr_run(1, pc, 1, &r1);
+    mr_run(4, pc, 1, &r4);
+    double worst_onset = 0.0;
+    long last_above = -1; /* the last step whose loads differ by more than 1e-4 */
+    for (long k = 0; k < MR_STEPS * PLANT_AXLES; k++) {
+        const double d = fabs((double)steps4[k] - steps1[k]) / steps1[k];
+        worst_onset = fmax(worst_onset, d);
+        if (d > 1e-4) last_above = k / PLANT_AXLES;
+    }
+    const double d_dist_a = fabs(r4.distance - r1.distance) / r1.distance;
+    /* through the cylinder's fill after 1 s of coasting */
+    mr_run(1, pc, 0, &r1);
+    mr_run(4, pc, 0, &r4);
+    double worst_static = 0.0, worst_brake = 0.0, worst_step = 0.0;
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        worst_static = fmax(worst_static, fabs(r4.n_static[i] - r1.n_static[i]) / r1.n_static[i]);
+        worst_brake = fmax(worst_brake, fabs(r4.n_brake[i] - r1.n_brake[i]) / r1.n_brake[i]);
+    }
+    for (long k = 0; k < MR_STEPS * PLANT_AXLES; k++) {
+        worst_step = fmax(worst_step, fabs((double)steps4[k] - steps1[k]) / steps1[k]);
+    }
+    const double d_dist = fabs(r4.distance - r1.distance) / r1.distance;
+    struct plant_inputs in = inputs(0.3f, 400e3f);
+    in.mu[0] = 0.015f;
+    p.slow_div = 1;
+    struct run_result l1 = brake_run(&p, 100.0f / 3.6f, 0.0f, &in, 120.0);
+    p.slow_div = 4;
+    struct run_result l4 = brake_run(&p, 100.0f / 3.6f, 0.0f, &in, 120.0);
+    const double d_lock = fabs(l4.locked_s[0] - l1.locked_s[0]) / l1.locked_s[0];
+    const double d_lock_dist = fabs(l4.distance - l1.distance) / l1.distance;
+    printf("multi-rate, slow_div 4 against 1 (relative): 6 kN/disk from t = 0: stop %.1e, loads "
+           "over the first 3 s %.1e, above 1e-4 until %.4f s; after 1 s coasting: stop %.3f m (%.1e), loads static %.1e, "
+           "braking %.1e, over the fill %.1e; axle 1 at mu 0.015 locked %.4f s (%.1e), stop %.1e\n",
+           d_dist_a, worst_onset, (last_above + 1) * 1e-4, r4.distance, d_dist, worst_static, worst_brake, worst_step,
+           l4.locked_s[0], d_lock, d_lock_dist);
+    CHECK(d_dist_a < 1e-4);
+    CHECK(worst_onset < 5e-3);
+    CHECK(last_above < 1500); /* within 0.15 s of the step (0.11 s measured) */
+    CHECK(d_dist < 1e-4);
+    CHECK(worst_static < 1e-4);
+    CHECK(worst_brake < 1e-4);
+    CHECK(worst_step < 1e-4);
+    CHECK(l1.locked_s[0] > 1.0);
+    CHECK(d_lock < 1e-4);
+    CHECK(d_lock_dist < 1e-4);
+}
+
+/* The suspension modes of the default car, each as one degree of freedom (mass or inertia,
+ * the stiffness and damping of the groups that carry it), and what holding its force over
+ * slow_div steps does to it. One cycle of the step (the force from the state at the cycle's
+ * start, then slow_div symplectic Euler steps) is a 2 x 2 map; its eigenvalues z give
+ * s = ln z / (slow_div h), the damping ratio -Re s / |s|. A held force is a delay of
+ * tau = (slow_div - 1) h / 2 on average: m s^2 + (c s + k) e^(-s tau) = 0, whose root moves to
+ * first order by ds = tau s (c s + k) / (2 m s + c) from the continuous one s0 (for light
+ * damping zeta falls by omega tau / 2). The map's change of zeta against that within 15 %,
+ * every mode stable, none below 90 % of its damping every step. */
+struct mr_mode {
+    const char *name;
+    double m, k, c;
+};
+
+static void mr_cycle(const struct mr_mode *md, double h, int div, double complex_s[2][2])
+{
+    double col[2][2];
+    for (int e = 0; e < 2; e++) {
+        double x = e == 0, v = e == 1, f = -(md->k * x + md->c * v);
+        for (int n = 0; n < div; n++) {
+            v += h * f / md->m;
+            x += h * v;
+        }
+        col[e][0] = x;
+        col[e][1] = v;
+    }
+    double tr = col[0][0] + col[1][1], det = col[0][0] * col[1][1] - col[1][0] * col[0][1];
+    double disc = tr * tr / 4.0 - det;
+    /* complex pair: z = tr/2 +- i sqrt(-disc); s = ln z / (div h) as (re, im) */
+    for (int r = 0; r < 2; r++) {
+        double zr = tr / 2.0, zi = 0.0;
+        if (disc < 0.0) {
+            zi = (r == 0 ? 1.0 : -1.0) * sqrt(-disc);
+        } else {
+            zr += (r == 0 ? 1.0 : -1.0) * sqrt(disc);
+        }
+        complex_s[r][0] = log(hypot(zr, zi)) / (div * h);
+        complex_s[r][1] = atan2(zi, zr) / (div * h);
+    }
+}
+
+static void test_multirate_modes(void)
+{
+    struct plant_params p = base(1e-4f);
+    const double h = p.dt, dz = p.h_bogie - p.r_wheel[0], l1 = p.l1, l2 = p.l2;
+    const struct mr_mode modes[] = {
+        {"carbody bounce", p.m_body, 4.0 * p.kz_as, 4.0 * p.cz_as},
+        {"carbody pitch", p.i_body, 4.0 * p.kz_as * l1 * l1, 4.0 * p.cz_as * l1 * l1},
+        {"bogie longitudinal", p.m_bogie + 2.0 * p.m_ws, p.kx_tl + 2.0 * p.kx_as,
+         2.0 * p.cx_as + 2.0 * p.cx_yd},
+        {"bogie bounce", p.m_bogie, 4.0 * p.kz_ps + 2.0 * p.kz_as, 4.0 * p.cz_ps + 2.0 * p.cz_as},
+        {"bogie pitch", p.i_bogie, 4.0 * p.kz_ps * l2 * l2 + 4.0 * p.kx_ps * dz * dz,
+         4.0 * p.cz_ps * l2 * l2 + 4.0 * p.cx_ps * dz * dz},
+        {"wheelset longitudinal", p.m_ws, 2.0 * p.kx_ps, 2.0 * p.cx_ps},
+    };
+    const int div = PLANT_SLOW_DIV_MAX;
+    for (size_t m = 0; m < sizeof modes / sizeof modes[0]; m++) {
+        const struct mr_mode *md = &modes[m];
+        const double w = sqrt(md->k / md->m), zeta = md->c / (2.0 * sqrt(md->k * md->m));
+        double s1[2][2], s4[2][2];
+        mr_cycle(md, h, 1, s1);
+        mr_cycle(md, h, div, s4);
+        const int pair = s1[0][1] != 0.0;
+        CHECK(s4[0][0] < 0.0 && s4[1][0] < 0.0); /* stable */
+        if (pair) {
+            const double z1 = -s1[0][0] / hypot(s1[0][0], s1[0][1]);
+            const double z4 = -s4[0][0] / hypot(s4[0][0], s4[0][1]);
+            const double tau = (div - 1) * h / 2.0;
+            /* s0 = (-c + i sqrt(4 m k - c^2)) / (2 m); ds in complex arithmetic by hand */
+            const double s0r = -md->c / (2.0 * md->m);
+            const double s0i = sqrt(4.0 * md->m * md->k - md->c * md->c) / (2.0 * md->m);
+            const double nr = md->c * s0r + md->k, ni = md->c * s0i;      /* c s + k */
+            const double ar = s0r * nr - s0i * ni, ai = s0r * ni + s0i * nr; /* s (c s + k) */
+            const double br = 2.0 * md->m * s0r + md->c, bi = 2.0 * md->m * s0i;
+            const double bb = br * br + bi * bi;
+            const double dsr = tau * (ar * br + ai * bi) / bb, dsi = tau * (ai * br - ar * bi) / bb;
+            const double s1r = s0r + dsr, s1i = s0i + dsi;
+            const double dz_form = -s1r / hypot(s1r, s1i) - zeta;
+            printf("  %-22s %6.2f Hz  zeta %.4f (every step %.4f, held over %d %.4f: %+.4f, "
+                   "first-order delay %+.4f), omega %d h %.4f, lag %.2f deg\n",
+                   md->name, w / (2.0 * PI_D), zeta, z1, div, z4, z4 - z1, dz_form, div,
+                   w * div * h, w * tau * 180.0 / PI_D);
+            CHECK_NEAR(z4 - z1, dz_form, 0.15 * fabs(dz_form));
+            CHECK(z4 > 0.9 * z1);
+        } else {
+            const double slow1 = fmin(-s1[0][0], -s1[1][0]), slow4 = fmin(-s4[0][0], -s4[1][0]);
+            printf("  %-22s %6.2f Hz undamped, zeta %.2f: overdamped, slow root %.3f 1/s "
+                   "(every step %.3f), omega %d h %.4f\n",
+                   md->name, w / (2.0 * PI_D), zeta, slow4, slow1, div, w * div * h);
+            CHECK_NEAR(slow4, slow1, 1e-3 * slow1);
+        }
+    }
+}
+
 int main(void)
 {
     test_coasting();
@@ -571,6 +776,9 @@ int main(void)
     test_static_loads();
     test_lock();
     test_per_axle_pads();
+    test_multirate_schedule();
+    test_multirate_modes();
+    test_multirate();
     test_stability_sweep();
     test_locked_polach(0);
     test_locked_polach(1);

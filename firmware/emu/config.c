@@ -77,6 +77,9 @@ static const struct param_desc params[] = {
      "creepage regularisation speed (viscous below it)"},
     {"sim.dt", FLOAT_AT(plant.dt), "s", 1e-5f, 1e-3f, NULL, 0,
      "integration step (the range tests/test_plant.c proves stable through the stop)"},
+    {"sim.slow_div", INT_AT(plant.slow_div), "-", 1, PLANT_SLOW_DIV_MAX, NULL, 0,
+     "multi-rate step: suspension forces refreshed every N steps, one group share a step, held "
+     "between (model/README.md); 1 = every step"},
     {"sim.t_end", FLOAT_AT(t_end), "s", 0.001f, 36000.0f, NULL, 0,
      "end of the run if the car has not stopped"},
     {"sim.v_stop", FLOAT_AT(v_stop_kmh), "km/h", 0.0001f, 5.0f, NULL, 0,
@@ -963,6 +966,21 @@ int config_check_step(const struct wsp_config *cfg, const char **why)
     float h_lim = config_step_limit(cfg, &name);
     float h_ok = CONFIG_STEP_MARGIN * h_lim;
     float dt = cfg->plant.dt;
+    /* A force held over sim.slow_div steps: the cycle's map is stable below the bound at
+     * the cycle's length (conservative: at 4, the map's h_eff^2 is 10 h^2, not 16 h^2). */
+    float h_cycle = dt * (float)cfg->plant.slow_div;
+    if (dt <= h_ok && h_cycle > h_ok) {
+        char a[24], b[24];
+        format_float(h_cycle, a, sizeof a);
+        format_float(round3_down(h_ok), b, sizeof b);
+        size_t at = put_str(reason, sizeof reason, 0, "sim.dt x sim.slow_div ");
+        at = put_str(reason, sizeof reason, at, a);
+        at = put_str(reason, sizeof reason, at, " s above the suspension's stable step ");
+        at = put_str(reason, sizeof reason, at, b);
+        (void)put_str(reason, sizeof reason, at, " s (10 % margin): lower sim.slow_div");
+        *why = reason;
+        return ERR_INVALID;
+    }
     if (dt <= h_ok) return 0;
     /* the largest 1, 2 or 5 x 10^n at or below h_ok: a whole number of ticks at every
      * timer clock of host-sim --timer-hz */
