@@ -966,8 +966,9 @@ int config_check_step(const struct wsp_config *cfg, const char **why)
     float h_lim = config_step_limit(cfg, &name);
     float h_ok = CONFIG_STEP_MARGIN * h_lim;
     float dt = cfg->plant.dt;
-    /* A force held over sim.slow_div steps: the cycle's map is stable below the bound at
-     * the cycle's length (conservative: at 4, the map's h_eff^2 is 10 h^2, not 16 h^2). */
+    /* A force held over sim.slow_div steps: the cycle's map obeys the bound at the cycle's
+     * length N h (a damper's held force changes v by -N h c / m v per cycle, the bound's 2 h c
+     * / m at N h; a spring's gives h_eff^2 = N (N + 1) h^2 / 2, below (N h)^2). */
     float h_cycle = dt * (float)cfg->plant.slow_div;
     if (dt <= h_ok && h_cycle > h_ok) {
         char a[24], b[24];
