@@ -585,31 +585,45 @@ static void test_multirate_schedule(void)
     }
 }
 
-/* One run for test_multirate: loads coasting at 1 s (static), under a constant 6 kN per disk
- * from 1 s on at 11 s (braking, the suspension settled), each step's loads kept; the stop. */
+/* test_multirate's runs: slow_div 1 and 4 side by side on the same inputs, from 100 km/h, the
+ * brake at pc from t = 0 (step_at_0) or after 1 s of coasting; the largest relative difference
+ * of a step's wheel loads over the first MR_STEPS steps and the last step it exceeds 1e-4,
+ * the loads at 1 s (coasting unless step_at_0) and at 11 s (braking, the suspension settled),
+ * and each stop. */
 struct mr_run {
-    double n_static[PLANT_AXLES], n_brake[PLANT_AXLES], distance;
-    float *n_steps; /* PLANT_AXLES per step, MR_STEPS steps */
+    double worst_step, d_static, d_brake, distance, d_distance;
+    long last_above;
 };
 #define MR_STEPS 30000
 
-static void mr_run(int div, float pc, int step_at_0, struct mr_run *r)
+static void mr_run(float pc, int step_at_0, struct mr_run *r)
 {
+    static struct plant_consts c4;
+    static struct plant_state s4;
     struct plant_params p = base(1e-4f);
-    p.slow_div = div;
     CHECK(plant_prepare(&p, &c) == 0);
+    p.slow_div = 4;
+    CHECK(plant_prepare(&p, &c4) == 0);
     plant_reset(&c, &s, 100.0f / 3.6f, step_at_0 ? pc : 0.0f);
+    plant_reset(&c4, &s4, 100.0f / 3.6f, step_at_0 ? pc : 0.0f);
     struct plant_inputs in = inputs(0.3f, 0.0f);
-    for (long k = 0; s.v_body > 1e-3f && k < 2000000; k++) {
+    *r = (struct mr_run){0.0, 0.0, 0.0, 0.0, 0.0, -1};
+    for (long k = 0; (s.v_body > 1e-3f || s4.v_body > 1e-3f) && k < 2000000; k++) {
         in.p_demand = k < 10000 && !step_at_0 ? 0.0f : pc;
-        plant_step(&c, &s, &in);
+        if (s.v_body > 1e-3f) plant_step(&c, &s, &in);
+        if (s4.v_body > 1e-3f) plant_step(&c4, &s4, &in);
         for (int i = 0; i < PLANT_AXLES; i++) {
-            if (k < MR_STEPS) r->n_steps[PLANT_AXLES * k + i] = s.out[i].n_wheel;
-            if (k == 9999) r->n_static[i] = s.out[i].n_wheel;
-            if (k == 109999) r->n_brake[i] = s.out[i].n_wheel;
+            const double n1 = s.out[i].n_wheel, d = fabs(s4.out[i].n_wheel - n1) / n1;
+            if (k < MR_STEPS) {
+                r->worst_step = fmax(r->worst_step, d);
+                if (d > 1e-4) r->last_above = k;
+            }
+            if (k == 9999) r->d_static = fmax(r->d_static, d);
+            if (k == 109999) r->d_brake = fmax(r->d_brake, d);
         }
     }
-    r->distance = plant_position_m(&s);
+    r->distance = plant_position_m(&s4);
+    r->d_distance = fabs(r->distance - plant_position_m(&s)) / plant_position_m(&s);
 }
 
 /* The multi-rate step at slow_div 4 against every group every step (1): the stop of a constant
@@ -624,31 +638,9 @@ static void test_multirate(void)
     struct brake_consts bc;
     brake_prepare(&p.brake, p.dt, &bc);
     const float pc = brake_pressure_for_force(&p.brake, &bc, 6000.0f);
-    static float steps1[MR_STEPS * PLANT_AXLES], steps4[MR_STEPS * PLANT_AXLES];
-    struct mr_run r1 = {.n_steps = steps1}, r4 = {.n_steps = steps4};
-    /* the seed's (a): the force from t = 0, a step */
-    mr_run(1, pc, 1, &r1);
-    mr_run(4, pc, 1, &r4);
-    double worst_onset = 0.0;
-    long last_above = -1; /* the last step whose loads differ by more than 1e-4 */
-    for (long k = 0; k < MR_STEPS * PLANT_AXLES; k++) {
-        const double d = fabs((double)steps4[k] - steps1[k]) / steps1[k];
-        worst_onset = fmax(worst_onset, d);
-        if (d > 1e-4) last_above = k / PLANT_AXLES;
-    }
-    const double d_dist_a = fabs(r4.distance - r1.distance) / r1.distance;
-    /* through the cylinder's fill after 1 s of coasting */
-    mr_run(1, pc, 0, &r1);
-    mr_run(4, pc, 0, &r4);
-    double worst_static = 0.0, worst_brake = 0.0, worst_step = 0.0;
-    for (int i = 0; i < PLANT_AXLES; i++) {
-        worst_static = fmax(worst_static, fabs(r4.n_static[i] - r1.n_static[i]) / r1.n_static[i]);
-        worst_brake = fmax(worst_brake, fabs(r4.n_brake[i] - r1.n_brake[i]) / r1.n_brake[i]);
-    }
-    for (long k = 0; k < MR_STEPS * PLANT_AXLES; k++) {
-        worst_step = fmax(worst_step, fabs((double)steps4[k] - steps1[k]) / steps1[k]);
-    }
-    const double d_dist = fabs(r4.distance - r1.distance) / r1.distance;
+    struct mr_run ra, rf;
+    mr_run(pc, 1, &ra); /* the seed's (a): the force from t = 0, a step */
+    mr_run(pc, 0, &rf); /* through the cylinder's fill after 1 s of coasting */
     struct plant_inputs in = inputs(0.3f, 400e3f);
     in.mu[0] = 0.015f;
     p.slow_div = 1;
@@ -658,17 +650,18 @@ static void test_multirate(void)
     const double d_lock = fabs(l4.locked_s[0] - l1.locked_s[0]) / l1.locked_s[0];
     const double d_lock_dist = fabs(l4.distance - l1.distance) / l1.distance;
     printf("multi-rate, slow_div 4 against 1 (relative): 6 kN/disk from t = 0: stop %.1e, loads "
-           "over the first 3 s %.1e, above 1e-4 until %.4f s; after 1 s coasting: stop %.3f m (%.1e), loads static %.1e, "
-           "braking %.1e, over the fill %.1e; axle 1 at mu 0.015 locked %.4f s (%.1e), stop %.1e\n",
-           d_dist_a, worst_onset, (last_above + 1) * 1e-4, r4.distance, d_dist, worst_static, worst_brake, worst_step,
-           l4.locked_s[0], d_lock, d_lock_dist);
-    CHECK(d_dist_a < 1e-4);
-    CHECK(worst_onset < 5e-3);
-    CHECK(last_above < 1500); /* within 0.15 s of the step (0.11 s measured) */
-    CHECK(d_dist < 1e-4);
-    CHECK(worst_static < 1e-4);
-    CHECK(worst_brake < 1e-4);
-    CHECK(worst_step < 1e-4);
+           "over the first 3 s %.1e, above 1e-4 until %.4f s; after 1 s coasting: stop %.3f m "
+           "(%.1e), loads static %.1e, braking %.1e, over the fill %.1e; axle 1 at mu 0.015 "
+           "locked %.4f s (%.1e), stop %.1e\n",
+           ra.d_distance, ra.worst_step, (ra.last_above + 1) * 1e-4, rf.distance, rf.d_distance,
+           rf.d_static, rf.d_brake, rf.worst_step, l4.locked_s[0], d_lock, d_lock_dist);
+    CHECK(ra.d_distance < 1e-4);
+    CHECK(ra.worst_step < 5e-3);
+    CHECK(ra.last_above < 1500); /* within 0.15 s of the step (0.11 s measured) */
+    CHECK(rf.d_distance < 1e-4);
+    CHECK(rf.d_static < 1e-4);
+    CHECK(rf.d_brake < 1e-4);
+    CHECK(rf.worst_step < 1e-4);
     CHECK(l1.locked_s[0] > 1.0);
     CHECK(d_lock < 1e-4);
     CHECK(d_lock_dist < 1e-4);
