@@ -60,7 +60,9 @@
  *
  * Integrator, per step h:
  *  1. pneumatics (model/brake.c) with this step's valve states;
- *  2. connector forces and wheel loads from the current positions and velocities (the pad
+ *  2. connector forces and wheel loads from the current positions and velocities (with
+ *     slow_div > 1 each connector group only every slow_div steps, in turn, its forces held
+ *     in the state between: model/README.md, "Multi-rate step"; the pad
  *     forces in the loads from the last step: through the creep force a pad force's change
  *     feeds back at most mu r / r_disk of itself, a contraction for mu < r_disk / r (0.58);
  *     above it the default car's pads cannot hold a locked wheel anyway: 21 kN of 48 kN);
@@ -90,11 +92,6 @@
 
 enum { BODY_CAR = 0, BODY_BOGIE0 = 1, BODY_WS0 = 3 };
 
-/* Forces of one connector group: fx, fz on body a (body b gets the opposite) and the pitch
- * moments ma on a and mb on b of its longitudinal elements. */
-struct group_force {
-    float fx, fz, ma, mb;
-};
 
 /* Add one longitudinal element (stiffness k, damping c) at heights az_a / az_b below the
  * CGs of bodies a and b to a connector group: the group keeps the sums and first and second
@@ -120,12 +117,13 @@ static void group_add_x(struct plant_conn *g, float k, float cdamp, float az_a, 
  * summed: F_a = sum f_i, M_a = sum az_a,i f_i, M_b = -sum az_b,i f_i (M = az Fx - ax Fz); its
  * vertical element acts between (ax_a, .) on the carbody and the bogie's centre. Longitudinal
  * positions are relative to the carbody, whose own is therefore 0. */
-static struct group_force secondary(const struct plant_conn *g, const struct plant_state *s,
+static inline __attribute__((always_inline)) struct plant_conn_force
+secondary(const struct plant_conn *g, const struct plant_state *s,
                                     int j)
 {
     float d = 0.0f - s->dx_bogie[j], dv = s->v_body - s->v_bogie[j];
     float tha = s->th_body, oma = s->om_body, thb = s->th_bogie[j], omb = s->om_bogie[j];
-    struct group_force r;
+    struct plant_conn_force r;
     r.fx = -(g->k0 * d + g->ka * tha - g->kb * thb) - (g->c0 * dv + g->ca * oma - g->cb * omb);
     r.ma = -(g->ka * d + g->kaa * tha - g->kab * thb) - (g->ca * dv + g->caa * oma - g->cab * omb);
     r.mb = (g->kb * d + g->kab * tha - g->kbb * thb) + (g->cb * dv + g->cab * oma - g->cbb * omb);
@@ -137,13 +135,14 @@ static struct group_force secondary(const struct plant_conn *g, const struct pla
 
 /* A primary group, bogie (a) to wheelset i (b): the same with b's pitch and height zero (a
  * wheelset follows the rail and does not pitch), so those terms are left out. */
-static struct group_force primary(const struct plant_conn *g, const struct plant_state *s,
+static inline __attribute__((always_inline)) struct plant_conn_force
+primary(const struct plant_conn *g, const struct plant_state *s,
                                   int i)
 {
     int j = i / 2;
     float d = s->dx_bogie[j] - s->dx_ws[i], dv = s->v_bogie[j] - s->v_ws[i];
     float tha = s->th_bogie[j], oma = s->om_bogie[j];
-    struct group_force r;
+    struct plant_conn_force r;
     r.fx = -(g->k0 * d + g->ka * tha) - (g->c0 * dv + g->ca * oma);
     r.ma = -(g->ka * d + g->kaa * tha) - (g->ca * dv + g->caa * oma);
     r.mb = 0.0f;
@@ -183,6 +182,9 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
         if (!(p->r_wheel[i] > 0.0f)) {
             return ERR_INVALID;
         }
+    }
+    if (p->slow_div < 1 || p->slow_div > PLANT_SLOW_DIV_MAX) {
+        return ERR_INVALID;
     }
     struct brake_consts bc;
     if (brake_prepare(&p->brake, p->dt, &bc) != 0) {
@@ -251,6 +253,17 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
         c->own_k4 = 1.0f - q * q;
     }
     c->polach = contact_polach_fold(&p->contact);
+    /* The multi-rate cycle: groups 0, 1 the secondaries (about twice a primary's cost), 2..5
+     * the primaries; each phase refreshes about the same share. */
+    static const uint8_t due[PLANT_SLOW_DIV_MAX][PLANT_SLOW_DIV_MAX] = {
+        {0x3F, 0, 0, 0},          /* 1: all */
+        {0x0D, 0x32, 0, 0},       /* 2: sec 1 + pri 1, 2 | sec 2 + pri 3, 4 */
+        {0x05, 0x12, 0x28, 0},    /* 3: sec 1 + pri 1 | sec 2 + pri 3 | pri 2, 4 */
+        {0x01, 0x02, 0x0C, 0x30}, /* 4: sec 1 | sec 2 | pri 1, 2 | pri 3, 4 */
+    };
+    for (int k = 0; k < PLANT_SLOW_DIV_MAX; k++) {
+        c->slow_due[k] = due[p->slow_div - 1][k];
+    }
     contact_peak_prepare(&p->contact, &c->peak);
     return 0;
 }
@@ -268,6 +281,7 @@ void plant_reset(const struct plant_consts *c, struct plant_state *s, float v0, 
         s->out[i].n_wheel = c->n_static[i];
         s->out[i].v_wheel = v0;
         s->lam_own[i] = 1.0f;
+        s->own_mu_in[i] = -1.0f; /* no rail mu is negative: the first step blends */
     }
     brake_reset(&s->brake, p_start, c->p.brake.p_charge);
 }
@@ -359,6 +373,16 @@ static inline struct pad_result pad_solve(float w00, float w01, float w11, float
     return pad_solve_general(w00, w01, w11, g0, g1, cap0, cap1);
 }
 
+/* The friction the contact law is evaluated with: the rail's mu blended with the recovered
+ * curve's by the wheel's lambda. */
+static inline float own_mu(const struct plant_consts *restrict c,
+                           const struct plant_state *restrict s, int i, float mu)
+{
+    const struct contact_params *cp = &c->p.contact;
+    float mu_r = fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
+    return mu_r + s->lam_own[i] * (mu - mu_r);
+}
+
 /* The wheel's own contact (adhesion.own): W = |F s| / A from the last step's force and
  * creepage (A = pi ab and f = G ab C11, f from the last step's load), through its lag, and
  * lambda = e^(-tau W_f), for one wheel per step (each every 4 steps: 0.4 ms at the default
@@ -376,25 +400,17 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
     float w_spec = fm_absf(s->out[i].f_creep * s->out[i].creep) * c->own_area_k / f_lin;
     s->w_own[i] += (w_spec - s->w_own[i]) * c->own_k4;
     s->lam_own[i] = fm_expf_neg(-c->p.contact.tau_own * s->w_own[i]);
-}
-
-/* The friction the contact law is evaluated with: the rail's mu blended with the recovered
- * curve's by the wheel's lambda. */
-static inline float own_mu(const struct plant_consts *restrict c,
-                           const struct plant_state *restrict s, int i, float mu)
-{
-    const struct contact_params *cp = &c->p.contact;
-    float mu_r = fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
-    return mu_r + s->lam_own[i] * (mu - mu_r);
+    s->out[i].mu_own = own_mu(c, s, i, s->own_mu_in[i]);
 }
 
 /* Wheelset i's contact linearised and its pad-free step, with the pads' coefficients: fext
  * the primary's longitudinal force on it, fz its vertical force (primary and last step's
- * pads), vz / om its frame's vertical and pitch velocity after the frame's pad-free step. */
+ * pads), vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap
+ * its pads' capacity n_disk F_brk. */
 static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
                                          struct plant_state *restrict s, int i, float fext,
-                                         float fz, float mu, float vz, float om, float a_car,
-                                         uint32_t avail_mask)
+                                         float fz, float mu, float vz, float om, float cap,
+                                         float a_car, uint32_t avail_mask)
 {
     const struct plant_params *p = &c->p;
     const float h = p->dt;
@@ -417,10 +433,17 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
     s->n13[i] = n13;
     const float f_lin = c->kalker_k[i] * n13 * n13;
     /* avail_mask (plant_step): bit i set when this wheel's mu_avail is updated this step */
+    /* The blend depends only on mu and lam_own[i]: recomputed when the rail's mu changes
+     * (a cell entry) and by own_update when lam_own[i] does, kept in out[i].mu_own between. */
     if (c->extra && p->contact.own) {
-        mu = own_mu(c, s, i, mu);
+        if (mu != s->own_mu_in[i]) {
+            s->own_mu_in[i] = mu;
+            s->out[i].mu_own = own_mu(c, s, i, mu);
+        }
+        mu = s->out[i].mu_own;
+    } else {
+        s->out[i].mu_own = mu;
     }
-    s->out[i].mu_own = mu;
     /* Polach's law on the folded constants, behind contact_force's guard written out here:
      * contact_force on them (its model test after the guard) costs 12 instructions a step
      * more on 02c (bench_fw, QEMU -icount) for the same bits. */
@@ -470,8 +493,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
      * this pad's force through the wheel. */
     l.g0 = -sgn * r_disk * (w + l.dw0) - vz + sgn * c->cal_arm * om;
     l.w_pad = -sgn * r_disk * l.dw_p;
-    l.cap = c->n_disk_f *
-            brake_disk_force(&c->brake, s->brake.p_cyl[plant_cylinder_of_axle(c, i)]);
+    l.cap = cap;
     if (c->extra && p->brake.ideal) {
         /* The ideal controller: the pad force whose torque the peak's creep force balances
          * while the wheel decelerates with the car, I w' = I a / r = 2 r F - r_disk P. */
@@ -494,20 +516,39 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     /* 1. Pneumatics. */
     brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
 
-    /* 2. Connector forces, summed per body (x forward, z down, pitch moment). */
-    struct group_force sec[PLANT_BOGIES], pri[PLANT_AXLES];
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        sec[j] = secondary(&c->conn[j], s, j);
-    }
-    for (int i = 0; i < PLANT_AXLES; i++) {
-        pri[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+    /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
+     * in this phase of the multi-rate cycle from the current positions and velocities, the
+     * others as last refreshed (every group every step at slow_div 1). */
+    struct plant_conn_force sec[PLANT_BOGIES], pri[PLANT_AXLES];
+    if (p->slow_div == 1) {
+        for (int j = 0; j < PLANT_BOGIES; j++) {
+            sec[j] = secondary(&c->conn[j], s, j);
+        }
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            pri[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+        }
+    } else {
+        const uint32_t due = c->slow_due[s->slow_phase];
+        for (int j = 0; j < PLANT_BOGIES; j++) {
+            if ((due >> j) & 1u) {
+                s->conn_f[j] = secondary(&c->conn[j], s, j);
+            }
+            sec[j] = s->conn_f[j];
+        }
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            if ((due >> (PLANT_BOGIES + i)) & 1u) {
+                s->conn_f[PLANT_BOGIES + i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+            }
+            pri[i] = s->conn_f[PLANT_BOGIES + i];
+        }
+        s->slow_phase = s->slow_phase + 1u < (uint32_t)p->slow_div ? s->slow_phase + 1u : 0u;
     }
     float fx_body = sec[0].fx + sec[1].fx, fz_body = sec[0].fz + sec[1].fz;
     float my_body = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) +
                     (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
     float fx_bogie[PLANT_BOGIES], fz_bogie[PLANT_BOGIES], my_bogie[PLANT_BOGIES];
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        const struct group_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
+        const struct plant_conn_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
         const struct plant_conn *g0 = &c->conn[PLANT_BOGIES + 2 * j], *g1 = g0 + 1;
         fx_bogie[j] = (p0->fx - sec[j].fx) + p1->fx;
         fz_bogie[j] = (p0->fz - sec[j].fz) + p1->fz;
@@ -539,13 +580,22 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     for (int j = 0; j < PLANT_BOGIES; j++) {
         const float dvz0 = fz_bogie[j] * c->h_m_bogie;
         const float dom0 = my_bogie[j] * c->h_i_bogie;
+        /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
+        float cap[2];
+        cap[0] = c->n_disk_f *
+                 brake_disk_force(&c->brake, s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j)]);
+        cap[1] = c->n_cyl == PLANT_AXLES
+                     ? c->n_disk_f * brake_disk_force(
+                                         &c->brake,
+                                         s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j + 1)])
+                     : cap[0];
         struct ws_lin ws[2];
 #pragma GCC unroll 2
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
             ws[k] = wheelset_lin(c, s, i, -pri[i].fx, s->pad_fz[i] - pri[i].fz, in->mu[i],
-                                 s->vz_bogie[j] + dvz0, s->om_bogie[j] + dom0, a_car,
-                                 avail_mask);
+                                 s->vz_bogie[j] + dvz0, s->om_bogie[j] + dom0, cap[k],
+                                 a_car, avail_mask);
         }
         struct pad_result pr = pad_solve(c->w_same + ws[0].w_pad, c->w_cross,
                                          c->w_same + ws[1].w_pad, ws[0].g0, ws[1].g0,

@@ -416,7 +416,8 @@ static void test_stability_sweep(void)
  * from the creepage, slip speed and load the step used; with the own contact on, its friction
  * against lambda = e^(-tau W_f) recomputed from the outputs (W from the last step's force,
  * creepage and load), W_f's lag stepped at the wheel's turn (every 4th step) by
- * 1 - (1 - h / t_w)^4. */
+ * 1 - (1 - h / t_w)^4; the rail's mu falls from 0.06 to 0.05 at 3.5 s, and the friction
+ * follows both changes the step they happen. */
 static void test_locked_polach(int own)
 {
     struct plant_params p = base(1e-4f);
@@ -426,13 +427,17 @@ static void test_locked_polach(int own)
     CHECK(plant_prepare(&p, &c) == 0);
     plant_reset(&c, &s, 100.0f / 3.6f, 400e3f);
     struct plant_inputs in = inputs(0.06f, 400e3f);
-    const double h = p.dt, mu_d = 0.06;
+    const double h = p.dt, mu_d = 0.06, mu_late = 0.05;
     const double mu_r = fmin(p.contact.r_own * mu_d, p.contact.mu_clean);
+    const double mu_r_late = fmin(p.contact.r_own * mu_late, p.contact.mu_clean);
     const double g_shear = p.contact.e_young / (2.0 * (1.0 + p.contact.poisson));
     double w_f = 0.0, lam = 1.0, creep_prev = 0.0, f_lin_prev = 0.0, worst_f = 0.0, worst_mu = 0.0, f_prev = 0.0, mu_3s = 0.0;
     long locked_steps = 0;
     for (long k = 0; k < 40000; k++) {
         double v = s.v_ws[0], w = s.w_ws[0], r = p.r_wheel[0];
+        /* a cell entry at 3.5 s: the blend follows the rail's new mu at once */
+        const int late = k >= 35000;
+        for (int i = 0; i < PLANT_AXLES; i++) in.mu[i] = late ? (float)mu_late : (float)mu_d;
         plant_step(&c, &s, &in);
         const struct plant_axle_out *o = &s.out[0];
         double n = o->n_wheel, slip = fabs(v - r * w), creep = o->creep;
@@ -443,7 +448,8 @@ static void test_locked_polach(int own)
             w_f += (w_spec - w_f) * (1.0 - pow(1.0 - h / p.contact.t_own, 4.0));
             lam = exp(-p.contact.tau_own * w_f);
         }
-        double mu0 = own ? mu_r + lam * (mu_d - mu_r) : mu_d;
+        const double mu_rail = late ? mu_late : mu_d, mu_rec = late ? mu_r_late : mu_r;
+        double mu0 = own ? mu_rec + lam * (mu_rail - mu_rec) : mu_rail;
         f_prev = o->f_creep;
         creep_prev = creep;
         f_lin_prev = f_lin;
@@ -467,7 +473,7 @@ static void test_locked_polach(int own)
      * step): 1e-4 */
     CHECK(worst_f < 1e-4);
     /* the same sampled filter in double: float sums only (8.4e-7 measured) */
-    CHECK(worst_mu < 5e-5 * mu_d);
+    CHECK(worst_mu < 5e-5 * mu_late);
     if (own) {
         CHECK(mu_3s > mu_d + 0.2 * (mu_r - mu_d)); /* the long slide's own mu has risen */
     } else {
@@ -522,6 +528,239 @@ static double test_mu_avail_turns(int ideal)
     return worst_stale;
 }
 
+/* Brake per axle (brake.per_axle 1): each wheelset's pads carry the capacity of its own
+ * cylinder. Cylinders 1 and 3 fill to 400 kPa, 2 and 4 vent; while the wheels roll the pads
+ * slide, so |P_i| is exactly that capacity, n_disk mu_pad l_r eta (p A_p - F_spring p / P_max)
+ * in double from the parameters (the seed's spring model) at the cylinder's pressure. */
+static void test_per_axle_pads(void)
+{
+    struct plant_params p = base(1e-4f);
+    p.brake.per_axle = 1;
+    CHECK(plant_prepare(&p, &c) == 0);
+    plant_reset(&c, &s, 100.0f / 3.6f, 0.0f);
+    struct plant_inputs in = inputs(0.3f, 400e3f);
+    in.valve[1] = in.valve[3] = VALVE_VENT;
+    double worst = 0.0, least_ratio = 1e9, most_ratio = 0.0;
+    for (long k = 0; k < 20000; k++) {
+        plant_step(&c, &s, &in);
+        if (k < 10000) continue; /* past dead time and most of the fill */
+        double cap[PLANT_AXLES];
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            const struct brake_params *b = &p.brake;
+            double pc = s.brake.p_cyl[i];
+            cap[i] = b->n_disk * b->mu_pad * b->lever * b->eta *
+                     (pc * b->a_piston - b->f_spring * pc / b->p_max);
+            double err = fabs(fabs(s.pad_fz[i]) - fmax(cap[i], 0.0));
+            worst = fmax(worst, err / (fabs(cap[0]) + 1.0));
+        }
+        least_ratio = fmin(least_ratio, fabs(s.pad_fz[0]) / (fabs(s.pad_fz[1]) + 1.0));
+        most_ratio = fmax(most_ratio, fabs(s.pad_fz[2]) / (fabs(s.pad_fz[0]) + 1.0));
+    }
+    printf("per-axle brake: pad forces against each cylinder's capacity %.2e (relative), "
+           "filled over vented axle >= %.0f, axle 3 / axle 1 <= %.4f\n", worst, least_ratio, most_ratio);
+    CHECK(worst < 1e-6);        /* float against double: a few ulp of a 20 kN force */
+    CHECK(least_ratio > 100.0); /* the vented cylinders are empty */
+    CHECK(most_ratio < 1.0001); /* the two filled cylinders fill alike */
+}
+
+/* The multi-rate step's schedule: plant_prepare takes slow_div 1..PLANT_SLOW_DIV_MAX only, and
+ * each cycle refreshes every connector group exactly once, a non-empty share each phase. */
+static void test_multirate_schedule(void)
+{
+    struct plant_params p = base(1e-4f);
+    for (int d = 0; d <= PLANT_SLOW_DIV_MAX + 1; d++) {
+        p.slow_div = d;
+        const int ok = plant_prepare(&p, &c) == 0;
+        CHECK(ok == (d >= 1 && d <= PLANT_SLOW_DIV_MAX));
+        if (!ok) continue;
+        unsigned all = 0;
+        int disjoint = 1, each = 1;
+        for (int k = 0; k < d; k++) {
+            disjoint &= (all & c.slow_due[k]) == 0;
+            each &= c.slow_due[k] != 0;
+            all |= c.slow_due[k];
+        }
+        CHECK(all == (1u << PLANT_CONNS) - 1u);
+        CHECK(disjoint && each);
+    }
+}
+
+/* test_multirate's runs: slow_div 1 and 4 side by side on the same inputs, from 100 km/h, the
+ * brake at pc from t = 0 (step_at_0) or after 1 s of coasting; the largest relative difference
+ * of a step's wheel loads over the first MR_STEPS steps and the last step it exceeds 1e-4,
+ * the loads at 1 s (coasting unless step_at_0) and at 11 s (braking, the suspension settled),
+ * and each stop. */
+struct mr_run {
+    double worst_step, d_static, d_brake, distance, d_distance;
+    long last_above;
+};
+#define MR_STEPS 30000
+
+static void mr_run(float pc, int step_at_0, struct mr_run *r)
+{
+    static struct plant_consts c4;
+    static struct plant_state s4;
+    struct plant_params p = base(1e-4f);
+    CHECK(plant_prepare(&p, &c) == 0);
+    p.slow_div = 4;
+    CHECK(plant_prepare(&p, &c4) == 0);
+    plant_reset(&c, &s, 100.0f / 3.6f, step_at_0 ? pc : 0.0f);
+    plant_reset(&c4, &s4, 100.0f / 3.6f, step_at_0 ? pc : 0.0f);
+    struct plant_inputs in = inputs(0.3f, 0.0f);
+    *r = (struct mr_run){0.0, 0.0, 0.0, 0.0, 0.0, -1};
+    for (long k = 0; (s.v_body > 1e-3f || s4.v_body > 1e-3f) && k < 2000000; k++) {
+        in.p_demand = k < 10000 && !step_at_0 ? 0.0f : pc;
+        if (s.v_body > 1e-3f) plant_step(&c, &s, &in);
+        if (s4.v_body > 1e-3f) plant_step(&c4, &s4, &in);
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            const double n1 = s.out[i].n_wheel, d = fabs(s4.out[i].n_wheel - n1) / n1;
+            if (k < MR_STEPS) {
+                r->worst_step = fmax(r->worst_step, d);
+                if (d > 1e-4) r->last_above = k;
+            }
+            if (k == 9999) r->d_static = fmax(r->d_static, d);
+            if (k == 109999) r->d_brake = fmax(r->d_brake, d);
+        }
+    }
+    r->distance = plant_position_m(&s4);
+    r->d_distance = fabs(r->distance - plant_position_m(&s)) / plant_position_m(&s);
+}
+
+/* The multi-rate step at slow_div 4 against every group every step (1): the stop of a constant
+ * 6 kN per disk and the static and braking wheel loads within 1e-4 relative (0.01 %); the
+ * seed's (b), axle 1 at 5 % adhesion, locks as long within 1e-4. Each step's loads through
+ * the cylinder's fill held to 1e-4 too; at a force step from t = 0 (the seed's (a)), where
+ * the frames' 7-11 Hz modes ring for 0.1 s, they differ more: printed, held to 5e-3 (a held
+ * force is a delay of 1.5 steps on average: model/README.md). */
+static void test_multirate(void)
+{
+    struct plant_params p = base(1e-4f);
+    struct brake_consts bc;
+    brake_prepare(&p.brake, p.dt, &bc);
+    const float pc = brake_pressure_for_force(&p.brake, &bc, 6000.0f);
+    struct mr_run ra, rf;
+    mr_run(pc, 1, &ra); /* the seed's (a): the force from t = 0, a step */
+    mr_run(pc, 0, &rf); /* through the cylinder's fill after 1 s of coasting */
+    struct plant_inputs in = inputs(0.3f, 400e3f);
+    in.mu[0] = 0.015f;
+    p.slow_div = 1;
+    struct run_result l1 = brake_run(&p, 100.0f / 3.6f, 0.0f, &in, 120.0);
+    p.slow_div = 4;
+    struct run_result l4 = brake_run(&p, 100.0f / 3.6f, 0.0f, &in, 120.0);
+    const double d_lock = fabs(l4.locked_s[0] - l1.locked_s[0]) / l1.locked_s[0];
+    const double d_lock_dist = fabs(l4.distance - l1.distance) / l1.distance;
+    printf("multi-rate, slow_div 4 against 1 (relative): 6 kN/disk from t = 0: stop %.1e, loads "
+           "over the first 3 s %.1e, above 1e-4 until %.4f s; after 1 s coasting: stop %.3f m "
+           "(%.1e), loads static %.1e, braking %.1e, over the fill %.1e; axle 1 at mu 0.015 "
+           "locked %.4f s (%.1e), stop %.1e\n",
+           ra.d_distance, ra.worst_step, (ra.last_above + 1) * 1e-4, rf.distance, rf.d_distance,
+           rf.d_static, rf.d_brake, rf.worst_step, l4.locked_s[0], d_lock, d_lock_dist);
+    CHECK(ra.d_distance < 1e-4);
+    CHECK(ra.worst_step < 5e-3);
+    CHECK(ra.last_above < 1500); /* within 0.15 s of the step (0.11 s measured) */
+    CHECK(rf.d_distance < 1e-4);
+    CHECK(rf.d_static < 1e-4);
+    CHECK(rf.d_brake < 1e-4);
+    CHECK(rf.worst_step < 1e-4);
+    CHECK(l1.locked_s[0] > 1.0);
+    CHECK(d_lock < 1e-4);
+    CHECK(d_lock_dist < 1e-4);
+}
+
+/* The suspension modes of the default car, each as one degree of freedom (mass or inertia,
+ * the stiffness and damping of the groups that carry it), and what holding its force over
+ * slow_div steps does to it. One cycle of the step (the force from the state at the cycle's
+ * start, then slow_div symplectic Euler steps) is a 2 x 2 map; its eigenvalues z give
+ * s = ln z / (slow_div h), the damping ratio -Re s / |s|. A held force is a delay of
+ * tau = (slow_div - 1) h / 2 on average: m s^2 + (c s + k) e^(-s tau) = 0, whose root moves to
+ * first order by ds = tau s (c s + k) / (2 m s + c) from the continuous one s0 (for light
+ * damping zeta falls by omega tau / 2). The map's change of zeta against that within 15 %,
+ * every mode stable, none below 90 % of its damping every step. */
+struct mr_mode {
+    const char *name;
+    double m, k, c;
+};
+
+static void mr_cycle(const struct mr_mode *md, double h, int div, double complex_s[2][2])
+{
+    double col[2][2];
+    for (int e = 0; e < 2; e++) {
+        double x = e == 0, v = e == 1, f = -(md->k * x + md->c * v);
+        for (int n = 0; n < div; n++) {
+            v += h * f / md->m;
+            x += h * v;
+        }
+        col[e][0] = x;
+        col[e][1] = v;
+    }
+    double tr = col[0][0] + col[1][1], det = col[0][0] * col[1][1] - col[1][0] * col[0][1];
+    double disc = tr * tr / 4.0 - det;
+    /* complex pair: z = tr/2 +- i sqrt(-disc); s = ln z / (div h) as (re, im) */
+    for (int r = 0; r < 2; r++) {
+        double zr = tr / 2.0, zi = 0.0;
+        if (disc < 0.0) {
+            zi = (r == 0 ? 1.0 : -1.0) * sqrt(-disc);
+        } else {
+            zr += (r == 0 ? 1.0 : -1.0) * sqrt(disc);
+        }
+        complex_s[r][0] = log(hypot(zr, zi)) / (div * h);
+        complex_s[r][1] = atan2(zi, zr) / (div * h);
+    }
+}
+
+static void test_multirate_modes(void)
+{
+    struct plant_params p = base(1e-4f);
+    const double h = p.dt, dz = p.h_bogie - p.r_wheel[0], l1 = p.l1, l2 = p.l2;
+    const struct mr_mode modes[] = {
+        {"carbody bounce", p.m_body, 4.0 * p.kz_as, 4.0 * p.cz_as},
+        {"carbody pitch", p.i_body, 4.0 * p.kz_as * l1 * l1, 4.0 * p.cz_as * l1 * l1},
+        {"bogie longitudinal", p.m_bogie + 2.0 * p.m_ws, p.kx_tl + 2.0 * p.kx_as,
+         2.0 * p.cx_as + 2.0 * p.cx_yd},
+        {"bogie bounce", p.m_bogie, 4.0 * p.kz_ps + 2.0 * p.kz_as, 4.0 * p.cz_ps + 2.0 * p.cz_as},
+        {"bogie pitch", p.i_bogie, 4.0 * p.kz_ps * l2 * l2 + 4.0 * p.kx_ps * dz * dz,
+         4.0 * p.cz_ps * l2 * l2 + 4.0 * p.cx_ps * dz * dz},
+        {"wheelset longitudinal", p.m_ws, 2.0 * p.kx_ps, 2.0 * p.cx_ps},
+    };
+    const int div = PLANT_SLOW_DIV_MAX;
+    for (size_t m = 0; m < sizeof modes / sizeof modes[0]; m++) {
+        const struct mr_mode *md = &modes[m];
+        const double w = sqrt(md->k / md->m), zeta = md->c / (2.0 * sqrt(md->k * md->m));
+        double s1[2][2], s4[2][2];
+        mr_cycle(md, h, 1, s1);
+        mr_cycle(md, h, div, s4);
+        const int pair = s1[0][1] != 0.0;
+        CHECK(s4[0][0] < 0.0 && s4[1][0] < 0.0); /* stable */
+        if (pair) {
+            const double z1 = -s1[0][0] / hypot(s1[0][0], s1[0][1]);
+            const double z4 = -s4[0][0] / hypot(s4[0][0], s4[0][1]);
+            const double tau = (div - 1) * h / 2.0;
+            /* s0 = (-c + i sqrt(4 m k - c^2)) / (2 m); ds in complex arithmetic by hand */
+            const double s0r = -md->c / (2.0 * md->m);
+            const double s0i = sqrt(4.0 * md->m * md->k - md->c * md->c) / (2.0 * md->m);
+            const double nr = md->c * s0r + md->k, ni = md->c * s0i;      /* c s + k */
+            const double ar = s0r * nr - s0i * ni, ai = s0r * ni + s0i * nr; /* s (c s + k) */
+            const double br = 2.0 * md->m * s0r + md->c, bi = 2.0 * md->m * s0i;
+            const double bb = br * br + bi * bi;
+            const double dsr = tau * (ar * br + ai * bi) / bb, dsi = tau * (ai * br - ar * bi) / bb;
+            const double s1r = s0r + dsr, s1i = s0i + dsi;
+            const double dz_form = -s1r / hypot(s1r, s1i) - zeta;
+            printf("  %-22s %6.2f Hz  zeta %.4f (every step %.4f, held over %d %.4f: %+.4f, "
+                   "first-order delay %+.4f), omega %d h %.4f, lag %.2f deg\n",
+                   md->name, w / (2.0 * PI_D), zeta, z1, div, z4, z4 - z1, dz_form, div,
+                   w * div * h, w * tau * 180.0 / PI_D);
+            CHECK_NEAR(z4 - z1, dz_form, 0.15 * fabs(dz_form));
+            CHECK(z4 > 0.9 * z1);
+        } else {
+            const double slow1 = fmin(-s1[0][0], -s1[1][0]), slow4 = fmin(-s4[0][0], -s4[1][0]);
+            printf("  %-22s %6.2f Hz undamped, zeta %.2f: overdamped, slow root %.3f 1/s "
+                   "(every step %.3f), omega %d h %.4f\n",
+                   md->name, w / (2.0 * PI_D), zeta, slow4, slow1, div, w * div * h);
+            CHECK_NEAR(slow4, slow1, 1e-3 * slow1);
+        }
+    }
+}
+
 int main(void)
 {
     test_coasting();
@@ -529,6 +768,10 @@ int main(void)
     test_closed_form_and_convergence();
     test_static_loads();
     test_lock();
+    test_per_axle_pads();
+    test_multirate_schedule();
+    test_multirate_modes();
+    test_multirate();
     test_stability_sweep();
     test_locked_polach(0);
     test_locked_polach(1);
