@@ -36,6 +36,8 @@ header names it, bad or runner-owned names are refused.
 Sensor 25 % high (issue 24, host-sim/scenarios/sensor_high_125.wsp, dry and at mu 0.06): the
 reference stops within 10 % of the healthy stop, reports the sensor and locks no other axle;
 wsp.variant no_plausibility fails the same check.
+05 robust (issue 24): the reference passes 05 with eta >= 0.83 and no lock at start speeds
+160.001-160.004 km/h, with and without recovery (main's unit: 4 of the 8 fail, all 8 < 0.83).
 """
 import csv
 import glob
@@ -483,6 +485,37 @@ def sensor_high(tmp):
                 check(not ok, f"sensor 25 % high, {name}: no_plausibility is caught")
 
 
+def robust_05(tmp):
+    """Issue 24: the reference's verdict on 05 (alternating 0.04 / 0.12 at 160 km/h, the
+    programme's physics) does not hang on one rounding: over start speeds 160.001-160.004
+    km/h (a bit-level perturbation of the chaotic closed loop), with and without recovery,
+    every run passes with eta at least 0.83 (limit eta_min 0.80) and no lock. Main's unit
+    (the fall bound on a_meas only where lower than a_learn) failed 4 of these 8 runs (eta
+    0.786-0.793, one lock) and had the other 4 at 0.813-0.826: all 8 fail this check."""
+    sc = os.path.join(programme.PROGRAMME, "05_alternating_004_012_160.wsp")
+    etas = []
+    for v0 in ("160.001", "160.002", "160.003", "160.004"):
+        out = os.path.join(tmp, "robust05_" + v0)
+        r = subprocess.run([sys.executable, PROG, "run", "--host-sim", HOST_SIM, "--out", out,
+                            "--units", "ref", "--set", "train.v0=" + v0, sc],
+                           capture_output=True, text=True)
+        check(r.returncode == 0, f"05 at {v0} km/h: programme run exit {r.returncode} "
+              f"{r.stderr.strip()[-300:]}")
+        if r.returncode != 0:
+            continue
+        with open(os.path.join(out, "results.csv")) as f:
+            for row in csv.DictReader(f):
+                if row["unit"] != "ref":
+                    continue
+                eta = float(row["eta"]) if row["eta"] else 0.0
+                etas.append(eta)
+                print(f"05 at {v0} km/h, {row['variant']}: {row['result']} eta {row['eta']} "
+                      f"s_ref/s {row['sref_ratio']} locks {row['locks']} trips {row['trips']}")
+                check(row["result"] == "PASS" and eta >= 0.83 and row["locks"] == "0",
+                      f"05 at {v0} km/h, {row['variant']}: passes, eta >= 0.83, no lock")
+    check(len(etas) == 8, f"05: 8 runs of the reference ({len(etas)})")
+
+
 def programme_03():
     """03's rear wheelsets on the patch from the start: every axleN_mu 0.025 in the first row."""
     sc = os.path.join(programme.PROGRAMME, "03_xlow_0025_120_emergency.wsp")
@@ -503,6 +536,7 @@ def main():
         programme_03()
         runner_set(tmp)
         sensor_high(tmp)
+        robust_05(tmp)
         whole_runner(tmp)
     print(f"test_programme: {failures} failed")
     return 1 if failures else 0
