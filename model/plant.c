@@ -507,6 +507,31 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
     return l;
 }
 
+/* The secondaries' forces on the carbody (both bogies' groups). */
+static inline struct plant_body_force body_sum(const struct plant_consts *restrict c,
+                                               const struct plant_conn_force *sec)
+{
+    struct plant_body_force f;
+    f.fx = sec[0].fx + sec[1].fx;
+    f.fz = sec[0].fz + sec[1].fz;
+    f.my = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) + (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
+    return f;
+}
+
+/* The forces on bogie j: its secondary's (opposite) and its two wheelsets' primaries. */
+static inline struct plant_body_force bogie_sum(const struct plant_consts *restrict c,
+                                                const struct plant_conn_force *sec,
+                                                const struct plant_conn_force *pri, int j)
+{
+    const struct plant_conn_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
+    const struct plant_conn *g0 = &c->conn[PLANT_BOGIES + 2 * j], *g1 = g0 + 1;
+    struct plant_body_force f;
+    f.fx = (p0->fx - sec->fx) + p1->fx;
+    f.fz = (p0->fz - sec->fz) + p1->fz;
+    f.my = (sec->mb + (p0->ma - g0->ax_a * p0->fz)) + (p1->ma - g1->ax_a * p1->fz);
+    return f;
+}
+
 void plant_step(const struct plant_consts *restrict c, struct plant_state *restrict s,
                 const struct plant_inputs *restrict in)
 {
@@ -519,41 +544,54 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
      * in this phase of the multi-rate cycle from the current positions and velocities, the
      * others as last refreshed (every group every step at slow_div 1). */
-    struct plant_conn_force sec[PLANT_BOGIES], pri[PLANT_AXLES];
+    struct plant_body_force f_body, f_bogie[PLANT_BOGIES];
+    const struct plant_conn_force *pri;
+    struct plant_conn_force pri_now[PLANT_AXLES];
     if (p->slow_div == 1) {
+        struct plant_conn_force sec[PLANT_BOGIES];
         for (int j = 0; j < PLANT_BOGIES; j++) {
             sec[j] = secondary(&c->conn[j], s, j);
         }
         for (int i = 0; i < PLANT_AXLES; i++) {
-            pri[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+            pri_now[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+        }
+        pri = pri_now;
+        f_body = body_sum(c, sec);
+        for (int j = 0; j < PLANT_BOGIES; j++) {
+            f_bogie[j] = bogie_sum(c, &sec[j], pri_now, j);
         }
     } else {
+        /* The groups due, and the sums they enter (secondary j: the carbody's and bogie j's;
+         * a primary: its bogie's), from the held forces; the other sums as held. */
         const uint32_t due = c->slow_due[s->slow_phase];
         for (int j = 0; j < PLANT_BOGIES; j++) {
             if ((due >> j) & 1u) {
                 s->conn_f[j] = secondary(&c->conn[j], s, j);
             }
-            sec[j] = s->conn_f[j];
         }
         for (int i = 0; i < PLANT_AXLES; i++) {
             if ((due >> (PLANT_BOGIES + i)) & 1u) {
                 s->conn_f[PLANT_BOGIES + i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
             }
-            pri[i] = s->conn_f[PLANT_BOGIES + i];
         }
+        pri = &s->conn_f[PLANT_BOGIES];
+        if ((due & 3u) != 0u) {
+            s->f_body = body_sum(c, s->conn_f);
+        }
+        for (int j = 0; j < PLANT_BOGIES; j++) {
+            if (((due >> j) & 1u) != 0u || ((due >> (PLANT_BOGIES + 2 * j)) & 3u) != 0u) {
+                s->f_bogie[j] = bogie_sum(c, &s->conn_f[j], pri, j);
+            }
+        }
+        f_body = s->f_body;
+        f_bogie[0] = s->f_bogie[0];
+        f_bogie[1] = s->f_bogie[1];
         s->slow_phase = s->slow_phase + 1u < (uint32_t)p->slow_div ? s->slow_phase + 1u : 0u;
     }
-    float fx_body = sec[0].fx + sec[1].fx, fz_body = sec[0].fz + sec[1].fz;
-    float my_body = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) +
-                    (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
-    float fx_bogie[PLANT_BOGIES], fz_bogie[PLANT_BOGIES], my_bogie[PLANT_BOGIES];
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        const struct plant_conn_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
-        const struct plant_conn *g0 = &c->conn[PLANT_BOGIES + 2 * j], *g1 = g0 + 1;
-        fx_bogie[j] = (p0->fx - sec[j].fx) + p1->fx;
-        fz_bogie[j] = (p0->fz - sec[j].fz) + p1->fz;
-        my_bogie[j] = (sec[j].mb + (p0->ma - g0->ax_a * p0->fz)) + (p1->ma - g1->ax_a * p1->fz);
-    }
+    const float fx_body = f_body.fx, fz_body = f_body.fz, my_body = f_body.my;
+    const float fx_bogie[PLANT_BOGIES] = {f_bogie[0].fx, f_bogie[1].fx};
+    const float fz_bogie[PLANT_BOGIES] = {f_bogie[0].fz, f_bogie[1].fz};
+    const float my_bogie[PLANT_BOGIES] = {f_bogie[0].my, f_bogie[1].my};
 
     /* The car's deceleration for the ideal brake: the rail's forces of the last step are the
      * only longitudinal forces on the car. */

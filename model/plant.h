@@ -73,6 +73,11 @@ struct plant_conn_force {
     float fx, fz, ma, mb;
 };
 
+/* The connector forces on one body: x, z and the pitch moment. */
+struct plant_body_force {
+    float fx, fz, my;
+};
+
 /* Constants derived once from the parameters: a plant_step never recomputes them. */
 struct plant_consts {
     struct plant_params p;
@@ -145,6 +150,9 @@ struct plant_state {
     struct plant_axle_out out[PLANT_AXLES];
     struct plant_conn_force conn_f[PLANT_CONNS]; /* connector forces, held between refreshes */
     uint32_t slow_phase;                         /* phase of the multi-rate cycle, < slow_div */
+    /* Their sums per body, held with them (slow_div > 1): recomputed when a group they add up
+     * is refreshed. */
+    struct plant_body_force f_body, f_bogie[PLANT_BOGIES];
 };
 
 struct plant_inputs {
