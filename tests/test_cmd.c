@@ -18,15 +18,23 @@ static const char *exec(const char *line)
     return outbuf;
 }
 
-static char snapshot[16384];
+/* A listing's room: `params` and `track` take about 8.4 KB; the QEMU image's 128 KB of RAM
+ * holds this test's three struct sim and two of these besides outbuf. */
+#define LISTING_MAX 12288
+static char snapshot[LISTING_MAX];
 
-/* The whole configuration as text: the parameters and the track profile. */
+/* The whole configuration as text: the parameters and the track profile (a listing that does
+ * not fit fails the check and is cut, never written past dst). */
 static void take_params(char *dst)
 {
     exec("params");
-    strcpy(dst, outbuf);
+    size_t n = strlen(outbuf);
+    CHECK(n < LISTING_MAX);
+    snprintf(dst, LISTING_MAX, "%s", outbuf);
+    n = strlen(dst);
     exec("track");
-    strcat(dst, outbuf);
+    CHECK(n + strlen(outbuf) < LISTING_MAX);
+    snprintf(dst + n, LISTING_MAX - n, "%s", outbuf);
 }
 
 /* line run as text and, from the same state, as prepared (cmd_exec_prepared): 1 if both give
@@ -58,7 +66,7 @@ struct bad {
 int main(void)
 {
     sim_init(&s);
-    static char before[16384];
+    static char before[LISTING_MAX];
     static char long_line[300];
     memset(long_line, 'a', sizeof long_line - 1);
     memcpy(long_line, "set train.v0 ", 13);
