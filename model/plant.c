@@ -432,7 +432,6 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
     float n13 = fm_cbrtf_near(n, s->n13[i]);
     s->n13[i] = n13;
     const float f_lin = c->kalker_k[i] * n13 * n13;
-    /* avail_mask (plant_step): bit i set when this wheel's mu_avail is updated this step */
     /* The blend depends only on mu and lam_own[i]: recomputed when the rail's mu changes
      * (a cell entry) and by own_update when lam_own[i] does, kept in out[i].mu_own between. */
     if (c->extra && p->contact.own) {
@@ -458,7 +457,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
         cr = contact_force(&p->contact, f_lin, creep, slip, n, mu);
     }
     /* The Kalker law's peak is its saturation: no call on the plain path. Otherwise as
-     * avail_mask says: each wheel each step for the ideal brake (its limit) and over the
+     * avail_mask (plant_step: bit i set when this wheel's mu_avail is updated) says: each wheel each step for the ideal brake (its limit) and over the
      * first 4 steps, else one wheel a step, an output (CSV at log.rate, telemetry) at most 3
      * steps old. */
     if (!c->extra) {

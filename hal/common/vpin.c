@@ -60,7 +60,7 @@ uint32_t hal_pulse_latency_ticks(void)
 }
 
 /* A level change on the pin's timeline at emission tick t, to level (the pin's level
- * flipped: the caller read it). */
+ * flipped: the caller compared them). */
 static void change_to(vout_t *o, uint64_t t, uint8_t level)
 {
     /* read first: the 64-bit stores could alias them and force reloads */
@@ -71,8 +71,6 @@ static void change_to(vout_t *o, uint64_t t, uint8_t level)
     o->pin.edges = edges + 1u;
     o->pin.last_tick = t;
 }
-
-static void change(vout_t *o, uint64_t t) { change_to(o, t, o->pin.level ^ 1u); }
 
 /* Called for every edge of every step: no set-up check (a ring is only used once
  * hal_vpin_attach() has set it up; before that the bus is a sink). The producer's own head is
@@ -170,7 +168,7 @@ void hal_pulse_set_level(unsigned out, bool level)
             *e = (hal_vpin_edge_t){now, (uint8_t)out, (uint8_t)level};
             hal_ring_push(&o->ring, 1u);
         }
-        change(o, now);
+        change_to(o, now, (uint8_t)level);
     }
 }
 
