@@ -457,9 +457,9 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
         cr = contact_force(&p->contact, f_lin, creep, slip, n, mu);
     }
     /* The Kalker law's peak is its saturation: no call on the plain path. Otherwise as
-     * avail_mask (plant_step: bit i set when this wheel's mu_avail is updated) says: each wheel each step for the ideal brake (its limit) and over the
-     * first 4 steps, else one wheel a step, an output (CSV at log.rate, telemetry) at most 3
-     * steps old. */
+     * avail_mask (plant_step: bit i set when this wheel's mu_avail is updated) says: each
+     * wheel each step for the ideal brake (its limit) and over the first 4 steps, else one
+     * wheel a step, an output (CSV at log.rate, telemetry) at most 3 steps old. */
     if (!c->extra) {
         s->out[i].mu_avail = n > 0.0f ? mu : 0.0f;
     } else if ((avail_mask >> i) & 1u) {
