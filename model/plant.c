@@ -243,6 +243,8 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     c->pos_per_m = (float)PLANT_POS_ONE_M;
     c->inv_mass_total = 1.0f / c->mass_total;
     c->extra = p->contact.own || p->brake.ideal || p->contact.model != CONTACT_KALKER;
+    c->fast = p->contact.own && !p->brake.ideal && p->contact.model != CONTACT_KALKER &&
+              !p->brake.per_axle && p->slow_div > 1;
     {
         const float PI = 3.14159265f;
         float g_shear = p->contact.e_young / (2.0f * (1.0f + p->contact.poisson));
@@ -407,10 +409,10 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
  * the primary's longitudinal force on it, fz its vertical force (primary and last step's
  * pads), vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap
  * its pads' capacity n_disk F_brk. */
-static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
-                                         struct plant_state *restrict s, int i, float fext,
-                                         float fz, float mu, float vz, float om, float cap,
-                                         float a_car, uint32_t avail_mask)
+static inline __attribute__((always_inline)) struct ws_lin
+wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
+             float fext, float fz, float mu, float vz, float om, float cap, float a_car,
+             uint32_t avail_mask, const int fast)
 {
     const struct plant_params *p = &c->p;
     const float h = p->dt;
@@ -434,7 +436,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
     const float f_lin = c->kalker_k[i] * n13 * n13;
     /* The blend depends only on mu and lam_own[i]: recomputed when the rail's mu changes
      * (a cell entry) and by own_update when lam_own[i] does, kept in out[i].mu_own between. */
-    if (c->extra && p->contact.own) {
+    if (fast || (c->extra && p->contact.own)) {
         if (mu != s->own_mu_in[i]) {
             s->own_mu_in[i] = mu;
             s->out[i].mu_own = own_mu(c, s, i, mu);
@@ -447,7 +449,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
      * contact_force on them (its model test after the guard) costs 12 instructions a step
      * more on 02c (bench_fw, QEMU -icount) for the same bits. */
     struct contact_result cr;
-    if (c->extra && p->contact.model != CONTACT_KALKER) {
+    if (fast || (c->extra && p->contact.model != CONTACT_KALKER)) {
         if (n > 0.0f && mu > 0.0f) {
             cr = contact_force_polach_k(&c->polach, f_lin, creep, slip, n, mu);
         } else {
@@ -460,7 +462,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
      * avail_mask (plant_step: bit i set when this wheel's mu_avail is updated) says: each
      * wheel each step for the ideal brake (its limit) and over the first 4 steps, else one
      * wheel a step, an output (CSV at log.rate, telemetry) at most 3 steps old. */
-    if (!c->extra) {
+    if (!fast && !c->extra) {
         s->out[i].mu_avail = n > 0.0f ? mu : 0.0f;
     } else if ((avail_mask >> i) & 1u) {
         s->out[i].mu_avail = contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu);
@@ -493,7 +495,7 @@ static inline struct ws_lin wheelset_lin(const struct plant_consts *restrict c,
     l.g0 = -sgn * r_disk * (w + l.dw0) - vz + sgn * c->cal_arm * om;
     l.w_pad = -sgn * r_disk * l.dw_p;
     l.cap = cap;
-    if (c->extra && p->brake.ideal) {
+    if (!fast && c->extra && p->brake.ideal) {
         /* The ideal controller: the pad force whose torque the peak's creep force balances
          * while the wheel decelerates with the car, I w' = I a / r = 2 r F - r_disk P. */
         float f_peak = (1.0f - BRAKE_IDEAL_MARGIN) * s->out[i].mu_avail * n;
@@ -531,8 +533,12 @@ static inline struct plant_body_force bogie_sum(const struct plant_consts *restr
     return f;
 }
 
-void plant_step(const struct plant_consts *restrict c, struct plant_state *restrict s,
-                const struct plant_inputs *restrict in)
+/* The step, for any parameter set (fast 0) or for the one c->fast names (fast 1: Polach's law,
+ * the own contact, no ideal brake, a cylinder per bogie, slow_div > 1), where those run-constant
+ * tests are then compiled out; the same float operations in the same order either way. */
+static inline __attribute__((always_inline)) void
+step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
+          const struct plant_inputs *restrict in, const int fast)
 {
     const struct plant_params *p = &c->p;
     const float h = p->dt;
@@ -543,10 +549,11 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
      * in this phase of the multi-rate cycle from the current positions and velocities, the
      * others as last refreshed (every group every step at slow_div 1). */
-    struct plant_body_force f_body, f_bogie[PLANT_BOGIES];
+    const struct plant_body_force *f_body, *f_bogie; /* the sums: this step's or the held ones */
+    struct plant_body_force f_now[1 + PLANT_BOGIES];
     const struct plant_conn_force *pri;
     struct plant_conn_force pri_now[PLANT_AXLES];
-    if (p->slow_div == 1) {
+    if (!fast && p->slow_div == 1) {
         struct plant_conn_force sec[PLANT_BOGIES];
         for (int j = 0; j < PLANT_BOGIES; j++) {
             sec[j] = secondary(&c->conn[j], s, j);
@@ -555,10 +562,12 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
             pri_now[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
         }
         pri = pri_now;
-        f_body = body_sum(c, sec);
+        f_now[0] = body_sum(c, sec);
         for (int j = 0; j < PLANT_BOGIES; j++) {
-            f_bogie[j] = bogie_sum(c, &sec[j], pri_now, j);
+            f_now[1 + j] = bogie_sum(c, &sec[j], pri_now, j);
         }
+        f_body = &f_now[0];
+        f_bogie = &f_now[1];
     } else {
         /* The groups due, and the sums they enter (secondary j: the carbody's and bogie j's;
          * a primary: its bogie's), from the held forces; the other sums as held. */
@@ -582,20 +591,15 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
                 s->f_bogie[j] = bogie_sum(c, &s->conn_f[j], pri, j);
             }
         }
-        f_body = s->f_body;
-        f_bogie[0] = s->f_bogie[0];
-        f_bogie[1] = s->f_bogie[1];
+        f_body = &s->f_body;
+        f_bogie = s->f_bogie;
         s->slow_phase = s->slow_phase + 1u < (uint32_t)p->slow_div ? s->slow_phase + 1u : 0u;
     }
-    const float fx_body = f_body.fx, fz_body = f_body.fz, my_body = f_body.my;
-    const float fx_bogie[PLANT_BOGIES] = {f_bogie[0].fx, f_bogie[1].fx};
-    const float fz_bogie[PLANT_BOGIES] = {f_bogie[0].fz, f_bogie[1].fz};
-    const float my_bogie[PLANT_BOGIES] = {f_bogie[0].my, f_bogie[1].my};
 
     /* The car's deceleration for the ideal brake: the rail's forces of the last step are the
      * only longitudinal forces on the car. */
     float a_car = 0.0f;
-    if (c->extra && p->brake.ideal) {
+    if (!fast && c->extra && p->brake.ideal) {
         float f_sum = (s->out[0].f_creep + s->out[1].f_creep) +
                       (s->out[2].f_creep + s->out[3].f_creep);
         a_car = -2.0f * f_sum * c->inv_mass_total;
@@ -604,10 +608,12 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
      * here, its mu_avail in wheelset_lin), mu_avail of all of them for the ideal brake and
      * over the first 4 steps. */
     const uint32_t slow = (uint32_t)s->step & 3u;
-    if (c->extra && p->contact.own) {
+    if (fast || (c->extra && p->contact.own)) {
         own_update(c, s, (int)slow);
     }
-    const uint32_t avail_mask = (c->extra && (p->brake.ideal || s->step < 4u)) ? 0xFu : 1u << slow;
+    const uint32_t avail_mask =
+        fast ? (s->step < 4u ? 0xFu : 1u << slow)
+             : ((c->extra && (p->brake.ideal || s->step < 4u)) ? 0xFu : 1u << slow);
 
     /* 3. Per bogie: both wheelsets' contact linearised, each solved for its pad force P,
      * then the pads together (the frame couples them), then frame and wheelsets. Unrolled
@@ -615,13 +621,13 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
      * constants on the M4F. */
 #pragma GCC unroll 2
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        const float dvz0 = fz_bogie[j] * c->h_m_bogie;
-        const float dom0 = my_bogie[j] * c->h_i_bogie;
+        const float dvz0 = f_bogie[j].fz * c->h_m_bogie;
+        const float dom0 = f_bogie[j].my * c->h_i_bogie;
         /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
         float cap[2];
-        cap[0] = c->n_disk_f *
-                 brake_disk_force(&c->brake, s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j)]);
-        cap[1] = c->n_cyl == PLANT_AXLES
+        cap[0] = c->n_disk_f * brake_disk_force(&c->brake,
+                                                s->brake.p_cyl[fast ? j : c->cyl_of_axle[2 * j]]);
+        cap[1] = !fast && c->n_cyl == PLANT_AXLES
                      ? c->n_disk_f * brake_disk_force(
                                          &c->brake,
                                          s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j + 1)])
@@ -632,7 +638,7 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
             const int i = 2 * j + k;
             ws[k] = wheelset_lin(c, s, i, -pri[i].fx, s->pad_fz[i] - pri[i].fz, in->mu[i],
                                  s->vz_bogie[j] + dvz0, s->om_bogie[j] + dom0, cap[k],
-                                 a_car, avail_mask);
+                                 a_car, avail_mask, fast);
         }
         struct pad_result pr = pad_solve(c->w_same + ws[0].w_pad, c->w_cross,
                                          c->w_same + ws[1].w_pad, ws[0].g0, ws[1].g0,
@@ -656,13 +662,13 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     }
 
     /* 4. Carbody and bogies: symplectic Euler. */
-    add_compensated(&s->v_body, &s->err_v_body, fx_body * c->h_m_body);
-    s->vz_body += fz_body * c->h_m_body;
-    s->om_body += my_body * c->h_i_body;
+    add_compensated(&s->v_body, &s->err_v_body, f_body->fx * c->h_m_body);
+    s->vz_body += f_body->fz * c->h_m_body;
+    s->om_body += f_body->my * c->h_i_body;
     s->z_body += h * s->vz_body;
     s->th_body += h * s->om_body;
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], fx_bogie[j] * c->h_m_bogie);
+        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
         s->z_bogie[j] += h * s->vz_bogie[j];
         s->th_bogie[j] += h * s->om_bogie[j];
     }
@@ -690,6 +696,16 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
     s->x_frac = move - (float)units;
     s->x_pos += units;
     s->step++;
+}
+
+void plant_step(const struct plant_consts *restrict c, struct plant_state *restrict s,
+                const struct plant_inputs *restrict in)
+{
+    if (c->fast) {
+        step_body(c, s, in, 1);
+    } else {
+        step_body(c, s, in, 0);
+    }
 }
 
 float plant_time_s(const struct plant_consts *c, const struct plant_state *s)

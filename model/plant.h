@@ -103,6 +103,9 @@ struct plant_consts {
     float inv_mass_total;         /* 1 / mass_total: the car's deceleration (brake.ideal) */
     int extra;                    /* own contact, ideal brake or Polach's law: off the plain
                                      path of the Kalker law */
+    int fast;                     /* the programme's path, plant_step's specialised copy:
+                                     Polach's law, the own contact, no ideal brake, a
+                                     cylinder per bogie, slow_div > 1 */
     float own_area_k;             /* G C11 / pi: 1 / A = own_area_k / f (Hertz area from f) */
     float own_k4;                 /* 1 - (1 - h / t_own)^4: W_f's lag over the 4 steps
                                      between one wheel's updates */
