@@ -244,7 +244,7 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     c->inv_mass_total = 1.0f / c->mass_total;
     c->extra = p->contact.own || p->brake.ideal || p->contact.model != CONTACT_KALKER;
     c->fast = p->contact.own && !p->brake.ideal && p->contact.model != CONTACT_KALKER &&
-              !p->brake.per_axle && p->slow_div > 1;
+              !p->brake.per_axle && p->slow_div == PLANT_SLOW_DIV_MAX;
     {
         const float PI = 3.14159265f;
         float g_shear = p->contact.e_young / (2.0f * (1.0f + p->contact.poisson));
@@ -534,8 +534,9 @@ static inline struct plant_body_force bogie_sum(const struct plant_consts *restr
 }
 
 /* The step, for any parameter set (fast 0) or for the one c->fast names (fast 1: Polach's law,
- * the own contact, no ideal brake, a cylinder per bogie, slow_div > 1), where those run-constant
- * tests are then compiled out; the same float operations in the same order either way. */
+ * the own contact, no ideal brake, a cylinder per bogie, slow_div 4: the programme's), where
+ * those run-constant tests are compiled out; the same float operations in the same order
+ * either way (tests/test_plant.c compares the two paths' states bit for bit). */
 static inline __attribute__((always_inline)) void
 step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
           const struct plant_inputs *restrict in, const int fast)
@@ -568,6 +569,38 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         }
         f_body = &f_now[0];
         f_bogie = &f_now[1];
+    } else if (fast) {
+        /* slow_div 4: the groups of c->slow_due's row for 4 (plant_prepare), a phase a case,
+         * and the sums they enter, as below. */
+        pri = &s->conn_f[PLANT_BOGIES];
+        switch (s->slow_phase) {
+        case 0:
+            s->conn_f[0] = secondary(&c->conn[0], s, 0);
+            s->f_body = body_sum(c, s->conn_f);
+            s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
+            s->slow_phase = 1u;
+            break;
+        case 1:
+            s->conn_f[1] = secondary(&c->conn[1], s, 1);
+            s->f_body = body_sum(c, s->conn_f);
+            s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
+            s->slow_phase = 2u;
+            break;
+        case 2:
+            s->conn_f[PLANT_BOGIES + 0] = primary(&c->conn[PLANT_BOGIES + 0], s, 0);
+            s->conn_f[PLANT_BOGIES + 1] = primary(&c->conn[PLANT_BOGIES + 1], s, 1);
+            s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
+            s->slow_phase = 3u;
+            break;
+        default:
+            s->conn_f[PLANT_BOGIES + 2] = primary(&c->conn[PLANT_BOGIES + 2], s, 2);
+            s->conn_f[PLANT_BOGIES + 3] = primary(&c->conn[PLANT_BOGIES + 3], s, 3);
+            s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
+            s->slow_phase = 0u;
+            break;
+        }
+        f_body = &s->f_body;
+        f_bogie = s->f_bogie;
     } else {
         /* The groups due, and the sums they enter (secondary j: the carbody's and bogie j's;
          * a primary: its bogie's), from the held forces; the other sums as held. */

@@ -15,6 +15,8 @@
  *    computed here by hand from the formula;
  *  - the own contact (adhesion.own): a long slide's friction rises toward the recovered curve
  *    as lambda = e^(-tau W_f), W_f the first-order lag of W = |F s| / A, recomputed here. */
+#include <string.h>
+
 #include "model/fmath.h"
 #include "model/plant.h"
 #include "tests/check.h"
@@ -761,6 +763,65 @@ static void test_multirate_modes(void)
     }
 }
 
+/* plant_step's specialised copy (c.fast: the programme's path) against its general path on
+ * the same parameters (c.fast cleared): the state bit for bit after every step of a stop at
+ * 200 km/h on low, changing adhesion, the valves cycling so that wheels slide, lock and
+ * recover, over the first steps (mu_avail of every wheel) and every phase of the multi-rate
+ * cycle. And only that parameter set takes it. */
+static void test_fast_path(void)
+{
+    struct plant_params p = base(1e-4f);
+    p.contact.model = CONTACT_POLACH;
+    contact_polach_wet(&p.contact);
+    p.contact.own = 1;
+    p.slow_div = PLANT_SLOW_DIV_MAX;
+    CHECK(plant_prepare(&p, &c) == 0);
+    CHECK(c.fast == 1);
+    struct plant_consts c_any = c;
+    c_any.fast = 0;
+    static struct plant_state s_any;
+    memset(&s, 0, sizeof s);
+    memset(&s_any, 0, sizeof s_any);
+    plant_reset(&c, &s, 200.0f / 3.6f, 0.0f);
+    plant_reset(&c_any, &s_any, 200.0f / 3.6f, 0.0f);
+    struct plant_inputs in = inputs(0.06f, 400e3f);
+    long differ_at = -1, slid = 0;
+    for (long k = 0; k < 60000 && differ_at < 0; k++) {
+        for (int i = 0; i < PLANT_AXLES; i++) {
+            in.mu[i] = ((k / 2500 + i) % 3 == 0) ? 0.03f : 0.06f + 0.01f * (float)i;
+        }
+        /* cylinder 1 vents for 0.3 s of every second, cylinder 2 holds for 0.2 s */
+        in.valve[0] = (k % 10000) < 3000 ? VALVE_VENT : VALVE_FILL;
+        in.valve[1] = (k % 10000) >= 5000 && (k % 10000) < 7000 ? VALVE_HOLD : VALVE_FILL;
+        plant_step(&c, &s, &in);
+        plant_step(&c_any, &s_any, &in);
+        if (memcmp(&s, &s_any, sizeof s) != 0) differ_at = k;
+        if (s.out[0].creep > 0.2f) slid++;
+    }
+    printf("fast path against the general one: %s (%ld steps of wheel 1 sliding above 20 %%)\n",
+           differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
+    CHECK(differ_at == -1);
+    CHECK(slid > 1000);
+    /* any other parameter set takes the general path */
+    struct plant_params q = p;
+    q.contact.model = CONTACT_KALKER;
+    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
+    q = p;
+    q.contact.own = 0;
+    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
+    q = p;
+    q.brake.ideal = 1;
+    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
+    q = p;
+    q.brake.per_axle = 1;
+    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
+    for (int d = 1; d < PLANT_SLOW_DIV_MAX; d++) {
+        q = p;
+        q.slow_div = d;
+        CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
+    }
+}
+
 int main(void)
 {
     test_coasting();
@@ -775,6 +836,7 @@ int main(void)
     test_stability_sweep();
     test_locked_polach(0);
     test_locked_polach(1);
+    test_fast_path();
     CHECK(test_mu_avail_turns(1) == 0.0);
     /* 3 steps (0.3 ms) of a locking wheel's load, speed and own friction: 1.5e-3 measured */
     CHECK(test_mu_avail_turns(0) < 3e-3);
