@@ -237,6 +237,7 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     c->h_i_body = p->dt / p->i_body;
     c->h_m_bogie = p->dt / p->m_bogie;
     c->h_i_bogie = p->dt / p->i_bogie;
+    c->h_i_cal_arm = c->h_i_bogie * c->cal_arm;
     c->mass_total = p->m_body + 2.0f * p->m_bogie + 4.0f * p->m_ws;
     const float TWO_PI = 6.28318531f;
     c->angle_per_rad = (float)PLANT_ANGLE_ONE_REV / TWO_PI;
@@ -390,10 +391,11 @@ static inline float own_mu(const struct plant_consts *restrict c,
  * lambda = e^(-tau W_f), for one wheel per step (each every 4 steps: 0.4 ms at the default
  * step, against a lag of a second). Over those 4 steps the lag's Euler step h / t_own
  * compounds to own_k4 = 1 - (1 - h / t_own)^4: the same filter at 4 h for an input held over
- * the 4 steps (model/adhesion.h). Not inlined, and called before the bogie loop: one wheel a
- * step, off on the plain path. */
-__attribute__((noinline)) static void own_update(const struct plant_consts *restrict c,
-                                                 struct plant_state *restrict s, int i)
+ * the 4 steps (model/adhesion.h). Called before the bogie loop: one wheel a step; inline in
+ * the fast path, out of line (own_update) in the general one, where it is off on the plain
+ * path. */
+static inline __attribute__((always_inline)) void
+own_update_body(const struct plant_consts *restrict c, struct plant_state *restrict s, int i)
 {
     const float f_lin = c->kalker_k[i] * s->n13[i] * s->n13[i];
     if (!(f_lin > 0.0f)) {
@@ -403,6 +405,12 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
     s->w_own[i] += (w_spec - s->w_own[i]) * c->own_k4;
     s->lam_own[i] = fm_expf_neg(-c->p.contact.tau_own * s->w_own[i]);
     s->out[i].mu_own = own_mu(c, s, i, s->own_mu_in[i]);
+}
+
+__attribute__((noinline)) static void own_update(const struct plant_consts *restrict c,
+                                                 struct plant_state *restrict s, int i)
+{
+    own_update_body(c, s, i);
 }
 
 /* Wheelset i's contact linearised and its pad-free step, with the pads' coefficients: fext
@@ -641,7 +649,9 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
      * here, its mu_avail in wheelset_lin), mu_avail of all of them for the ideal brake and
      * over the first 4 steps. */
     const uint32_t slow = (uint32_t)s->step & 3u;
-    if (fast || (c->extra && p->contact.own)) {
+    if (fast) {
+        own_update_body(c, s, (int)slow);
+    } else if (c->extra && p->contact.own) {
         own_update(c, s, (int)slow);
     }
     const uint32_t avail_mask =
@@ -656,6 +666,8 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     for (int j = 0; j < PLANT_BOGIES; j++) {
         const float dvz0 = f_bogie[j].fz * c->h_m_bogie;
         const float dom0 = f_bogie[j].my * c->h_i_bogie;
+        /* the frame's velocities after its pad-free step, which both wheelsets' pads meet */
+        const float vz_free = s->vz_bogie[j] + dvz0, om_free = s->om_bogie[j] + dom0;
         /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
         float cap[2];
         cap[0] = c->n_disk_f * brake_disk_force(&c->brake,
@@ -670,14 +682,13 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
             ws[k] = wheelset_lin(c, s, i, -pri[i].fx, s->pad_fz[i] - pri[i].fz, in->mu[i],
-                                 s->vz_bogie[j] + dvz0, s->om_bogie[j] + dom0, cap[k],
-                                 a_car, avail_mask, fast);
+                                 vz_free, om_free, cap[k], a_car, avail_mask, fast);
         }
         struct pad_result pr = pad_solve(c->w_same + ws[0].w_pad, c->w_cross,
                                          c->w_same + ws[1].w_pad, ws[0].g0, ws[1].g0,
                                          ws[0].cap, ws[1].cap);
         s->vz_bogie[j] += dvz0 - c->h_m_bogie * (pr.p[0] + pr.p[1]);
-        s->om_bogie[j] += dom0 + c->h_i_bogie * c->cal_arm * (pr.p[0] - pr.p[1]);
+        s->om_bogie[j] += dom0 + c->h_i_cal_arm * (pr.p[0] - pr.p[1]);
 #pragma GCC unroll 2
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;

@@ -92,6 +92,7 @@ struct plant_consts {
     float w_same, w_cross;        /* frame part of the pad solve's matrix, same / other axle */
     /* Products the wheelset step uses, each the same float operation done once: */
     float m_i_ws;                 /* m_ws i_ws */
+    float h_i_cal_arm;            /* h_i_bogie cal_arm */
     float h_r[PLANT_AXLES];       /* h r_i */
     float m_r[PLANT_AXLES];       /* m_ws r_i */
     float h_r_disk;               /* h r_disk */
@@ -99,7 +100,6 @@ struct plant_consts {
     float angle_per_rad;          /* wheel angle units per radian turned */
     float pos_per_m;              /* position units per metre */
     struct brake_consts brake;
-    struct contact_peak peak;     /* the contact law's peak (mu_avail), per parameter set */
     float inv_mass_total;         /* 1 / mass_total: the car's deceleration (brake.ideal) */
     int extra;                    /* own contact, ideal brake or Polach's law: off the plain
                                      path of the Kalker law */
@@ -112,6 +112,9 @@ struct plant_consts {
     struct contact_polach_k polach; /* Polach's law's constants (contact_polach_fold) */
     uint8_t slow_due[PLANT_SLOW_DIV_MAX]; /* per phase of the multi-rate cycle: bit g set when
                                              connector group g (conn[g]) is refreshed */
+    /* Last: the step's other constants stay within a load's immediate offset (1020 bytes on
+     * the M4F's VLDR) of the struct's start. */
+    struct contact_peak peak;     /* the contact law's peak (mu_avail), per parameter set */
 };
 
 /* Outputs of one step, per wheelset, for telemetry and logging. */
