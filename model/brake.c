@@ -51,6 +51,8 @@ int brake_prepare(const struct brake_params *p, float dt, struct brake_consts *c
         c->res_per_pa = 0.0f;
         c->feed_step = 0.0f;
     }
+    c->draw = c->res_per_pa > 0.0f;
+    c->feed = c->feed_step > 0.0f;
     return 0;
 }
 
@@ -100,13 +102,15 @@ void brake_step(const struct brake_consts *c, struct brake_state *s, int n_cyl, 
         s->count--;
         arrived = 1;
     }
-    for (int i = 0; i < n_cyl; i++) {
-        if (arrived) {
+    if (arrived) {
+        for (int i = 0; i < n_cyl; i++) {
             s->p_err[i] = s->p_cyl[i] - s->p_target; /* same pressure, new target */
         }
+    }
+    for (int i = 0; i < n_cyl; i++) {
         switch (valve[i]) {
         case VALVE_FILL:
-            if (c->res_per_pa > 0.0f) {
+            if (c->draw) {
                 /* from the supply reservoir: at most its pressure, its air drawn */
                 float before = s->p_cyl[i];
                 float err = s->p_err[i] - s->p_err[i] * c->k_fill;
@@ -140,7 +144,7 @@ void brake_step(const struct brake_consts *c, struct brake_state *s, int n_cyl, 
             break;
         }
     }
-    if (c->feed_step > 0.0f && s->p_res < c->p_charge_pa) {
+    if (c->feed && s->p_res < c->p_charge_pa) {
         float add = c->p_charge_pa - s->p_res;
         res_add(s, add < c->feed_step ? add : c->feed_step);
     }

@@ -77,6 +77,8 @@ struct brake_consts {
     float res_per_pa;    /* reservoir pressure drop per pascal of one cylinder's rise */
     float feed_step;     /* reservoir pressure the feed adds in a step, Pa */
     float p_charge_pa;   /* the feed's upper limit, Pa */
+    int32_t draw;        /* res_per_pa > 0: fills draw from the reservoir */
+    int32_t feed;        /* feed_step > 0: the feed refills it */
 };
 
 struct brake_state {
