@@ -39,6 +39,15 @@
  * exist on every pinout, and the LQFP64 pinout (6 outputs) loses only B of axles 3 and 4. */
 #define HAL_PULSE_CHANNEL_A(axle) (axle)          /* axle 0..3 */
 #define HAL_PULSE_CHANNEL_B(axle) (4u + (axle))
+/* The output of sensor signal 2 x axle + channel (0: A, 1: B), the numbering of the tooth
+ * engine's outputs (firmware/signal/tooth.h): channel B is channel A plus a fixed offset, so
+ * no branch. */
+#define HAL_PULSE_OF_SIGNAL(s)                                                                   \
+    (HAL_PULSE_CHANNEL_A((s) / 2u) + ((s) % 2u) * (HAL_PULSE_CHANNEL_B(0u) - HAL_PULSE_CHANNEL_A(0u)))
+_Static_assert(HAL_PULSE_CHANNEL_B(3u) - HAL_PULSE_CHANNEL_A(3u) ==
+                       HAL_PULSE_CHANNEL_B(0u) - HAL_PULSE_CHANNEL_A(0u) &&
+                   HAL_PULSE_CHANNEL_A(3u) - HAL_PULSE_CHANNEL_A(0u) == 3u,
+               "HAL_PULSE_OF_SIGNAL: channel A is the axle, channel B a fixed offset from it");
 #define HAL_PULSE_QUEUE 32u           /* pending edges per output (power of two) */
 #define HAL_PULSE_LATENCY_STEPS 2u
 /* Ticks: earliest a late edge can still be armed. The arming path of the board image (counter
@@ -70,6 +79,22 @@ unsigned hal_pulse_count(void);
 /* Schedule output out to take level at model tick + latency. tick must not be more than 2^30
  * ticks (12 s) ahead of model time now. Returns false if refused (queue full, bad index). */
 bool hal_pulse_push(unsigned out, uint64_t tick, bool level);
+
+/* One edge of a step for hal_pulse_push_edges(), laid out as the tooth engine's struct
+ * tooth_edge (firmware/emu/pins.c asserts it), so a step's edges go out as the engine wrote
+ * them. */
+typedef struct {
+    uint64_t tick;  /* model tick, as hal_pulse_push's */
+    uint8_t signal; /* sensor signal: the edge goes to output HAL_PULSE_OF_SIGNAL(signal) */
+    uint8_t level;  /* new level: bit 0 */
+} hal_pulse_edge_t;
+
+/* hal_pulse_push() of edges[0], edges[1], ... edges[n - 1] in turn, the latency read once:
+ * the same queues, refusals (a signal of 8 or more, an output not on this pinout, a full
+ * queue) and statistics, in the same order. Returns how many were refused. The board takes
+ * up to HAL_PULSE_BATCH_CRIT edges per critical section. */
+unsigned hal_pulse_push_edges(const hal_pulse_edge_t *edges, unsigned n);
+#define HAL_PULSE_BATCH_CRIT 8u
 
 /* Open-circuit fault: open = true cuts the output off (board: connect line low, pin high-Z
  * and pulled down), false drives it and connects it again. The edge schedule keeps running

@@ -3,6 +3,8 @@
 #include "hal/hal_bench.h"
 #include "hal/hal_capture.h"
 
+#include <stddef.h>
+
 void pins_connect(const struct sim *s)
 {
     hal_pulse_begin();
@@ -76,15 +78,19 @@ void pins_in(struct sim *s, struct pins_counts *c)
     c->capture_deferred += taken == PINS_CAPTURE_PER_STEP ? 1u : 0u;
 }
 
+/* The tooth engine's edges are the HAL's batch records (same members, same places), its
+ * outputs the HAL's sensor signals: the step's edges go out as the engine wrote them. */
+_Static_assert(sizeof(struct tooth_edge) == sizeof(hal_pulse_edge_t) &&
+                   offsetof(struct tooth_edge, tick) == offsetof(hal_pulse_edge_t, tick) &&
+                   offsetof(struct tooth_edge, output) == offsetof(hal_pulse_edge_t, signal) &&
+                   offsetof(struct tooth_edge, level) == offsetof(hal_pulse_edge_t, level),
+               "pins_out: struct tooth_edge laid out as hal_pulse_edge_t");
+
 void pins_out(const struct sim *s, struct pins_counts *c)
 {
-    const int n = s->n_edges; /* read once: the push could alias it */
-    for (int k = 0; k < n; k++) {
-        const struct tooth_edge *e = &s->edges[k];
-        /* an edge's level is 0 or 1 (tooth.h): bit 0 is the bool, with no compare */
-        if (!hal_pulse_push(pins_pulse_out(e->output), e->tick, (e->level & 1u) != 0u)) {
-            c->pulse_refused++;
-        }
+    if (s->n_edges > 0) {
+        c->pulse_refused +=
+            hal_pulse_push_edges((const hal_pulse_edge_t *)s->edges, (unsigned)s->n_edges);
     }
 }
 

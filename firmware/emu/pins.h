@@ -37,15 +37,10 @@ struct pins_counts {
     uint32_t capture_late;    /* events taken a step or more after their own step period */
 };
 
-/* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B):
- * channel B is channel A plus a fixed offset (hal_pulse.h), so no branch. */
-#define PINS_CHANNEL_B_OFFSET (HAL_PULSE_CHANNEL_B(0u) - HAL_PULSE_CHANNEL_A(0u))
-_Static_assert(HAL_PULSE_CHANNEL_B(3u) - HAL_PULSE_CHANNEL_A(3u) == PINS_CHANNEL_B_OFFSET &&
-                   HAL_PULSE_CHANNEL_A(3u) - HAL_PULSE_CHANNEL_A(0u) == 3u,
-               "pins_pulse_out: channel A is the axle, channel B a fixed offset from it");
+/* The pulse output of tooth-engine output o (2k = axle k channel A, 2k+1 = channel B). */
 static inline unsigned pins_pulse_out(uint32_t o)
 {
-    return HAL_PULSE_CHANNEL_A(o / 2u) + (o % 2u) * PINS_CHANNEL_B_OFFSET;
+    return HAL_PULSE_OF_SIGNAL(o);
 }
 
 /* Outputs begun (levels kept, nothing pending, statistics cleared) and the bench connected for the

@@ -52,6 +52,10 @@
 #define DIRECT_MAX 8u              /* most edges a direct step takes (sorted by insertion) */
 #define INDIRECT (-1)              /* run_direct(): the step takes the merged way */
 #define LEAVE_FAR 0x80000000u      /* tooth_step(): not the near way (bits 0..7: outputs) */
+/* struct tooth_output's near: how a near step takes the output */
+#define NEAR_FAULTED 0u /* near_faulted(): jitter or a drive fault in force, or a change waiting */
+#define NEAR_PLAIN 1u   /* near_output(): no fault, every boundary an edge */
+#define NEAR_GAPS 2u    /* near_output() with missing teeth the only fault */
 
 /* The steps with edges run in functions of their own, so that the common step without any
  * keeps its few registers (a code-generation hint only: C11 does not need it). */
@@ -138,15 +142,19 @@ static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
     out->win_len = out->r - 1u;
 }
 
-/* Whether every boundary of the output is an edge, and with it the reach of its windows:
+/* Whether every boundary of the output is an edge, which way a near step takes it (tooth.h,
+ * near), and with it the reach of its windows:
  * the angles at most r below win_lo or less than 2r - 1 above it. From the angle a window was
  * made for (win_lo .. win_lo + r - 1, in half-tooth k) a step to one of them moves less than
  * 2r (< TOOTH_MAX_STEP_ANGLE once 2N >= 4) and stays in half-teeth k-1 .. k+1 (r is less than
  * a half-tooth), so it crosses one boundary at most, whatever fault is in force. 0: none (a
  * fault change waits: the step applying it takes the merged way; or N = 1). */
-static void set_plain(struct tooth_output *out, bool plain)
+static void set_plain(struct tooth_output *out)
 {
-    out->plain = plain;
+    const struct tooth_fault *f = &out->fault;
+    const bool angle_only = !out->changed && f->drive == TOOTH_DRIVE_NORMAL && f->jitter_ticks == 0u;
+    out->plain = angle_only && f->missing_count == 0u;
+    out->near = angle_only ? (f->missing_count == 0u ? NEAR_PLAIN : NEAR_GAPS) : NEAR_FAULTED;
     out->reach = !out->changed && out->two_n >= 4u ? 3u * out->r - 1u : 0u;
 }
 
@@ -367,18 +375,27 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_
     return insert(edges, n, t, o, level);
 }
 
-/* Healthy output o of a near step (see near_step()) from a0 to a1: its new window and, if it
- * crosses its one boundary, its edge inserted among the n edges[] and its counters; their number. */
+/* Output o of a near step (see near_step()) from a0 to a1, healthy or (gaps) with missing
+ * teeth its only fault in force: its new window and, if it crosses its one boundary and that
+ * changes the level, its edge inserted among the n edges[] and its counters; their number.
+ * With missing teeth the level only stays where it is 0: at 1 the output is in the high half
+ * of a tooth that is there, and every boundary out of it falls; at 0 the half-tooth the step
+ * ends in (the one after the start's, as the step crosses one boundary) gives the level. */
 static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t a0, int64_t a1,
                                    uint64_t t0, uint32_t dt, float dtf, struct tooth_edge *edges,
-                                   uint32_t n)
+                                   uint32_t n, bool gaps)
 {
     uint32_t mag, flip;
     (void)motion(a0, a1, &mag, &flip); /* in range: within reach */
     const struct span sp = span_of(out, o, a0, mag, flip);
-    out->win_lo = window_lo(out, a1, sp.frac1); /* a healthy output's win_len is r - 1 */
+    out->win_lo = window_lo(out, a1, sp.frac1); /* no change waiting: win_len is r - 1 */
     if (sp.cross == 0u) {
         return n;
+    }
+    if (gaps && out->level == 0u &&
+        angle_level(&out->fault, locate((uint32_t)a1, out->two_n, phase_of(o)),
+                    out->two_n >> 1) == 0u) {
+        return n; /* into or out of a missing tooth's high half */
     }
     if (flip != 0u) {
         out->down += 2u;
@@ -390,7 +407,7 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
     uint64_t t = t0 + crossing_at(x, k, dt);
     t = t < out->next_min ? out->next_min : t; /* edges are at or after t0 anyway */
-    out->level ^= 1u; /* every boundary of a healthy output is an edge */
+    out->level ^= 1u; /* an edge: the level flips */
     out->next_min = t + 1u;
     return insert(edges, n, t, o, out->level);
 }
@@ -406,9 +423,15 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
     uint32_t n = 0u;
     for (uint32_t o = 0u; leave != 0u; o++, leave >>= 1) {
         if ((leave & 1u) != 0u) {
-            n = e->out[o].plain ? near_output(&e->out[o], o, e->angle[o >> 1], angle[o >> 1], t0,
-                                              dt, dtf, edges, n)
-                                : near_faulted(e, o, angle[o >> 1], dt, edges, n);
+            struct tooth_output *out = &e->out[o];
+            const int64_t a0 = e->angle[o >> 1], a1 = angle[o >> 1];
+            if (out->near == NEAR_PLAIN) {
+                n = near_output(out, o, a0, a1, t0, dt, dtf, edges, n, false);
+            } else if (out->near == NEAR_GAPS) {
+                n = near_output(out, o, a0, a1, t0, dt, dtf, edges, n, true);
+            } else {
+                n = near_faulted(e, o, a1, dt, edges, n);
+            }
         }
     }
     return (int)n;
@@ -425,8 +448,13 @@ static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
     struct tooth_output *out = e->out;
     for (uint32_t o = 0u; leave != 0u; o += 2u, leave >>= 2, a0++, a1++, out += 2) {
         if ((leave & 1u) != 0u) {
-            n = out->plain ? near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n)
-                           : near_faulted(e, o, *a1, dt, edges, n);
+            if (out->near == NEAR_PLAIN) {
+                n = near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n, false);
+            } else if (out->near == NEAR_GAPS) {
+                n = near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n, true);
+            } else {
+                n = near_faulted(e, o, *a1, dt, edges, n);
+            }
         }
     }
     return (int)n;
@@ -610,8 +638,7 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
             out->changed = false;
             out->open = f->drive == TOOTH_DRIVE_OPEN;
             e->open_mask = out->open ? e->open_mask | (1u << pl->o) : e->open_mask & ~(1u << pl->o);
-            set_plain(out, f->drive == TOOTH_DRIVE_NORMAL && f->missing_count == 0u &&
-                               f->jitter_ticks == 0u);
+            set_plain(out);
         }
         set_window(out, angle[pl->o >> 1], pl->frac1);
         w->next = out->next_min > t0 ? out->next_min : t0;
@@ -684,7 +711,7 @@ int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int
             set_teeth(out, cfg->teeth[o >> 1]);
             out->level = angle_level(&out->fault, locate(a, out->two_n, phase_of(o)),
                                      cfg->teeth[o >> 1]);
-            set_plain(out, true);
+            set_plain(out);
             set_window(out, angle[o >> 1], out->two_n * a - phase_of(o));
         }
     }
@@ -715,7 +742,7 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
     }
     set_teeth(out, n);
     out->changed = true;
-    set_plain(out, false); /* until the change is applied; no reach meanwhile */
+    set_plain(out); /* not plain until the change is applied; no reach meanwhile */
     /* an empty window: the next step looks at the output (transition, open flag, new N) */
     out->win_len = 0u;
     return 0;

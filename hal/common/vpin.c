@@ -21,10 +21,13 @@ typedef struct {
     hal_ring_t ring;
     hal_vpin_edge_t queue[HAL_PULSE_QUEUE];
     hal_vpin_pin_t pin;
-    hal_pulse_stats_t stats;
+    hal_pulse_stats_t stats; /* its pushed read as pin.edges - unpushed (hal_pulse_stats) */
+    uint32_t unpushed;       /* level changes not pushed (hal_pulse_set_level's) less those a
+                                stop took back: pin.edges less the pushes accepted */
     uint64_t hist[VPIN_RING];
-    uint32_t hist_n;        /* changes in the timeline, at most VPIN_HIST (newest at
-                               pin.edges - 1) */
+    uint32_t hist_lo;       /* the timeline holds changes hist_lo .. pin.edges - 1, the last
+                               VPIN_HIST of them at most (hist_count()); pin.last_tick is that
+                               of the newest, read from it (last_tick()) */
 } vout_t;
 
 static vout_t vout[HAL_PULSE_MAX];
@@ -59,51 +62,93 @@ uint32_t hal_pulse_latency_ticks(void)
     return HAL_PULSE_LATENCY_STEPS * hal_step_period_ticks();
 }
 
+/* A code-generation hint (GCC, Clang; C11 does not need it): the pointer is taken as it is,
+ * so the fields are addressed from it rather than rebuilt from the array's base per access. */
+#if defined(__GNUC__)
+#define OPAQUE(p) __asm__("" : "+r"(p))
+#else
+#define OPAQUE(p) ((void)0)
+#endif
+
+/* Changes in the timeline. */
+static uint32_t hist_count(const vout_t *o)
+{
+    const uint32_t n = o->pin.edges - o->hist_lo;
+    return n < VPIN_HIST ? n : VPIN_HIST;
+}
+
+/* Emission tick of the newest change left (in the timeline or, all taken back, just out of
+ * it); 0 if none since hal_pulse_begin(). */
+static uint64_t last_tick(const vout_t *o)
+{
+    return o->pin.edges != 0u ? o->hist[(o->pin.edges - 1u) % VPIN_RING] : 0u;
+}
+
 /* A level change on the pin's timeline at emission tick t, to level (the pin's level
  * flipped: the caller compared them). */
 static void change_to(vout_t *o, uint64_t t, uint8_t level)
 {
-    /* read first: the 64-bit stores could alias them and force reloads */
-    const uint32_t edges = o->pin.edges, hist_n = o->hist_n;
-    o->hist[edges % VPIN_RING] = t;
-    o->hist_n = hist_n + (hist_n < VPIN_HIST ? 1u : 0u);
+    const uint32_t edges = o->pin.edges; /* read first: the 64-bit store could alias it */
+    uint64_t *slot = &o->hist[edges % VPIN_RING];
+    OPAQUE(slot);
+    *slot = t;
     o->pin.level = level;
     o->pin.edges = edges + 1u;
-    o->pin.last_tick = t;
 }
 
-/* Called for every edge of every step: no set-up check (a ring is only used once
- * hal_vpin_attach() has set it up; before that the bus is a sink). The producer's own head is
- * read once: only this side writes it. */
-bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
+/* An edge of output out (in range) to level lv at emission tick emit: no set-up check (a ring
+ * is only used once hal_vpin_attach() has set it up; before that the bus is a sink). The
+ * producer's own head is read once: only this side writes it. */
+static inline bool push(unsigned out, uint64_t emit, uint8_t lv, bool attached)
 {
-    if (out >= HAL_PULSE_MAX) {
-        return false;
-    }
     vout_t *o = &vout[out];
-    const uint8_t lv = (uint8_t)level;
+    OPAQUE(o);
     if (lv == o->pin.level) {
         o->stats.redundant++;
         return true;
     }
-    const uint64_t emit = tick + hal_pulse_latency_ticks();
-    if (vattached) {
-        hal_ring_t *r = &o->ring;
-        const uint32_t head = r->head;
-        if (head - r->tail > r->mask) {
+    hal_ring_t *r = &o->ring;
+    uint32_t head = 0u;
+    if (attached) {
+        head = r->head;
+        if (head - r->tail >= HAL_PULSE_QUEUE) {
             o->stats.dropped++;
             return false;
         }
-        hal_vpin_edge_t *e = &o->queue[head & r->mask];
+    }
+    change_to(o, emit, lv); /* counted in stats.pushed: pin.edges - unpushed */
+    if (attached) {
+        /* the entry's index is the output's from hal_pulse_reset() on */
+        hal_vpin_edge_t *e = &o->queue[head % HAL_PULSE_QUEUE];
+        OPAQUE(e);
         e->tick = emit;
-        e->index = (uint8_t)out;
         e->level = lv;
         HAL_RING_BARRIER();
-        r->head = head + 1u;
+        r->head = head + 1u; /* last: the barrier makes what follows read memory again */
     }
-    o->stats.pushed++;
-    change_to(o, emit, lv);
     return true;
+}
+
+bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
+{
+    return out < HAL_PULSE_MAX && push(out, tick + hal_pulse_latency_ticks(), (uint8_t)level,
+                                       vattached);
+}
+
+/* Called for every step with edges. */
+unsigned hal_pulse_push_edges(const hal_pulse_edge_t *edges, unsigned n)
+{
+    const uint32_t latency = hal_pulse_latency_ticks();
+    const bool attached = vattached;
+    unsigned refused = 0u;
+    for (const hal_pulse_edge_t *e = edges, *end = edges + n; e != end; e++) {
+        const unsigned signal = e->signal;
+        if (signal >= HAL_PULSE_MAX ||
+            !push(HAL_PULSE_OF_SIGNAL(signal), e->tick + latency, e->level & 1u, attached)) {
+            refused++;
+        }
+    }
+    return refused;
 }
 
 void hal_pulse_set_open(unsigned out, bool open)
@@ -124,6 +169,9 @@ void hal_pulse_reset(void)
     memset(vout, 0, sizeof vout);
     for (unsigned i = 0; i < HAL_PULSE_MAX; i++) {
         hal_ring_init(&vout[i].ring, HAL_PULSE_QUEUE);
+        for (unsigned k = 0; k < HAL_PULSE_QUEUE; k++) {
+            vout[i].queue[k].index = (uint8_t)i;
+        }
     }
 }
 
@@ -131,13 +179,14 @@ void hal_pulse_reset(void)
  * from the consumer's queue (its newest entries). */
 static void flush_out(vout_t *o, uint64_t now)
 {
-    while (o->hist_n != 0u && o->hist[(o->pin.edges - 1u) % VPIN_RING] > now) {
-        o->hist_n--;
+    uint32_t n = hist_count(o);
+    while (n != 0u && o->hist[(o->pin.edges - 1u) % VPIN_RING] > now) {
+        n--;
         o->pin.edges--;
         o->pin.level ^= 1u;
+        o->unpushed--;
     }
-    /* the newest change left, in the timeline or (all taken back) just out of it */
-    o->pin.last_tick = o->pin.edges != 0u ? o->hist[(o->pin.edges - 1u) % VPIN_RING] : 0u;
+    o->hist_lo = o->pin.edges - n;
     uint32_t keep = 0u;
     hal_ring_t *r = &o->ring;
     while (keep < hal_ring_count(r) && o->queue[(r->tail + keep) & r->mask].tick <= now) {
@@ -169,6 +218,7 @@ void hal_pulse_set_level(unsigned out, bool level)
             hal_ring_push(&o->ring, 1u);
         }
         change_to(o, now, (uint8_t)level);
+        o->unpushed++;
     }
 }
 
@@ -181,8 +231,8 @@ void hal_pulse_begin(void)
         hal_ring_init(&o->ring, HAL_PULSE_QUEUE);
         memset(&o->stats, 0, sizeof o->stats);
         o->pin.edges = 0u;
-        o->pin.last_tick = 0u;
-        o->hist_n = 0u;
+        o->unpushed = 0u;
+        o->hist_lo = 0u;
     }
 }
 
@@ -192,7 +242,8 @@ unsigned hal_pulse_recent(unsigned out, uint64_t *ticks, unsigned max)
         return 0u;
     }
     const vout_t *o = &vout[out];
-    unsigned n = o->hist_n < max ? (unsigned)o->hist_n : max;
+    const uint32_t held = hist_count(o);
+    unsigned n = held < max ? (unsigned)held : max;
     for (unsigned k = 0; k < n; k++) {
         ticks[k] = o->hist[(o->pin.edges - n + k) % VPIN_RING];
     }
@@ -206,7 +257,7 @@ void hal_pulse_pin(unsigned out, hal_pulse_pin_t *pin)
         pin->level = vout[out].pin.level;
         pin->open = vout[out].pin.open;
         pin->edges = vout[out].pin.edges;
-        pin->last_tick = vout[out].pin.last_tick;
+        pin->last_tick = last_tick(&vout[out]);
     }
 }
 
@@ -219,6 +270,7 @@ void hal_pulse_stats(unsigned out, hal_pulse_stats_t *stats)
 {
     if (out < HAL_PULSE_MAX) {
         *stats = vout[out].stats;
+        stats->pushed = vout[out].pin.edges - vout[out].unpushed;
     } else {
         memset(stats, 0, sizeof *stats);
     }
@@ -257,6 +309,7 @@ void hal_vpin_pulse_pin(unsigned out, hal_vpin_pin_t *pin)
     vpin_init_once();
     if (out < HAL_PULSE_MAX) {
         *pin = vout[out].pin;
+        pin->last_tick = last_tick(&vout[out]);
     } else {
         memset(pin, 0, sizeof *pin);
     }

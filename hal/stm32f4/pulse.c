@@ -152,16 +152,14 @@ uint32_t hal_pulse_latency_ticks(void)
     return HAL_PULSE_LATENCY_STEPS * hal_step_period_ticks();
 }
 
-bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
+/* An edge of output out (on this pinout), due at compare value due, with every interrupt
+ * masked: redundant, armed at once on an idle channel, queued behind the armed edge, or
+ * refused (queue full). */
+static bool push_locked(unsigned out, uint32_t due, bool level)
 {
-    if (out >= stm32f4_pulse_pin_count) {
-        return false;
-    }
     pulse_chan_t *c = &chans[out];
-    pulse_edge_t e = { (uint32_t)(tick + stm32f4_timebase_epoch() + hal_pulse_latency_ticks()),
-                       level };
+    pulse_edge_t e = { due, level };
     bool ok = true;
-    hal_crit_t s = hal_crit_enter();
     if (level == c->level) {
         c->stats.redundant++;
     } else if (!c->armed) {
@@ -186,8 +184,48 @@ bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
         c->level = level;
         c->stats.pushed++;
     }
+    return ok;
+}
+
+/* Model tick -> compare value: the timer's epoch and the latency added (low 32 bits). */
+static uint32_t due_offset(void)
+{
+    return (uint32_t)stm32f4_timebase_epoch() + hal_pulse_latency_ticks();
+}
+
+bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
+{
+    if (out >= stm32f4_pulse_pin_count) {
+        return false;
+    }
+    hal_crit_t s = hal_crit_enter();
+    bool ok = push_locked(out, (uint32_t)tick + due_offset(), level);
     hal_crit_exit(s);
     return ok;
+}
+
+/* The batch in critical sections of up to HAL_PULSE_BATCH_CRIT edges, so the capture
+ * interrupts wait no longer than a few edges' arming; the epoch and latency read once in
+ * each, the arming of each edge as hal_pulse_push's. */
+unsigned hal_pulse_push_edges(const hal_pulse_edge_t *edges, unsigned n)
+{
+    unsigned refused = 0u;
+    for (unsigned k = 0u; k < n;) {
+        const unsigned end = n - k > HAL_PULSE_BATCH_CRIT ? k + HAL_PULSE_BATCH_CRIT : n;
+        hal_crit_t s = hal_crit_enter();
+        const uint32_t offset = due_offset();
+        for (; k < end; k++) {
+            const hal_pulse_edge_t *e = &edges[k];
+            const unsigned out =
+                e->signal < HAL_PULSE_MAX ? HAL_PULSE_OF_SIGNAL(e->signal) : HAL_PULSE_MAX;
+            if (out >= stm32f4_pulse_pin_count ||
+                !push_locked(out, (uint32_t)e->tick + offset, (e->level & 1u) != 0u)) {
+                refused++;
+            }
+        }
+        hal_crit_exit(s);
+    }
+    return refused;
 }
 
 /* Open: the series switch opened first, then the pin high-Z (pulled down); closed: the pin
