@@ -38,13 +38,17 @@ static void check_flush(void)
         n++;
     }
     CHECK(n == 5u);
-    CHECK(hal_pulse_push(4u, 4600u, true) == true);  /* the level it holds: redundant */
     hal_pulse_stats_t st;
     hal_pulse_stats(4u, &st);
+    CHECK(st.pushed == 10u);                         /* a stop takes back edges, not pushes */
+    CHECK(hal_pulse_push(4u, 4600u, true) == true);  /* the level it holds: redundant */
+    hal_pulse_stats(4u, &st);
     CHECK(st.redundant == 1u);
-    hal_pulse_set_level(4u, false);                  /* one edge, now */
+    hal_pulse_set_level(4u, false);                  /* one edge, now, not a push */
     hal_pulse_pin(4u, &pin);
     CHECK(pin.edges == 6u && pin.level == 0u && pin.last_tick == fake_now);
+    hal_pulse_stats(4u, &st);
+    CHECK(st.pushed == 10u);
     CHECK(hal_vpin_pulse_pop(4u, &e) && e.tick == fake_now && e.level == 0u);
     hal_pulse_set_level(4u, false);                  /* no change, no edge */
     hal_pulse_pin(4u, &pin);
@@ -82,6 +86,107 @@ static void check_flush(void)
     CHECK(pin.edges == 236u && pin.level == 0u && pin.last_tick == 100u * 235u + 16800u);
     CHECK(hal_pulse_recent(5u, rec, HAL_PULSE_QUEUE) == 0u);
     fake_now = 0u;
+    hal_pulse_reset();
+}
+
+/* A step's edges in one call (hal_pulse_push_edges): each routed from its sensor signal to
+ * its output, refused where the signal is out of range or the queue full (counted), redundant
+ * where the level stays, in order; the same queues, pins and statistics as hal_pulse_push of
+ * each edge in turn. */
+static void check_batch(void)
+{
+    hal_vpin_edge_t e;
+    hal_pulse_stats_t st;
+    hal_pulse_reset();
+    hal_vpin_attach(true);
+    const hal_pulse_edge_t mixed[] = {
+        {100u, 0u, 1u},  /* axle 0 A: output 0 */
+        {150u, 1u, 1u},  /* axle 0 B: output 4 */
+        {200u, 0u, 1u},  /* redundant */
+        {250u, 8u, 1u},  /* no such signal: refused */
+        {300u, 0u, 0u},
+        {400u, 3u, 3u},  /* axle 1 B: output 5; the level is bit 0 */
+        {500u, 6u, 1u},  /* axle 3 A: output 3 */
+    };
+    CHECK(hal_pulse_push_edges(mixed, 7u) == 1u);
+    CHECK(hal_vpin_pulse_pop(0u, &e) && e.tick == 100u + 16800u && e.level == 1u && e.index == 0u);
+    CHECK(hal_vpin_pulse_pop(0u, &e) && e.tick == 300u + 16800u && e.level == 0u);
+    CHECK(!hal_vpin_pulse_pop(0u, &e));
+    CHECK(hal_vpin_pulse_pop(4u, &e) && e.tick == 150u + 16800u && e.level == 1u && e.index == 4u);
+    CHECK(hal_vpin_pulse_pop(5u, &e) && e.tick == 400u + 16800u && e.level == 1u && e.index == 5u);
+    CHECK(hal_vpin_pulse_pop(3u, &e) && e.tick == 500u + 16800u && e.index == 3u);
+    CHECK(!hal_vpin_pulse_pop(1u, &e) && !hal_vpin_pulse_pop(2u, &e) && !hal_vpin_pulse_pop(6u, &e));
+    hal_pulse_stats(0u, &st);
+    CHECK(st.pushed == 2u && st.redundant == 1u && st.dropped == 0u);
+    CHECK(hal_pulse_push_edges(mixed, 0u) == 0u);   /* none: nothing changes */
+    hal_pulse_stats(0u, &st);
+    CHECK(st.pushed == 2u && st.redundant == 1u && hal_pulse_pending(0u) == 0u);
+
+    /* A full queue: 32 accepted, then high refused, low redundant, high refused. */
+    hal_pulse_edge_t full[HAL_PULSE_QUEUE + 3u];
+    for (unsigned i = 0; i < HAL_PULSE_QUEUE + 3u; i++) {
+        full[i] = (hal_pulse_edge_t){i, 2u, (uint8_t)((i & 1u) == 0u)}; /* axle 1 A: output 1 */
+    }
+    CHECK(hal_pulse_push_edges(full, HAL_PULSE_QUEUE + 3u) == 2u);
+    hal_pulse_stats(1u, &st);
+    CHECK(st.pushed == HAL_PULSE_QUEUE && st.dropped == 2u && st.redundant == 1u &&
+          hal_pulse_pending(1u) == HAL_PULSE_QUEUE);
+
+    /* A long mixed sequence, with a consumer that lags (queues fill, edges are refused): the
+     * batch and single pushes leave the same pins, queues and statistics. */
+    enum { N = 600 };
+    static hal_pulse_edge_t seq[N];
+    uint32_t x = 12345u;
+    for (unsigned i = 0; i < N; i++) {
+        x = x * 1103515245u + 12345u;
+        seq[i] = (hal_pulse_edge_t){1000u + 7u * i, (uint8_t)((x >> 16) % 9u),
+                                    (uint8_t)((x >> 8) & 3u)};
+    }
+    hal_vpin_pin_t pin_b[HAL_PULSE_MAX], pin_s[HAL_PULSE_MAX];
+    hal_pulse_stats_t st_b[HAL_PULSE_MAX], st_s[HAL_PULSE_MAX];
+    uint64_t pop_b[HAL_PULSE_MAX] = {0}, pop_s[HAL_PULSE_MAX] = {0};
+    unsigned refused_b = 0u, refused_s = 0u;
+    for (unsigned pass = 0; pass < 2u; pass++) {
+        hal_pulse_reset();
+        hal_vpin_attach(true);
+        uint64_t *pop = pass == 0u ? pop_b : pop_s;
+        for (unsigned i = 0; i < N; i += 20u) {
+            if (pass == 0u) {
+                refused_b += hal_pulse_push_edges(&seq[i], 20u);
+            } else {
+                for (unsigned k = i; k < i + 20u; k++) {
+                    const unsigned sig = seq[k].signal;
+                    refused_s += sig < HAL_PULSE_MAX &&
+                                         hal_pulse_push(HAL_PULSE_OF_SIGNAL(sig), seq[k].tick,
+                                                        (seq[k].level & 1u) != 0u)
+                                     ? 0u
+                                     : 1u;
+                }
+            }
+            for (unsigned o = 0; o < HAL_PULSE_MAX; o++) {
+                if ((i / 20u + o) % 3u == 0u && hal_vpin_pulse_pop(o, &e)) {
+                    pop[o] = pop[o] * 31u + e.tick * 2u + e.level + 97u * e.index;
+                }
+            }
+        }
+        for (unsigned o = 0; o < HAL_PULSE_MAX; o++) {
+            hal_vpin_pulse_pin(o, pass == 0u ? &pin_b[o] : &pin_s[o]);
+            hal_pulse_stats(o, pass == 0u ? &st_b[o] : &st_s[o]);
+            while (hal_vpin_pulse_pop(o, &e)) {
+                pop[o] = pop[o] * 31u + e.tick * 2u + e.level + 97u * e.index;
+            }
+        }
+    }
+    CHECK(refused_b == refused_s && refused_b > 0u);
+    unsigned dropped = 0u;
+    for (unsigned o = 0; o < HAL_PULSE_MAX; o++) {
+        CHECK(pin_b[o].level == pin_s[o].level && pin_b[o].edges == pin_s[o].edges &&
+              pin_b[o].last_tick == pin_s[o].last_tick && pop_b[o] == pop_s[o]);
+        CHECK(st_b[o].pushed == st_s[o].pushed && st_b[o].dropped == st_s[o].dropped &&
+              st_b[o].redundant == st_s[o].redundant);
+        dropped += st_b[o].dropped;
+    }
+    CHECK(dropped > 0u && dropped < refused_b); /* refusals of both kinds */
     hal_pulse_reset();
 }
 
@@ -176,5 +281,6 @@ int main(void)
     hal_pulse_reset();
     CHECK(!hal_pulse_is_open(0u));
     check_flush();
+    check_batch();
     return check_report("test_hal_vpin");
 }

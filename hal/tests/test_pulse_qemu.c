@@ -85,6 +85,49 @@ static void check_stop_start(void)
     CHECK(oc1m() == TIM_OCM_FORCE_HIGH);
 }
 
+/* A step's edges in one call (hal_pulse_push_edges), over more than one critical section:
+ * each routed from its sensor signal to its output and armed or queued as hal_pulse_push
+ * does, in order; refused (counted) where the signal is out of range or the queue full;
+ * redundant where the level stays. */
+static void check_batch(void)
+{
+    hal_pulse_stats_t st;
+    hal_pulse_reset();                               /* every output low, nothing queued */
+    uint64_t tick = stm32f4_timebase_now() + 1000000u;
+    const uint32_t lat = hal_pulse_latency_ticks();
+    const hal_pulse_edge_t mixed[] = {
+        {tick, 0u, 1u},         /* axle 0 A: output 0, armed */
+        {tick + 100u, 1u, 1u},  /* axle 0 B: output 4 */
+        {tick + 200u, 0u, 1u},  /* redundant */
+        {tick + 250u, 8u, 1u},  /* no such signal: refused */
+        {tick + 4200u, 0u, 0u}, /* queued behind the armed one */
+        {tick + 300u, 2u, 3u},  /* axle 1 A: output 1; the level is bit 0 */
+    };
+    CHECK(hal_pulse_push_edges(mixed, 6u) == 1u);
+    CHECK(TIM2->CCR[0] == (uint32_t)(tick + lat) && oc1m() == TIM_OCM_ACTIVE &&
+          hal_pulse_pending(0u) == 2u);
+    hal_pulse_stats(0u, &st);
+    CHECK(st.pushed == 2u && st.redundant == 1u && st.dropped == 0u);
+    CHECK(TIM2->CCR[1] == (uint32_t)(tick + 300u + lat) && oc2m() == TIM_OCM_ACTIVE &&
+          hal_pulse_pending(1u) == 1u);
+    CHECK(hal_pulse_pending(4u) == 1u && hal_pulse_pending(2u) == 0u);
+    hal_pulse_stats(4u, &st);
+    CHECK(st.pushed == 1u);
+    /* Output 2 (axle 2 A, signal 4): one armed, 32 queued, then low refused, high redundant. */
+    hal_pulse_edge_t full[HAL_PULSE_QUEUE + 3u];
+    for (unsigned i = 0; i < HAL_PULSE_QUEUE + 3u; i++) {
+        full[i] = (hal_pulse_edge_t){tick + 1000u * i, 4u, (uint8_t)((i & 1u) == 0u)};
+    }
+    CHECK(hal_pulse_push_edges(full, HAL_PULSE_QUEUE + 3u) == 1u);
+    hal_pulse_stats(2u, &st);
+    CHECK(st.pushed == HAL_PULSE_QUEUE + 1u && st.dropped == 1u && st.redundant == 1u &&
+          hal_pulse_pending(2u) == HAL_PULSE_QUEUE + 1u);
+    CHECK(TIM2->CCR[2] == (uint32_t)(tick + lat) && oc3m() == TIM_OCM_ACTIVE);
+    hal_pulse_flush();
+    CHECK(hal_pulse_pending(0u) == 0u && hal_pulse_pending(2u) == 0u &&
+          oc3m() == TIM_OCM_FORCE_LOW);
+}
+
 int main(void)
 {
     stm32f4_timebase_init();
@@ -134,6 +177,7 @@ int main(void)
     CHECK(st.pushed == 2u && st.forced == 1u);
 
     check_stop_start();
+    check_batch();
 
     /* Reset: every channel forced low, nothing pending, statistics cleared. */
     hal_pulse_reset();
