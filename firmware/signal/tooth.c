@@ -34,10 +34,11 @@
  * way, the usual one: every output that leaves its window has no fault change waiting and ends
  * within reach, and the caller has room for an edge per output. near_step() then takes each
  * such output once, updating it in place and inserting its edge, if any, among the step's
- * others (sorted by insertion: next to nothing for so few); an output with a fault in force
- * has its one boundary filtered and moved there (near_faulted(): missing teeth may swallow it,
- * jitter moves it, a drive fault has none), so a faulted step costs about what a healthy one
- * does. Else the direct way, when no fault change waits on those outputs and they cross up to
+ * others (sorted by insertion: next to nothing for so few); an output with missing teeth the
+ * only fault in force takes the healthy output's way, which swallows its boundary where the
+ * level stays (near_output(): only a rising edge can be swallowed); one with jitter or a drive
+ * fault has its one boundary filtered and moved there (near_faulted(): jitter moves it, a drive
+ * fault has none), so a faulted step costs about what a healthy one does. Else the direct way, when no fault change waits on those outputs and they cross up to
  * DIRECT_MAX boundaries in all: run_direct() checks that first, changing nothing, then does
  * the same with an output's edges in turn. Else (a fault change to apply, or
  * many edges, where insertion would cost the square of their number) plan() bounds the step's
@@ -113,7 +114,7 @@ static uint32_t locate(uint32_t rev_frac, uint32_t two_n, uint32_t phase)
     /* scaled position within the revolution, less B's lag (which wraps below zero in B's
      * last half-tooth of the previous revolution: the high word is then all ones) */
     uint32_t k = (uint32_t)(((uint64_t)two_n * rev_frac - phase) >> 32);
-    return k < two_n ? k : two_n - 1u;
+    return phase == 0u || k < two_n ? k : two_n - 1u; /* no lag: k < two_n already */
 }
 
 /* Effective tooth count n: 2N and r = floor((2^32 - 1) / 2N) for the windows (set_plain()
@@ -211,18 +212,28 @@ static struct span span_of(const struct tooth_output *out, uint32_t o, int64_t a
     return s;
 }
 
-/* Level of half-tooth kl for an output driven from the angle. */
-static uint8_t angle_level(const struct tooth_fault *f, uint32_t kl, uint32_t teeth)
+/* Level of half-tooth kl for an output with missing teeth (missing_count != 0). */
+static uint8_t gap_level(const struct tooth_fault *f, uint32_t kl, uint32_t teeth)
 {
     if ((kl & 1u) != 0u) {
         return 0u;
     }
+    uint32_t t = kl >> 1;
+    uint32_t rel = t >= f->missing_first ? t - f->missing_first : t + teeth - f->missing_first;
+    if (rel < f->missing_count) {
+        return 0u;
+    }
+    return 1u;
+}
+
+/* Level of half-tooth kl for an output driven from the angle. */
+static uint8_t angle_level(const struct tooth_fault *f, uint32_t kl, uint32_t teeth)
+{
     if (f->missing_count != 0u) {
-        uint32_t t = kl >> 1;
-        uint32_t rel = t >= f->missing_first ? t - f->missing_first : t + teeth - f->missing_first;
-        if (rel < f->missing_count) {
-            return 0u;
-        }
+        return gap_level(f, kl, teeth);
+    }
+    if ((kl & 1u) != 0u) {
+        return 0u;
     }
     return 1u;
 }
@@ -393,8 +404,8 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
         return n;
     }
     if (gaps && out->level == 0u &&
-        angle_level(&out->fault, locate((uint32_t)a1, out->two_n, phase_of(o)),
-                    out->two_n >> 1) == 0u) {
+        gap_level(&out->fault, locate((uint32_t)a1, out->two_n, phase_of(o)),
+                  out->two_n >> 1) == 0u) {
         return n; /* into or out of a missing tooth's high half */
     }
     if (flip != 0u) {

@@ -75,7 +75,9 @@
  * teeth, jitter, a drive fault) takes the same near way, its one boundary filtered or moved
  * there: a faulted step costs about what a healthy one does (make bench-profile: 637 for four
  * edges with jitter on one output, 633 for four healthy ones in scenario (c); ~820 for three
- * when a faulted output took the direct way). A step in which an output ends more than
+ * when a faulted output took the direct way; programme 08b, 5 missing teeth on one output:
+ * 672 for four edges when missing teeth took the faulted near way, 609 on the healthy one,
+ * against 579 for four healthy edges in 02c). A step in which an output ends more than
  * about a half-tooth away takes the direct way, inserting each edge; one applying a fault
  * change, or with more than 8 edges, merges them one at a time. */
 #ifndef WSP_FIRMWARE_TOOTH_H
