@@ -135,11 +135,10 @@ bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
                                        vattached);
 }
 
-/* Called for every step with edges. */
-unsigned hal_pulse_push_edges(const hal_pulse_edge_t *edges, unsigned n)
+/* The edges[0..n) with or without a consumer; the number refused. */
+static inline unsigned push_edges(const hal_pulse_edge_t *edges, unsigned n, bool attached)
 {
     const uint32_t latency = hal_pulse_latency_ticks();
-    const bool attached = vattached;
     unsigned refused = 0u;
     for (const hal_pulse_edge_t *e = edges, *end = edges + n; e != end; e++) {
         const unsigned signal = e->signal;
@@ -149,6 +148,12 @@ unsigned hal_pulse_push_edges(const hal_pulse_edge_t *edges, unsigned n)
         }
     }
     return refused;
+}
+
+/* Called for every step with edges: a loop of its own for each case of the consumer. */
+unsigned hal_pulse_push_edges(const hal_pulse_edge_t *edges, unsigned n)
+{
+    return vattached ? push_edges(edges, n, true) : push_edges(edges, n, false);
 }
 
 void hal_pulse_set_open(unsigned out, bool open)
