@@ -155,7 +155,7 @@ uint32_t hal_pulse_latency_ticks(void)
 /* An edge of output out (on this pinout), due at compare value due, with every interrupt
  * masked: redundant, armed at once on an idle channel, queued behind the armed edge, or
  * refused (queue full). */
-static bool push_locked(unsigned out, uint32_t due, bool level)
+static inline bool push_locked(unsigned out, uint32_t due, bool level)
 {
     pulse_chan_t *c = &chans[out];
     pulse_edge_t e = { due, level };
