@@ -82,8 +82,9 @@ bool hal_pulse_push(unsigned out, uint64_t tick, bool level);
 
 /* One edge of a step for hal_pulse_push_edges(), laid out as the tooth engine's struct
  * tooth_edge (firmware/emu/pins.c asserts it), so a step's edges go out as the engine wrote
- * them. */
-typedef struct {
+ * them. may_alias: the batch reads the engine's records through this type, which the
+ * aliasing rules of C allow only for a type declared so. */
+typedef struct __attribute__((may_alias)) {
     uint64_t tick;  /* model tick, as hal_pulse_push's */
     uint8_t signal; /* sensor signal: the edge goes to output HAL_PULSE_OF_SIGNAL(signal) */
     uint8_t level;  /* new level: bit 0 */
