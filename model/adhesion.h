@@ -142,8 +142,9 @@ static inline int adhesion_step(const struct adh_consts *c, struct adh_track *t,
         const float v_body = s->v_body;
         for (int i = 0; i < PLANT_AXLES; i++) {
             /* Energy of one wheel in the last step: creep force times slip speed (the
-             * wheelset moves with the carbody to within its suspension's deflection rate). */
-            a->acc[i] += fm_absf(s->out[i].f_creep) * fm_absf(v_body - s->out[i].v_wheel) * c->dt;
+             * wheelset moves with the carbody to within its suspension's deflection rate);
+             * |f dv dt| is |f| |dv| dt bit for bit (rounding to nearest is symmetric, dt > 0). */
+            a->acc[i] += fm_absf(s->out[i].f_creep * (v_body - s->out[i].v_wheel) * c->dt);
         }
     }
     if (x < a->hi_min && x >= a->lo_max) {

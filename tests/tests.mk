@@ -75,6 +75,24 @@ TEST_TARGETS += limits-test
 limits-test: $(BUILD)/tests-native/test_limits
 	$<
 
+# The step guard on a NaN or inf put into each state value, and the valves' statistics
+# (tests/test_sim.c): native, under ASan and UBSan but for signed overflow, since the plant's
+# float-to-int of an infinite speed is the target's (the M4F's VCVT saturates; on x86 it gives
+# INT_MIN, and the floor's decrement after it overflows) before the guard ends the step.
+test_sim_SRCS := firmware/emu/sim.c firmware/emu/config.c firmware/emu/stats.c firmware/signal/tooth.c \
+                 firmware/signal/valve.c model/plant.c model/adhesion.c model/brake.c model/contact.c \
+                 model/fmath.c model/hanvit200.c hal/common/format.c
+SIMTEST_CFLAGS = $(HOST_CFLAGS) $(TEST_CFLAGS) -fno-sanitize=signed-integer-overflow
+$(eval $(call obj_rule,simtest,$(CC),$(SIMTEST_CFLAGS),tests/tests.mk))
+SIMTEST_OBJS := $(call objs,simtest,tests/test_sim.c $(test_sim_SRCS))
+$(BUILD)/tests-native/test_sim: $(SIMTEST_OBJS)
+	@mkdir -p $(@D)
+	$(CC) $(SIMTEST_CFLAGS) -o $@ $(SIMTEST_OBJS) $(HOST_LDLIBS)
+.PHONY: sim-test
+TEST_TARGETS += sim-test
+sim-test: $(BUILD)/tests-native/test_sim
+	$<
+
 # Polach's law against CONTACT's curves for Polach's Eurosprinter case (tests/test_polach_published.c).
 UNIT_TESTS += test_polach_published
 test_polach_published_SRCS := model/contact.c model/fmath.c

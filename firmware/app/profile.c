@@ -200,7 +200,6 @@ void __wrap_scenario_dispatch(struct scenario *sc, struct sim *s, const struct c
 
 /* stats_update's replay: its inputs as sim_step gives them (before the step changes them). */
 static struct run_stats stats_pre;
-static enum valve_state valve_pre[BRAKE_MAX_CYL];
 
 static struct run_stats stats_scratch; /* static: its stores must happen between the reads */
 
@@ -208,7 +207,7 @@ static NOINLINE void stats_replay(const struct sim *s)
 {
     stats_scratch = stats_pre;
     uint32_t t0 = hal_cycles();
-    stats_update(&stats_scratch, &s->consts, &s->state, valve_pre, s->v_stop);
+    stats_update(&stats_scratch, &s->consts, &s->state, s->v_stop);
     uint32_t t1 = hal_cycles();
     prof.cur[P_STATS] += t1 - t0 - prof.k; /* inline: no bl, bx of its own */
 }
@@ -217,7 +216,6 @@ int __wrap_sim_step(struct sim *s)
 {
     uint32_t tp = hal_cycles();
     stats_pre = s->stats;
-    memcpy(valve_pre, s->in.valve, sizeof valve_pre);
     prof_pause_end(tp);
     PROF_BEGIN();
     int r = __real_sim_step(s);

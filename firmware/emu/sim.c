@@ -242,7 +242,31 @@ static inline int speed_in(uint32_t x_bits, uint32_t lo_bits, int32_t hi_bits)
     return x_bits <= lo_bits && (int32_t)x_bits <= hi_bits;
 }
 
-static const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
+/* Every speed in the guard's range (sim.h): the bodies' in [-SIM_GUARD_V_NEG, guard_v_max],
+ * the rims' in [-SIM_GUARD_RIM_NEG, guard_v_max]; a NaN or inf fails. */
+static inline int speeds_in(const struct sim *s)
+{
+    const struct plant_state *st = &s->state;
+    /* guard_v_max >= SIM_GUARD_V_NEG > 0 (train.v0 >= 0): speed_in's bounds */
+    const uint32_t lo = fm_float_to_bits(-SIM_GUARD_V_NEG);
+    const uint32_t rim_lo = fm_float_to_bits(-SIM_GUARD_RIM_NEG);
+    const int32_t hi = (int32_t)fm_float_to_bits(s->guard_v_max);
+    int ok = speed_in(fm_float_to_bits(st->v_body), lo, hi);
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        ok = ok && speed_in(fm_float_to_bits(st->v_bogie[j]), lo, hi);
+    }
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        ok = ok && speed_in(fm_float_to_bits(st->v_ws[i]), lo, hi) &&
+             speed_in(fm_float_to_bits(st->out[i].v_wheel), rim_lo, hi);
+    }
+    return ok;
+}
+
+/* The guard as sim.h defines it, every value of the state summed: the step's slow way, taken
+ * when the fast way (guard below) finds anything out of the ordinary, so that the verdict and
+ * its text are this one's. */
+__attribute__((noinline)) static const char *guard_full(const struct sim *s, float v_cm_prev,
+                                                        float *v_cm)
 {
     const struct plant_state *st = &s->state;
     float sum = st->v_body + st->vz_body + st->om_body + st->z_body + st->th_body;
@@ -258,21 +282,35 @@ static const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
         return "the car's acceleration beyond 50 m/s^2 (5 g; the rail's friction brakes at most"
                " 1 g)";
     }
-    /* guard_v_max >= SIM_GUARD_V_NEG > 0 (train.v0 >= 0): speed_in's bounds */
-    const uint32_t lo = fm_float_to_bits(-SIM_GUARD_V_NEG);
-    const uint32_t rim_lo = fm_float_to_bits(-SIM_GUARD_RIM_NEG);
-    const int32_t hi = (int32_t)fm_float_to_bits(s->guard_v_max);
-    int ok = speed_in(fm_float_to_bits(st->v_body), lo, hi);
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        ok = ok && speed_in(fm_float_to_bits(st->v_bogie[j]), lo, hi);
-    }
-    for (int i = 0; i < PLANT_AXLES; i++) {
-        ok = ok && speed_in(fm_float_to_bits(st->v_ws[i]), lo, hi) &&
-             speed_in(fm_float_to_bits(st->out[i].v_wheel), rim_lo, hi);
-    }
-    if (!ok) {
+    if (!speeds_in(s)) {
         return "a body speed below -0.3 m/s, a rim speed below -2 m/s, or either above 1.05"
                " train.v0 + 0.3 m/s";
+    }
+    return NULL;
+}
+
+/* The guard on a state plant_step left, in the step: the positions summed, the speeds' ranges
+ * and the centre of mass's change; anything out of the ordinary goes to guard_full for the
+ * verdict. The rates are not summed: plant_step integrates every position from its rate as
+ * the step left it (z_body += h vz_body, th_body += h om_body, the bogies' alike, dx_bogie[j]
+ * += h (v_bogie[j] - v_body), dx_ws[i] += h (v_ws[i] - v_body); h > 0), so a rate that is not
+ * finite makes its position not finite in the same step; the rims are r w_ws, so a spin that is
+ * not finite fails their range test. A NaN or inf anywhere in the state reaches guard_full in
+ * the step it appears (tests/test_limits.c injects one into each value before a step). */
+static inline const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
+{
+    const struct plant_state *st = &s->state;
+    float sum = st->z_body + st->th_body;
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        sum += st->z_bogie[j] + st->th_bogie[j] + st->dx_bogie[j];
+    }
+    for (int i = 0; i < PLANT_AXLES; i++) sum += st->dx_ws[i];
+    if (!(sum - sum == 0.0f) || !speeds_in(s)) {
+        return guard_full(s, v_cm_prev, v_cm);
+    }
+    *v_cm = momentum_speed(s);
+    if (fm_absf(*v_cm - v_cm_prev) > s->guard_dv) {
+        return guard_full(s, v_cm_prev, v_cm);
     }
     return NULL;
 }
@@ -281,6 +319,7 @@ const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm)
 {
     return guard(s, v_cm_prev, v_cm);
 }
+
 
 int sim_step(struct sim *s)
 {
@@ -307,7 +346,7 @@ int sim_step(struct sim *s)
     if (++s->stream_phase >= s->stream_every) {
         s->stream_phase = 0;
     }
-    stats_update(&s->stats, &s->consts, &s->state, s->in.valve, s->v_stop);
+    stats_update(&s->stats, &s->consts, &s->state, s->v_stop);
     uint64_t now = sim_tick(s);
     int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);
     if (n < 0) {
@@ -332,6 +371,7 @@ int sim_step(struct sim *s)
             s->in.valve[v] = (enum valve_state)st;
         }
         s->valve_fault = fault;
+        stats_valves(&s->stats, s->in.valve, s->consts.n_cyl);
     }
     if ((s->cfg.stop_at_rest && s->stats.stopped) || s->state.step >= s->end_step) {
         s->running = 0;

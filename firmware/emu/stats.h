@@ -21,18 +21,29 @@ struct run_stats {
     unsigned long locked_steps[PLANT_AXLES];
     unsigned long vent_steps[BRAKE_MAX_CYL];
     unsigned long vent_cycles[BRAKE_MAX_CYL]; /* changes into VENT */
-    enum valve_state last_valve[BRAKE_MAX_CYL];
+    uint32_t vent_now;   /* bit k: valve k in VENT in the next step's inputs (stats_valves) */
+    uint32_t vent_last;  /* ... and in the last step's (the valves start in FILL) */
     unsigned long steps;
 };
 
 void stats_reset(struct run_stats *st, float v0);
 
-/* After a plant step; valve states as given to that step; v_stop in m/s. Every step (inline:
- * one caller, sim_step): the plant's outputs are read into locals first (a float store to
- * max_creep[] could otherwise alias them and force reloads). */
+/* The valve states the next steps are given (valve[0 .. n_cyl)), whenever they change: the
+ * valves are counted from them in every step without reading them (stats_update). */
+static inline void stats_valves(struct run_stats *st, const enum valve_state *valve, int n_cyl)
+{
+    uint32_t vent = 0u;
+    for (int k = 0; k < n_cyl; k++) {
+        vent |= (valve[k] == VALVE_VENT ? 1u : 0u) << k;
+    }
+    st->vent_now = vent;
+}
+
+/* After a plant step, its valve states as stats_valves last had them; v_stop in m/s. Every
+ * step (inline: one caller, sim_step): the plant's outputs are read into locals first (a float
+ * store to max_creep[] could otherwise alias them and force reloads). */
 static inline void stats_update(struct run_stats *st, const struct plant_consts *c,
-                                const struct plant_state *s, const enum valve_state *valve,
-                                float v_stop)
+                                const struct plant_state *s, float v_stop)
 {
     const float v_body = s->v_body;
     st->steps++;
@@ -41,15 +52,16 @@ static inline void stats_update(struct run_stats *st, const struct plant_consts 
         st->stop_time_s = plant_time_s(c, s);
         st->stop_distance_m = plant_position_m(s);
     }
-    const int lock_check = v_body > STATS_LOCK_MIN_V;
     /* The comparisons on the floats' bits as signed integers (CMP, not VCMP and VMRS): for
      * floats a, b, not NaN, with b >= +0, a > b exactly when bits(a) > bits(b) as signed
      * (the negative floats are the negative integers). No NaN: the creep is the last state's
      * slip over a speed of at least contact.v_reg, the state checked finite by the step
      * guard, and max_creep starts at 0; v_wheel passed the guard's range test; v_lock > 0
-     * while lock_check. */
+     * while the train is above STATS_LOCK_MIN_V, and below it no bits are below lock_bits. */
     const int32_t slide_bits = (int32_t)fm_float_to_bits(STATS_SLIDE_CREEP);
-    const int32_t lock_bits = (int32_t)fm_float_to_bits(STATS_LOCK_RATIO * v_body);
+    const int32_t lock_bits = v_body > STATS_LOCK_MIN_V
+                                  ? (int32_t)fm_float_to_bits(STATS_LOCK_RATIO * v_body)
+                                  : INT32_MIN;
     for (int i = 0; i < PLANT_AXLES; i++) {
         const int32_t cr = (int32_t)fm_float_to_bits(s->out[i].creep);
         const int32_t vw = (int32_t)fm_float_to_bits(s->out[i].v_wheel);
@@ -59,19 +71,21 @@ static inline void stats_update(struct run_stats *st, const struct plant_consts 
         if (cr > slide_bits) {
             st->slide_steps[i]++;
         }
-        if (lock_check && vw < lock_bits) {
+        if (vw < lock_bits) {
             st->locked_steps[i]++;
         }
     }
-    for (int k = 0; k < c->n_cyl; k++) {
-        const enum valve_state v = valve[k];
-        if (v == VALVE_VENT) {
-            st->vent_steps[k]++;
-            if (st->last_valve[k] != VALVE_VENT) {
-                st->vent_cycles[k]++;
-            }
+    /* A valve's step in VENT, and a cycle where the last step's was not. */
+    const uint32_t vent = st->vent_now;
+    if (vent != st->vent_last) {
+        const uint32_t into = vent & ~st->vent_last;
+        for (int k = 0; k < BRAKE_MAX_CYL; k++) {
+            st->vent_cycles[k] += (into >> k) & 1u;
         }
-        st->last_valve[k] = v;
+        st->vent_last = vent;
+    }
+    for (uint32_t m = vent; m != 0u; m &= m - 1u) {
+        st->vent_steps[__builtin_ctz(m)]++; /* the venting valves only */
     }
 }
 

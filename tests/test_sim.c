@@ -1,0 +1,156 @@
+/* The emulator core's step (firmware/emu/sim.c, stats.h) on the cases its fast ways rest on:
+ *   - the step guard sums the positions only and range-tests the speeds (sim.c's guard): a NaN
+ *     or inf put into any value of the state before a step ends that step as an error with the
+ *     full guard's text, on the programme's physics at every phase of its multi-rate cycle
+ *     (sim.slow_div 4) and on the seed's car; the guard's speed bounds against the floats'
+ *     comparisons are test_limits' cases;
+ *   - the valves' statistics kept from the venting valves' mask (stats_valves, stats_update)
+ *     against the states counted valve by valve, step by step, over scripted valve changes.
+ * The state is finite before each injection (the guard keeps it so), as in a run. */
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#include "firmware/emu/sim.h"
+#include "tests/check.h"
+
+static struct sim s, start;
+
+/* The state's floats the guard answers for (sim.h): index k of PLANT_STATE_VALUES. */
+#define PLANT_STATE_VALUES (5 + 6 * PLANT_BOGIES + 3 * PLANT_AXLES)
+
+static float *state_value(struct plant_state *st, int k, const char **name)
+{
+    static const char *const body[] = {"v_body", "z_body", "vz_body", "th_body", "om_body"};
+    static const char *const bogie[] = {"dx_bogie", "v_bogie", "z_bogie", "vz_bogie",
+                                        "th_bogie", "om_bogie"};
+    static const char *const axle[] = {"dx_ws", "v_ws", "w_ws"};
+    float *b[] = {&st->v_body, &st->z_body, &st->vz_body, &st->th_body, &st->om_body};
+    if (k < 5) {
+        *name = body[k];
+        return b[k];
+    }
+    k -= 5;
+    if (k < 6 * PLANT_BOGIES) {
+        float *g[] = {st->dx_bogie, st->v_bogie, st->z_bogie, st->vz_bogie, st->th_bogie,
+                      st->om_bogie};
+        *name = bogie[k / PLANT_BOGIES];
+        return &g[k / PLANT_BOGIES][k % PLANT_BOGIES];
+    }
+    k -= 6 * PLANT_BOGIES;
+    float *a[] = {st->dx_ws, st->v_ws, st->w_ws};
+    *name = axle[k / PLANT_AXLES];
+    return &a[k / PLANT_AXLES][k % PLANT_AXLES];
+}
+
+/* Every state value in turn NaN, inf, -inf after `steps` sane steps of the configuration in
+ * s.cfg: the next step must end as "not finite". Returns the cases that did not. */
+static int inject_cases(int steps)
+{
+    const char *why = "";
+    CHECK(sim_start(&s, &why) == 0);
+    for (int i = 0; i < steps; i++) CHECK(sim_step(&s) == 0);
+    start = s;
+    const float bad[] = {NAN, INFINITY, -INFINITY};
+    int missed = 0, n = 0;
+    for (int k = 0; k < PLANT_STATE_VALUES; k++) {
+        for (int b = 0; b < 3; b++) {
+            s = start;
+            const char *name = "";
+            *state_value(&s.state, k, &name) = bad[b];
+            int rc = sim_step(&s);
+            n++;
+            if (rc != SIM_ERR_DIVERGED || s.error_why == NULL ||
+                strstr(s.error_why, "not finite") == NULL || s.running || !s.finished) {
+                printf("guard: %s (value %d) = %g after %d steps: rc %d, %s\n", name, k,
+                       (double)bad[b], steps, rc, s.error_why ? s.error_why : "no error");
+                missed++;
+            }
+        }
+    }
+    printf("guard: %d injections after %d steps (slow_div %d), %d not caught in their step\n",
+           n, steps, s.cfg.plant.slow_div, missed);
+    return missed;
+}
+
+/* stats_update's valve counts as the states give them, step by step (stats.h's definition). */
+struct valve_ref {
+    unsigned long steps[BRAKE_MAX_CYL], cycles[BRAKE_MAX_CYL];
+    enum valve_state last[BRAKE_MAX_CYL];
+};
+
+static void valve_ref_step(struct valve_ref *r, const enum valve_state *v, int n_cyl)
+{
+    for (int k = 0; k < n_cyl; k++) {
+        if (v[k] == VALVE_VENT) {
+            r->steps[k]++;
+            if (r->last[k] != VALVE_VENT) r->cycles[k]++;
+        }
+        r->last[k] = v[k];
+    }
+}
+
+/* Scripted valve states (a fixed pseudo-random walk, changes every few steps as the decoder
+ * gives them), fed as sim_step does: stats_update for a step, then stats_valves when the
+ * states change. Returns the steps at which the counts differed. */
+static int valve_cases(int n_cyl)
+{
+    struct sim v;
+    sim_init(&v);
+    const char *why = "";
+    CHECK(sim_start(&v, &why) == 0);
+    struct valve_ref r;
+    memset(&r, 0, sizeof r);
+    enum valve_state cur[BRAKE_MAX_CYL] = {VALVE_FILL, VALVE_FILL, VALVE_FILL, VALVE_FILL};
+    uint32_t rnd = 12345u;
+    int bad = 0;
+    for (int step = 0; step < 20000; step++) {
+        stats_update(&v.stats, &v.consts, &v.state, 1.0f);
+        valve_ref_step(&r, cur, n_cyl);
+        for (int k = 0; k < n_cyl; k++) {
+            bad += v.stats.vent_steps[k] != r.steps[k] || v.stats.vent_cycles[k] != r.cycles[k];
+        }
+        rnd = rnd * 1103515245u + 12345u;
+        if ((rnd >> 16) % 7u == 0u) {
+            int k = (int)((rnd >> 8) % (uint32_t)n_cyl);
+            cur[k] = (enum valve_state)((rnd >> 24) % 3u);
+            stats_valves(&v.stats, cur, n_cyl);
+        }
+    }
+    printf("valves (%d cylinders): vent steps %lu, cycles %lu on valve 1; %d steps differed\n",
+           n_cyl, r.steps[0], r.cycles[0], bad);
+    return bad;
+}
+
+/* The programme's physics (its scenarios' lines: Polach wet, the own contact, a contaminated
+ * stretch with recovery, the multi-rate step) on the default car at 200 km/h. */
+static void programme_physics(struct wsp_config *cfg, int slow_div)
+{
+    static const char *const set[][2] = {
+        {"train.v0", "200"}, {"contact.model", "polach"}, {"contact.polach", "wet"},
+        {"adhesion.own", "1"}, {"adhesion.recovery", "1"}};
+    const char *why = "";
+    for (size_t k = 0; k < sizeof set / sizeof set[0]; k++) {
+        CHECK(param_set(cfg, set[k][0], set[k][1], 0, &why) == 0);
+    }
+    cfg->adh.stretch[0] = (struct adh_stretch){-20.0f, 4000.0f, 0.06f, 0.0f, 0.0f};
+    cfg->adh.n_stretch = 1;
+    cfg->plant.slow_div = slow_div;
+}
+
+int main(void)
+{
+    sim_init(&s);
+    const struct wsp_config def = s.cfg;
+    /* every phase of the multi-rate cycle: its held forces come from different groups */
+    for (int phase = 0; phase < 4; phase++) {
+        s.cfg = def;
+        programme_physics(&s.cfg, 4);
+        CHECK(inject_cases(100 + phase) == 0);
+    }
+    s.cfg = def;
+    CHECK(inject_cases(100) == 0); /* the seed's car: Kalker, no track, every group a step */
+    CHECK(valve_cases(2) == 0);
+    CHECK(valve_cases(4) == 0);
+    return check_report("test_sim");
+}
