@@ -119,20 +119,19 @@ int32_t adhesion_cell_at(const struct adh_consts *c, double x)
 /* adhesion_cell_mu, inline for the step's cell entry. */
 static inline float cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k)
 {
-    if (k < 0 || k >= c->n_cells || t->mu_q[k] == ADH_CELL_CLEAN) {
+    if (k < 0 || k >= c->n_cells || t->stretch[k] == 0u) {
         return c->mu_clean;
     }
-    float mu_d = (float)t->mu_q[k] / ADH_MU_SCALE;
+    const uint32_t q = t->stretch[k];
+    const float mu_d = t->mu_d[q];
     const float e = t->energy[k];
-    /* mu_d + (1 - lambda) (mu_c - mu_d): exactly mu_d where nothing was dissipated (e^-0 is
+    /* mu_d + (1 - lambda) (mu_r - mu_d): exactly mu_d where nothing was dissipated (e^-0 is
      * exactly 1, so the rail no wheel has cleaned skips it: wheelset 1's cells). lambda by
      * fm_expf_neg: within fm_expf's bound, 11 instructions fewer (model/fmath.h). */
     if (!c->recovery || e == 0.0f) {
         return mu_d;
     }
-    /* the recovered curve: r_rec mu_d, at most the clean rail's */
-    float mu_r = fm_maxf(fm_minf(c->r_rec * mu_d, c->mu_clean), mu_d);
-    return mu_d + (1.0f - fm_expf_neg(-e * c->inv_e_clean)) * (mu_r - mu_d);
+    return mu_d + (1.0f - fm_expf_neg(-e * c->inv_e_clean)) * t->mu_rd[q];
 }
 
 float adhesion_cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k)
@@ -153,17 +152,27 @@ static int in_stretch(const struct adh_stretch *st, float x)
 void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, struct adh_track *t,
                     struct adh_axles *a)
 {
+    for (int i = 0; i < p->n_stretch; i++) {
+        /* mu_d to whole 1/ADH_MU_SCALE; the recovered curve r_rec mu_d, at most the clean
+         * rail's */
+        const float mu_d = (float)(uint16_t)(p->stretch[i].mu * ADH_MU_SCALE + 0.5f) / ADH_MU_SCALE;
+        const float mu_r = fm_maxf(fm_minf(c->r_rec * mu_d, c->mu_clean), mu_d);
+        t->mu_d[i + 1] = mu_d;
+        t->mu_rd[i + 1] = mu_r - mu_d;
+    }
+    t->mu_d[0] = c->mu_clean;
+    t->mu_rd[0] = 0.0f;
     float x_origin = (float)((double)c->origin / (double)PLANT_POS_ONE_M);
     for (int32_t k = 0; k < c->n_cells; k++) {
         /* A cell takes the profile at its centre; later stretches override earlier ones. */
         float x = x_origin + ((float)k + 0.5f) * c->cell;
-        uint16_t q = ADH_CELL_CLEAN;
+        uint8_t q = 0u;
         for (int i = 0; i < p->n_stretch; i++) {
             if (in_stretch(&p->stretch[i], x)) {
-                q = (uint16_t)(p->stretch[i].mu * ADH_MU_SCALE + 0.5f);
+                q = (uint8_t)(i + 1);
             }
         }
-        t->mu_q[k] = q;
+        t->stretch[k] = q;
         t->energy[k] = 0.0f;
     }
     for (int i = 0; i < PLANT_AXLES; i++) {
@@ -175,13 +184,15 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     nearest_bounds(a);
 }
 
-/* adhesion_enter's cell for axle i off the ends of the cells or farther than the neighbour
- * (k: the neighbour, old: its cell before), its bounds and the nearest ones set. Not inlined:
- * rare, and the neighbour's case stays short. */
+/* adhesion_enter's cell for axle i off the ends of the cells or farther than the neighbour,
+ * the car at x: its bounds and the nearest ones set (a->cell[i] and its bounds still the old
+ * cell's). Not inlined: rare, and the neighbour's case stays short. */
 __attribute__((noinline)) static int32_t enter_far(const struct adh_consts *c,
-                                                   struct adh_axles *a, int i, int32_t k,
-                                                   int32_t old, int fwd, int64_t x)
+                                                   struct adh_axles *a, int i, int64_t x)
 {
+    const int32_t old = a->cell[i];
+    const int fwd = x >= a->hi[i];
+    int32_t k = fwd ? old + 1 : old - 1;
     if (old < 0) {
         k = fwd ? 0 : c->n_cells - 1;
     }
@@ -213,25 +224,32 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
     /* Cells are entered one at a time (at 400 km/h a step moves 11 mm, a cell is >= 0.1 m):
      * the neighbour inside the cells has the old cell's bound as its own (the same integers
      * put_on_cell computes); off the ends or a jump farther (none in a run) is found by
-     * division. */
-    const int fwd = x >= a->hi[i];
-    int32_t k = fwd ? old + 1 : old - 1;
-    const int64_t lo = fwd ? a->hi[i] : a->lo[i] - c->cell_units;
-    if (old >= 0 && k >= 0 && k < c->n_cells && x >= lo && x < lo + c->cell_units) {
-        a->cell[i] = k;
-        a->lo[i] = lo;
-        a->hi[i] = lo + c->cell_units;
-        /* both bounds moved the same way: the one that moved towards the others is a new
-         * extreme or not, the other one is searched for */
-        if (fwd) {
-            a->lo_max = lo > a->lo_max ? lo : a->lo_max;
+     * division. Both bounds move the same way: the one that moved towards the others is a new
+     * extreme or not, the other one is searched for. */
+    const int64_t hi = a->hi[i], lo = a->lo[i], len = c->cell_units;
+    int32_t k;
+    if (x >= hi) {
+        k = old + 1;
+        if (old >= 0 && k < c->n_cells && x < hi + len) {
+            a->cell[i] = k;
+            a->lo[i] = hi;
+            a->hi[i] = hi + len;
+            a->lo_max = hi > a->lo_max ? hi : a->lo_max;
             a->hi_min = hi_min_of(a);
         } else {
-            a->hi_min = a->hi[i] < a->hi_min ? a->hi[i] : a->hi_min;
-            a->lo_max = lo_max_of(a);
+            k = enter_far(c, a, i, x);
         }
     } else {
-        k = enter_far(c, a, i, k, old, fwd, x);
+        k = old - 1;
+        if (old >= 1 && x >= lo - len) {
+            a->cell[i] = k;
+            a->lo[i] = lo - len;
+            a->hi[i] = lo;
+            a->hi_min = lo < a->hi_min ? lo : a->hi_min;
+            a->lo_max = lo_max_of(a);
+        } else {
+            k = enter_far(c, a, i, x);
+        }
     }
     a->mu[i] = cell_mu(c, t, k);
     return i;

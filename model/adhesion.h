@@ -70,10 +70,9 @@
 #include "model/fmath.h"
 #include "model/plant.h"
 
-#define ADH_MAX_CELLS 4096   /* 4 km ahead of wheelset 1 at 1 m cells (24 KB of RAM) */
+#define ADH_MAX_CELLS 4096   /* 4 km ahead of wheelset 1 at 1 m cells (20 KB of RAM) */
 #define ADH_MAX_STRETCHES 16 /* stretches of a profile */
-#define ADH_MU_SCALE 60000.0f /* a cell's mu_d as an integer: mu_d * 60000 (0..1) */
-#define ADH_CELL_CLEAN 0xFFFFu
+#define ADH_MU_SCALE 60000.0f /* a stretch's mu_d is rounded to whole 1/60000 */
 
 /* A stretch of contaminated rail: from x0 to x1 (m, track coordinate) friction mu; with a
  * period > 0 only patches of `on` metres every `period` metres from x0 on. */
@@ -102,10 +101,14 @@ struct adh_consts {
 };
 
 /* The rail: per cell its contamination and the energy dissipated in it. Kept apart from the
- * per-axle state: it is large, and nothing but the adhesion step reads it. */
+ * per-axle state: it is large, and nothing but the adhesion step reads it. A cell's
+ * contamination is the stretch of the profile it lies in: its mu_d, and the recovered curve's
+ * distance from it, mu_r - mu_d, are worked out once per run for each stretch. */
 struct adh_track {
-    uint16_t mu_q[ADH_MAX_CELLS];  /* mu_d * ADH_MU_SCALE, or ADH_CELL_CLEAN */
-    float energy[ADH_MAX_CELLS];   /* J per metre of rail, summed over the wheels that passed */
+    uint8_t stretch[ADH_MAX_CELLS]; /* 1 + the stretch that sets the cell's mu, 0: clean */
+    float energy[ADH_MAX_CELLS];    /* J per metre of rail, summed over the wheels that passed */
+    float mu_d[ADH_MAX_STRETCHES + 1];  /* per stretch (index as stretch[]): mu_d ... */
+    float mu_rd[ADH_MAX_STRETCHES + 1]; /* ... and mu_r - mu_d */
 };
 
 struct adh_axles {

@@ -3,7 +3,7 @@
 #include "hal/hal_time.h"
 #include "model/fmath.h"
 
-/* The rail's cells: 24 KB, once per program (sim.h). */
+/* The rail's cells: 20 KB, once per program (sim.h). */
 static struct adh_track track_cells;
 
 void sim_init(struct sim *s)
