@@ -181,6 +181,8 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
         a->acc[i] = 0.0f;
         a->mu[i] = adhesion_cell_mu(c, t, a->cell[i]);
     }
+    a->lo[PLANT_AXLES] = INT64_MAX;
+    a->hi[PLANT_AXLES] = INT64_MIN;
     nearest_bounds(a);
 }
 
@@ -214,7 +216,11 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
 {
     int i = 0;
     while (x < a->hi[i] && x >= a->lo[i]) {
-        i++; /* one axle is outside its cell: the bounds say so */
+        i++; /* the first axle outside its cell, or the end */
+    }
+    if (i == PLANT_AXLES) {
+        nearest_bounds(a); /* the step after an entry, and no axle left its cell since */
+        return -1;
     }
     const int32_t old = a->cell[i];
     if (c->recovery && old >= 0) {
@@ -224,8 +230,10 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
     /* Cells are entered one at a time (at 400 km/h a step moves 11 mm, a cell is >= 0.1 m):
      * the neighbour inside the cells has the old cell's bound as its own (the same integers
      * put_on_cell computes); off the ends or a jump farther (none in a run) is found by
-     * division. Both bounds move the same way: the one that moved towards the others is a new
-     * extreme or not, the other one is searched for. */
+     * division. The nearest bounds are left for the next step (hi_min INT64_MIN: adhesion_step
+     * calls again), which moves the next axle outside its cell if there is one, or finds
+     * them: the same axles enter the same cells in the same steps as with the nearest bounds
+     * kept exact, and a step has either the entry or the search. */
     const int64_t hi = a->hi[i], lo = a->lo[i], len = c->cell_units;
     int32_t k;
     if (x >= hi) {
@@ -234,8 +242,7 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
             a->cell[i] = k;
             a->lo[i] = hi;
             a->hi[i] = hi + len;
-            a->lo_max = hi > a->lo_max ? hi : a->lo_max;
-            a->hi_min = hi_min_of(a);
+            a->hi_min = INT64_MIN;
         } else {
             k = enter_far(c, a, i, x);
         }
@@ -245,8 +252,7 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
             a->cell[i] = k;
             a->lo[i] = lo - len;
             a->hi[i] = lo;
-            a->hi_min = lo < a->hi_min ? lo : a->hi_min;
-            a->lo_max = lo_max_of(a);
+            a->hi_min = INT64_MIN;
         } else {
             k = enter_far(c, a, i, x);
         }

@@ -113,8 +113,12 @@ struct adh_track {
 
 struct adh_axles {
     int32_t cell[PLANT_AXLES]; /* the cell the axle's mu was taken from, -1 outside */
-    int64_t lo[PLANT_AXLES], hi[PLANT_AXLES]; /* car positions (x_pos) of that cell's bounds */
-    int64_t lo_max, hi_min;    /* the nearest bounds of any axle: inside them no axle moves */
+    /* car positions (x_pos) of that cell's bounds; [PLANT_AXLES]: a bound no position is
+     * inside (lo INT64_MAX, hi INT64_MIN), where adhesion_enter's search ends */
+    int64_t lo[PLANT_AXLES + 1], hi[PLANT_AXLES + 1];
+    /* Inside them no axle moves: the nearest bounds of any axle, or after a neighbour's cell
+     * was entered hi_min INT64_MIN (the next step finds them, adhesion_enter) */
+    int64_t lo_max, hi_min;
     float acc[PLANT_AXLES];    /* energy its wheel dissipated in that cell so far, J */
     float mu[PLANT_AXLES];     /* friction coefficient it meets */
 };
@@ -129,7 +133,9 @@ float adhesion_reach_m(const struct adh_params *p, const struct plant_params *pp
  * run (car at x_pos = 0). */
 void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, struct adh_track *t,
                     struct adh_axles *a);
-/* adhesion_step's part for an axle that left its cell, the car at x (x_pos). */
+/* adhesion_step's part once the car is outside [lo_max, hi_min), at x (x_pos): the axle that
+ * left its cell (as adhesion_step returns it), or -1 when none did (the nearest bounds are
+ * then set). */
 int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
                    int64_t x);
 

@@ -1,9 +1,10 @@
 /* The emulator core's step (firmware/emu/sim.c, stats.h) on the cases its fast ways rest on:
- *   - the step guard sums the positions only and range-tests the speeds (sim.c's guard): a NaN
- *     or inf put into any value of the state before a step ends that step as an error with the
- *     full guard's text, on the programme's physics at every phase of its multi-rate cycle
- *     (sim.slow_div 4) and on the seed's car; the guard's speed bounds against the floats'
- *     comparisons are test_limits' cases;
+ *   - the step guard sums the heave and pitch positions only and range-tests the speeds
+ *     (sim.c's guard): a NaN or inf put into any value of the state before a step ends that
+ *     step as an error with the full guard's text (one put into a longitudinal deflection, where
+ *     no step can make one, within the next sim.slow_div steps), on the programme's physics at
+ *     every phase of its multi-rate cycle (sim.slow_div 4) and on the seed's car; the guard's
+ *     speed bounds against the floats' comparisons are test_limits' cases;
  *   - the valves' statistics kept from the venting valves' mask (stats_valves, stats_update)
  *     against the states counted valve by valve, step by step, over scripted valve changes.
  * The state is finite before each injection (the guard keeps it so), as in a run. */
@@ -44,7 +45,8 @@ static float *state_value(struct plant_state *st, int k, const char **name)
 }
 
 /* Every state value in turn NaN, inf, -inf after `steps` sane steps of the configuration in
- * s.cfg: the next step must end as "not finite". Returns the cases that did not. */
+ * s.cfg: the next step must end as "not finite" (a deflection: one of the next slow_div
+ * steps). Returns the cases that did not. */
 static int inject_cases(int steps)
 {
     const char *why = "";
@@ -58,7 +60,15 @@ static int inject_cases(int steps)
             s = start;
             const char *name = "";
             *state_value(&s.state, k, &name) = bad[b];
-            int rc = sim_step(&s);
+            /* a deflection dx_* no step can make non-finite (sim.c's guard): put there by
+             * hand, it reaches the speeds through its connector's next refresh */
+            const int dx = strncmp(name, "dx_", 3) == 0;
+            const int within = dx ? s.cfg.plant.slow_div : 1;
+            int rc = 0, taken = 0;
+            while (rc == 0 && taken < within) {
+                rc = sim_step(&s);
+                taken++;
+            }
             n++;
             if (rc != SIM_ERR_DIVERGED || s.error_why == NULL ||
                 strstr(s.error_why, "not finite") == NULL || s.running || !s.finished) {
@@ -68,7 +78,7 @@ static int inject_cases(int steps)
             }
         }
     }
-    printf("guard: %d injections after %d steps (slow_div %d), %d not caught in their step\n",
+    printf("guard: %d injections after %d steps (slow_div %d), %d not caught in time\n",
            n, steps, s.cfg.plant.slow_div, missed);
     return missed;
 }

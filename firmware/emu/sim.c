@@ -289,22 +289,21 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
     return NULL;
 }
 
-/* The guard on a state plant_step left, in the step: the positions summed, the speeds' ranges
- * and the centre of mass's change; anything out of the ordinary goes to guard_full for the
- * verdict. The rates are not summed: plant_step integrates every position from its rate as
- * the step left it (z_body += h vz_body, th_body += h om_body, the bogies' alike, dx_bogie[j]
- * += h (v_bogie[j] - v_body), dx_ws[i] += h (v_ws[i] - v_body); h > 0), so a rate that is not
- * finite makes its position not finite in the same step; the rims are r w_ws, so a spin that is
- * not finite fails their range test. A NaN or inf anywhere in the state reaches guard_full in
- * the step it appears (tests/test_limits.c injects one into each value before a step). */
+/* The guard on a state plant_step left, in the step: the heave and pitch positions summed,
+ * the speeds' ranges and the centre of mass's change; anything out of the ordinary goes to
+ * guard_full for the verdict. plant_step integrates each of those positions from its rate as
+ * the step left it (z_body += h vz_body, th_body += h om_body, the bogies' alike; h > 0), so a
+ * rate that is not finite makes its position not finite in the same step; the rims are r w_ws,
+ * so a spin that is not finite fails their range test. The longitudinal deflections change
+ * only by h times a difference of two range-tested speeds (dx_bogie[j] += h (v_bogie[j] -
+ * v_body), dx_ws[i] += h (v_ws[i] - v_body)): from their finite start they stay finite while
+ * the speeds pass, so they are not summed. A NaN or inf that a step puts anywhere in the state
+ * thus reaches guard_full in that step (tests/test_sim.c injects one into each value). */
 static inline const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
 {
     const struct plant_state *st = &s->state;
-    float sum = st->z_body + st->th_body;
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        sum += st->z_bogie[j] + st->th_bogie[j] + st->dx_bogie[j];
-    }
-    for (int i = 0; i < PLANT_AXLES; i++) sum += st->dx_ws[i];
+    const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +
+                      (st->z_bogie[1] + st->th_bogie[1]);
     if (!(sum - sum == 0.0f) || !speeds_in(s)) {
         return guard_full(s, v_cm_prev, v_cm);
     }
