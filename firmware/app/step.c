@@ -216,7 +216,9 @@ void app_step_irq(void)
     }
     /* Open-circuit changes of the last step, a step later: closer to when its edges leave
      * (they go out two steps after their model time). */
-    apply_open_states();
+    if (open_want != open_now) {
+        apply_open_states();
+    }
     pins_in(s, &stats.pins);
     if (events.next < events.count) {
         scenario_dispatch(&events, s, &event_out);  /* as host-sim: due events, then the step */

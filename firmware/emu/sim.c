@@ -322,8 +322,8 @@ const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm)
 
 int sim_step(struct sim *s)
 {
-    s->n_edges = 0;
     if (!s->running) {
+        s->n_edges = 0;
         return 0;
     }
     if (s->adh_on) {
@@ -337,6 +337,7 @@ int sim_step(struct sim *s)
     if (bad) {
         /* ended as an error, never as a stop: the statistics keep the last sane step */
         s->error_why = bad;
+        s->n_edges = 0;
         s->running = 0;
         s->finished = 1;
         return SIM_ERR_DIVERGED;
@@ -349,6 +350,7 @@ int sim_step(struct sim *s)
     uint64_t now = sim_tick(s);
     int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);
     if (n < 0) {
+        s->n_edges = 0;
         s->running = 0;
         s->finished = 1;
         return n;
