@@ -6,7 +6,7 @@
 
 #include <string.h>
 
-static struct adh_track track; /* 24 KB: not on the stack */
+static struct adh_track track; /* 20 KB: not on the stack */
 
 struct drive {
     struct plant_params pp;
