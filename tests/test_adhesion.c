@@ -50,6 +50,81 @@ static double behind(const struct plant_params *pp, int k)
     return (k & 1 ? 2.0 * pp->l2 : 0.0) + (k & 2 ? 2.0 * pp->l1 : 0.0);
 }
 
+/* The cell axle j of the car at x is in, -1 off the cells (adhesion.h's definition). */
+static int32_t ref_cell_at(const struct adh_consts *c, int j, int64_t x)
+{
+    const int64_t rel = x - c->origin - c->behind[j];
+    if (rel < 0) return -1;
+    const int64_t k = rel / c->cell_units;
+    return k < c->n_cells ? (int32_t)k : -1;
+}
+
+/* 5. Which axle enters which cell in which step, against the definition: in each step the
+ * lowest-numbered axle that is not in the cell it has takes the cell it is in, one axle a
+ * step. A walk of steps up to an eighth of a cell with reversals, off both ends of the cells,
+ * on the default car and on one whose four axles cross their bounds together (l2, l1 whole
+ * cells); after a step without an entry the nearest bounds are the axles' (exact). Returns
+ * the steps that differed. */
+static int walk_cases(float l1, float l2, float cell)
+{
+    static struct drive d;
+    memset(&d, 0, sizeof d);
+    plant_params_default(&d.pp);
+    if (l1 > 0.0f) {
+        d.pp.l1 = l1;
+        d.pp.l2 = l2;
+    }
+    d.ap = (struct adh_params){cell, 0.30f, 2000.0f, 1, 1, {{0.0f, 900.0f, 0.05f, 0.0f, 0.0f}}};
+    const char *why = "";
+    CHECK(adhesion_prepare(&d.ap, &d.pp, &d.c, &why) == 0);
+    adhesion_reset(&d.c, &d.ap, &track, &d.a);
+    int32_t ref[PLANT_AXLES];
+    for (int j = 0; j < PLANT_AXLES; j++) ref[j] = d.a.cell[j];
+    uint32_t rnd = 2024u;
+    int bad = 0, entered = 0, reversals = 0, last_dir = 1;
+    const long n = 4 * (long)ADH_MAX_CELLS * 10;
+    for (long k = 0; k < n; k++) {
+        rnd = rnd * 1103515245u + 12345u;
+        /* drifting back over the first tenth (off the start), then forward off the far end */
+        const int64_t drift = k < n / 10 ? -200 : 300;
+        const int64_t dx = ((int64_t)((rnd >> 8) % 2501u) - 1250 + drift) * d.c.cell_units / 10000;
+        d.s.x_pos += dx;
+        const int dir = dx >= 0 ? 1 : -1;
+        reversals += dir != last_dir;
+        last_dir = dir;
+        for (int j = 0; j < PLANT_AXLES; j++) d.s.out[j].f_creep = 100.0f; /* some energy */
+        const int got = adhesion_step(&d.c, &track, &d.a, &d.s);
+        int want = -1;
+        for (int j = 0; j < PLANT_AXLES && want < 0; j++) {
+            if (ref_cell_at(&d.c, j, d.s.x_pos) != ref[j]) want = j;
+        }
+        if (want >= 0) {
+            ref[want] = ref_cell_at(&d.c, want, d.s.x_pos);
+            entered++;
+        }
+        int same = got == want;
+        for (int j = 0; j < PLANT_AXLES; j++) same = same && d.a.cell[j] == ref[j];
+        if (want >= 0) same = same && d.a.mu[want] == adhesion_cell_mu(&d.c, &track, ref[want]);
+        if (got < 0) {
+            /* a step without an entry leaves the nearest bounds exact (adhesion_step's test) */
+            int64_t lo_max = d.a.lo[0], hi_min = d.a.hi[0];
+            for (int j = 1; j < PLANT_AXLES; j++) {
+                lo_max = d.a.lo[j] > lo_max ? d.a.lo[j] : lo_max;
+                hi_min = d.a.hi[j] < hi_min ? d.a.hi[j] : hi_min;
+            }
+            same = same && d.a.lo_max == lo_max && d.a.hi_min == hi_min;
+        }
+        if (!same && bad++ < 5) {
+            printf("walk: step %ld, x %lld: axle %d entered, %d by the definition\n", k,
+                   (long long)d.s.x_pos, got, want);
+        }
+    }
+    printf("walk (l1 %.3f, l2 %.3f, cell %.3f m): %ld steps, %d cells entered, %d reversals, "
+           "%d differ\n", (double)d.pp.l1, (double)d.pp.l2, (double)cell, n, entered,
+           reversals, bad);
+    return bad;
+}
+
 int main(void)
 {
     static struct drive d;
@@ -156,5 +231,7 @@ int main(void)
     struct adh_consts before = d.c;
     CHECK(adhesion_prepare(&d.ap, &d.pp, &d.c, &why) == ERR_INVALID && strlen(why) > 10);
     CHECK(memcmp(&before, &d.c, sizeof before) == 0);
+    CHECK(walk_cases(8.7f, 1.27f, 1.0f) == 0);
+    CHECK(walk_cases(8.75f, 1.25f, 0.25f) == 0);
     return check_report("test_adhesion");
 }
