@@ -58,10 +58,11 @@
  * each axle's cell bounds are integers and no step divides. Cost per model step: the energy
  * of each wheel added (recovery on), and one comparison of the car's position with the
  * nearest bound any axle has ahead or behind. When an axle leaves its cell its energy goes to
- * the cell it left and the new cell's mu is computed (one e^x, fm_expf_neg). At most one
- * axle enters a cell per step: another one that does so in the same step is handled in the
- * next (its mu changes one step, at most 11 mm at 400 km/h, late), so the worst step has one
- * e^x whatever the geometry. */
+ * the cell it left and the new cell's mu is computed (one e^x, fm_expf_neg); the nearest
+ * bounds are found in the next step (adhesion_enter). At most one axle enters a cell per
+ * step: another one that does so in the same step is handled in the next (its mu changes one
+ * step, at most 11 mm at 400 km/h, late), so the worst step has one e^x whatever the
+ * geometry. */
 #ifndef WSP_MODEL_ADHESION_H
 #define WSP_MODEL_ADHESION_H
 
@@ -70,10 +71,9 @@
 #include "model/fmath.h"
 #include "model/plant.h"
 
-#define ADH_MAX_CELLS 4096   /* 4 km ahead of wheelset 1 at 1 m cells (24 KB of RAM) */
+#define ADH_MAX_CELLS 4096   /* 4 km ahead of wheelset 1 at 1 m cells (20 KB of RAM) */
 #define ADH_MAX_STRETCHES 16 /* stretches of a profile */
-#define ADH_MU_SCALE 60000.0f /* a cell's mu_d as an integer: mu_d * 60000 (0..1) */
-#define ADH_CELL_CLEAN 0xFFFFu
+#define ADH_MU_SCALE 60000.0f /* a stretch's mu_d is rounded to whole 1/60000 */
 
 /* A stretch of contaminated rail: from x0 to x1 (m, track coordinate) friction mu; with a
  * period > 0 only patches of `on` metres every `period` metres from x0 on. */
@@ -102,16 +102,24 @@ struct adh_consts {
 };
 
 /* The rail: per cell its contamination and the energy dissipated in it. Kept apart from the
- * per-axle state: it is large, and nothing but the adhesion step reads it. */
+ * per-axle state: it is large, and nothing but the adhesion step reads it. A cell's
+ * contamination is the stretch of the profile it lies in: its mu_d, and the recovered curve's
+ * distance from it, mu_r - mu_d, are worked out once per run for each stretch. */
 struct adh_track {
-    uint16_t mu_q[ADH_MAX_CELLS];  /* mu_d * ADH_MU_SCALE, or ADH_CELL_CLEAN */
-    float energy[ADH_MAX_CELLS];   /* J per metre of rail, summed over the wheels that passed */
+    uint8_t stretch[ADH_MAX_CELLS]; /* 1 + the stretch that sets the cell's mu, 0: clean */
+    float energy[ADH_MAX_CELLS];    /* J per metre of rail, summed over the wheels that passed */
+    float mu_d[ADH_MAX_STRETCHES + 1];  /* per stretch (index as stretch[]): mu_d ... */
+    float mu_rd[ADH_MAX_STRETCHES + 1]; /* ... and mu_r - mu_d */
 };
 
 struct adh_axles {
     int32_t cell[PLANT_AXLES]; /* the cell the axle's mu was taken from, -1 outside */
-    int64_t lo[PLANT_AXLES], hi[PLANT_AXLES]; /* car positions (x_pos) of that cell's bounds */
-    int64_t lo_max, hi_min;    /* the nearest bounds of any axle: inside them no axle moves */
+    /* car positions (x_pos) of that cell's bounds; [PLANT_AXLES]: a bound no position is
+     * inside (lo INT64_MAX, hi INT64_MIN), where adhesion_enter's search ends */
+    int64_t lo[PLANT_AXLES + 1], hi[PLANT_AXLES + 1];
+    /* Inside them no axle moves: the nearest bounds of any axle, or after a neighbour's cell
+     * was entered hi_min INT64_MIN (the next step finds them, adhesion_enter) */
+    int64_t lo_max, hi_min;
     float acc[PLANT_AXLES];    /* energy its wheel dissipated in that cell so far, J */
     float mu[PLANT_AXLES];     /* friction coefficient it meets */
 };
@@ -126,7 +134,9 @@ float adhesion_reach_m(const struct adh_params *p, const struct plant_params *pp
  * run (car at x_pos = 0). */
 void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, struct adh_track *t,
                     struct adh_axles *a);
-/* adhesion_step's part for an axle that left its cell, the car at x (x_pos). */
+/* adhesion_step's part once the car is outside [lo_max, hi_min), at x (x_pos): the axle that
+ * left its cell (as adhesion_step returns it), or -1 when none did (the nearest bounds are
+ * then set). */
 int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
                    int64_t x);
 
@@ -142,8 +152,9 @@ static inline int adhesion_step(const struct adh_consts *c, struct adh_track *t,
         const float v_body = s->v_body;
         for (int i = 0; i < PLANT_AXLES; i++) {
             /* Energy of one wheel in the last step: creep force times slip speed (the
-             * wheelset moves with the carbody to within its suspension's deflection rate). */
-            a->acc[i] += fm_absf(s->out[i].f_creep) * fm_absf(v_body - s->out[i].v_wheel) * c->dt;
+             * wheelset moves with the carbody to within its suspension's deflection rate);
+             * |f dv dt| is |f| |dv| dt bit for bit (rounding to nearest is symmetric, dt > 0). */
+            a->acc[i] += fm_absf(s->out[i].f_creep * (v_body - s->out[i].v_wheel) * c->dt);
         }
     }
     if (x < a->hi_min && x >= a->lo_max) {
