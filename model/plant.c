@@ -434,10 +434,22 @@ wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict
     float v = s->v_ws[i];
     float w = s->w_ws[i];
     float va = fm_absf(v);
-    float d = va > p->contact.v_reg ? va : p->contact.v_reg;
-    float inv_d = 1.0f / d;
     float slip = v - r * w;
-    float creep = slip * inv_d;
+    /* D = max(|V|, v_reg). d creep / dV: 1/D - slip sign(V)/D^2 above v_reg (= r w / V^2 for
+     * V > 0), there sign(V)/D = 1/V and 1/D = |1/V| exactly; 1/D below. */
+    float d, inv_d, creep, ds_dv;
+    if (va > p->contact.v_reg) {
+        const float inv_v = 1.0f / v;
+        d = va;
+        inv_d = fm_absf(inv_v);
+        creep = slip * inv_d;
+        ds_dv = inv_d - creep * inv_v;
+    } else {
+        d = p->contact.v_reg;
+        inv_d = 1.0f / d;
+        creep = slip * inv_d;
+        ds_dv = inv_d;
+    }
     /* Kalker coefficient f = k N^(2/3); the cube root starts from last step's. */
     float n13 = fm_cbrtf_near(n, s->n13[i]);
     s->n13[i] = n13;
@@ -475,8 +487,6 @@ wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict
     } else if ((avail_mask >> i) & 1u) {
         s->out[i].mu_avail = contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu);
     } /* else: as it was */
-    /* d creep / dV: 1/D - slip sign(V)/D^2 above v_reg (= r w / V^2 for V > 0); 1/D below. */
-    float ds_dv = va > p->contact.v_reg ? (inv_d - (v > 0.0f ? creep : -creep) * inv_d) : inv_d;
     float ds_dw = -r * inv_d;
     struct ws_lin l;
     l.f2 = 2.0f * cr.force;
