@@ -418,19 +418,15 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
  * pads), vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap
  * its pads' capacity n_disk F_brk. */
 static inline __attribute__((always_inline)) struct ws_lin
-wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
-             float fext, float fz, float mu, float vz, float om, float cap, float a_car,
-             uint32_t avail_mask, const int fast)
+wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
+               float fext, float n, const int loaded, float mu, float vz, float om, float cap,
+               float a_car, uint32_t avail_mask, const int fast)
 {
     const struct plant_params *p = &c->p;
     const float h = p->dt;
     const float r = p->r_wheel[i];
     const float sgn = lead_sign(i);
     const float r_disk = p->brake.r_disk;
-    float n = c->n_static[i] + 0.5f * fz;
-    if (n < 0.0f) {
-        n = 0.0f;
-    }
     float v = s->v_ws[i];
     float w = s->w_ws[i];
     float va = fm_absf(v);
@@ -470,7 +466,7 @@ wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict
      * more on 02c (bench_fw, QEMU -icount) for the same bits. */
     struct contact_result cr;
     if (fast || (c->extra && p->contact.model != CONTACT_KALKER)) {
-        if (n > 0.0f && mu > 0.0f) {
+        if ((loaded || n > 0.0f) && mu > 0.0f) {
             cr = contact_force_polach_k(&c->polach, f_lin, creep, slip, n, mu);
         } else {
             cr = (struct contact_result){0.0f, 0.0f};
@@ -524,6 +520,23 @@ wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict
     s->out[i].creep = creep;
     s->out[i].n_wheel = n;
     return l;
+}
+
+/* The wheel load N = N_static + fz / 2, at least 0, and wheelset_lin_n on it; in the fast
+ * path in two copies, N > 0 (loaded 1: its contact guard reduced to mu > 0) and not. */
+static inline __attribute__((always_inline)) struct ws_lin
+wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
+             float fext, float fz, float mu, float vz, float om, float cap, float a_car,
+             uint32_t avail_mask, const int fast)
+{
+    float n = c->n_static[i] + 0.5f * fz;
+    if (fast && n > 0.0f) {
+        return wheelset_lin_n(c, s, i, fext, n, 1, mu, vz, om, cap, a_car, avail_mask, fast);
+    }
+    if (n < 0.0f) {
+        n = 0.0f;
+    }
+    return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, om, cap, a_car, avail_mask, fast);
 }
 
 /* The secondaries' forces on the carbody (both bogies' groups). */
