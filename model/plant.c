@@ -414,9 +414,9 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
 }
 
 /* Wheelset i's contact linearised and its pad-free step, with the pads' coefficients: fext
- * the primary's longitudinal force on it, fz its vertical force (primary and last step's
- * pads), vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap
- * its pads' capacity n_disk F_brk. */
+ * the primary's longitudinal force on it, n its wheel load (>= 0 or NaN; loaded 1: n > 0),
+ * vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap its
+ * pads' capacity n_disk F_brk. */
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
                float fext, float n, const int loaded, float mu, float vz, float om, float cap,
@@ -522,8 +522,9 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     return l;
 }
 
-/* The wheel load N = N_static + fz / 2, at least 0, and wheelset_lin_n on it; in the fast
- * path in two copies, N > 0 (loaded 1: its contact guard reduced to mu > 0) and not. */
+/* The wheel load N = N_static + fz / 2 (fz the wheelset's vertical force: primary and last
+ * step's pads), at least 0, and wheelset_lin_n on it; in the fast path in two copies, N > 0
+ * (loaded 1: its contact guard reduced to mu > 0) and not. */
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
              float fext, float fz, float mu, float vz, float om, float cap, float a_car,
