@@ -514,6 +514,60 @@ static void test_random_motion(void)
     CHECK(h->mismatches == 0);
 }
 
+/* The near way's order, channel A: four healthy axles each crossing one boundary in a step,
+ * at crossing offsets chosen from four values for every axle (4^4 assignments: every
+ * permutation of four distinct ticks and every pattern of ties). The step's edges must be one
+ * per output, sorted by tick, the lower output first on a tie, with each axle's tick set by
+ * its value alone (equal values, equal ticks; a larger value, a later tick). */
+static void test_near_order(void)
+{
+    const struct tooth_config cfg = {4, {100, 100, 100, 100}, false};
+    const int64_t half = TOOTH_ONE_REV / 200; /* floor: a boundary is just above it */
+    const uint32_t dt = 8400u, move = 1000000u; /* within reach: r is about 2.1e7 */
+    uint32_t steps = 0, ties = 0, bad = 0;
+    for (uint32_t code = 0; code < 256u; code++) {
+        uint32_t c[4];
+        int64_t a0[4], a1[4];
+        for (uint32_t a = 0; a < 4u; a++) {
+            c[a] = 1u + ((code >> (2u * a)) & 3u);
+            a0[a] = (int64_t)(ANGLE0[a] & ~(TOOTH_ONE_REV - 1)) + half - 1000 * (int64_t)c[a];
+            a1[a] = a0[a] + move;
+        }
+        struct tooth_engine e;
+        struct tooth_edge ed[8];
+        CHECK(tooth_init(&e, &cfg, a0, TICK0) == 0);
+        const int n = tooth_step(&e, a1, TICK0 + dt, ed, 8u);
+        steps++;
+        if (n != 4) {
+            bad++;
+            continue;
+        }
+        uint64_t tick_of[5] = {0};
+        uint32_t seen = 0u;
+        for (int i = 0; i < n; i++) {
+            const uint32_t o = ed[i].output, a = o >> 1;
+            seen |= 1u << o;
+            if (i > 0 && (ed[i].tick < ed[i - 1].tick ||
+                          (ed[i].tick == ed[i - 1].tick && o <= ed[i - 1].output))) {
+                bad++;
+            }
+            if (tick_of[c[a]] != 0u && tick_of[c[a]] != ed[i].tick) {
+                bad++;
+            }
+            tick_of[c[a]] = ed[i].tick;
+            ties += i > 0 && ed[i].tick == ed[i - 1].tick;
+        }
+        for (uint32_t v = 1u; v < 4u; v++) {
+            if (tick_of[v] != 0u && tick_of[v + 1u] != 0u && tick_of[v] >= tick_of[v + 1u]) {
+                bad++;
+            }
+        }
+        bad += seen != 0x55u;
+    }
+    printf("near order: %u steps of four edges, %u ties, %u wrong\n", steps, ties, bad);
+    CHECK(steps == 256u && ties > 0u && bad == 0u);
+}
+
 /* The near way's reach at its limit (firmware/signal/tooth.c, set_plain()): from the angle a window
  * was made for, a step that ends at most 2r - 2 above the window's start crosses one boundary
  * at most and may take the near way; one ending 2r - 1 or more above it may cross two and must
@@ -1243,6 +1297,7 @@ static void run_at(double hz)
     test_random_motion();
     test_ways_agree();
     test_fault_order();
+    test_near_order();
     test_reach_limit();
     test_channel_b_direction();
     test_channel_b_off();

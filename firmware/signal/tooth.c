@@ -448,9 +448,10 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
     return (int)n;
 }
 
-/* near_step() with channel A only: an axle per output, its angles and output walked in step. */
-static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
-                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+/* near_step() with channel A only: an axle per output, its angles and output walked in step.
+ * Inline in tooth_step(), which has saved the registers it needs already. */
+static inline int near_step_a(struct tooth_engine *e, const int64_t *angle,
+                              struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
     const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
@@ -811,8 +812,12 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
     if (leave != 0u) {
         if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) { /* room for an edge per output */
-            n = (both ? near_step : near_step_a)(e, angle, edges, leave,
-                                                 (uint32_t)(tick - e->tick));
+            const uint32_t dt = (uint32_t)(tick - e->tick);
+            if (both) {
+                n = near_step(e, angle, edges, leave, dt);
+            } else {
+                n = near_step_a(e, angle, edges, leave, dt);
+            }
         } else {
             n = step_general(e, angle, tick, edges, capacity, leave);
             if (n < 0) {
