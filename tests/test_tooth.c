@@ -564,7 +564,8 @@ static void test_near_order(void)
         }
         bad += seen != 0x55u;
     }
-    printf("near order: %u steps of four edges, %u ties, %u wrong\n", steps, ties, bad);
+    printf("near order: %u steps of four edges, %u ties, %u wrong\n", (unsigned)steps,
+           (unsigned)ties, (unsigned)bad);
     CHECK(steps == 256u && ties > 0u && bad == 0u);
 }
 
