@@ -66,11 +66,9 @@ static void fold(uint64_t now, uint32_t lines)
     }
 }
 
-void hal_plat_capture_service(void)
+/* The edges due now, with interrupts enabled and the source on. */
+__attribute__((noinline)) static void service_due(void)
 {
-    if (src.cfg.mask == 0u || primask_get() != 0u) {
-        return;
-    }
     uint32_t m = irq_off();                     /* as the ISR: the step cannot preempt it */
     uint64_t now = hal_qemu_vtime_ns();
     if (now >= next_ns) {
@@ -90,6 +88,14 @@ void hal_plat_capture_service(void)
         }
     }
     irq_restore(m);
+}
+
+/* Out of line what only a running source needs: most calls find it off. */
+void hal_plat_capture_service(void)
+{
+    if (src.cfg.mask != 0u && primask_get() == 0u) {
+        service_due();
+    }
 }
 
 bool hal_linesrc_set(const hal_linesrc_config_t *cfg)
