@@ -38,9 +38,10 @@
  * only fault in force takes the healthy output's way, which swallows its boundary where the
  * level stays (near_output(): only a rising edge can be swallowed); one with jitter or a drive
  * fault has its one boundary filtered and moved there (near_faulted(): jitter moves it, a drive
- * fault has none), so a faulted step costs about what a healthy one does. Else the direct way, when no fault change waits on those outputs and they cross up to
- * DIRECT_MAX boundaries in all: run_direct() checks that first, changing nothing, then does
- * the same with an output's edges in turn. Else (a fault change to apply, or
+ * fault has none), so a faulted step costs about what a healthy one does. Else the direct
+ * way, when no fault change waits on those outputs and they cross up to DIRECT_MAX boundaries
+ * in all: run_direct() checks that first, changing nothing, then does the same with an
+ * output's edges in turn. Else (a fault change to apply, or
  * many edges, where insertion would cost the square of their number) plan() bounds the step's
  * edges against the caller's capacity, then run_merged() lets each output's sweep yield its
  * edges one at a time and takes the earliest pending one next. Both sort by tick, the lower
@@ -153,8 +154,8 @@ static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
 static void set_plain(struct tooth_output *out)
 {
     const struct tooth_fault *f = &out->fault;
-    const bool angle_only = !out->changed && f->drive == TOOTH_DRIVE_NORMAL && f->jitter_ticks == 0u;
-    out->plain = angle_only && f->missing_count == 0u;
+    const bool angle_only =
+        !out->changed && f->drive == TOOTH_DRIVE_NORMAL && f->jitter_ticks == 0u;
     out->near = angle_only ? (f->missing_count == 0u ? NEAR_PLAIN : NEAR_GAPS) : NEAR_FAULTED;
     out->reach = !out->changed && out->two_n >= 4u ? 3u * out->r - 1u : 0u;
 }
@@ -549,7 +550,7 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         uint64_t next = out->next_min; /* edges are at or after t0 anyway */
         uint8_t level = out->level;
         uint32_t emitted = sp.cross;
-        if (out->plain) {
+        if (out->near == NEAR_PLAIN) {
             for (uint32_t j = 0u; j < sp.cross; j++) {
                 uint64_t t = t0 + crossing(sp.d0, sp.m + j, k, dt);
                 t = t < next ? next : t;

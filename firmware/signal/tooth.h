@@ -155,10 +155,10 @@ struct tooth_output {
                             waits, or for N = 1 */
     uint32_t rng;        /* xorshift32 state for jitter */
     uint8_t level;       /* current logical level, 0 or 1 */
-    bool plain;          /* no drive fault, missing teeth or jitter in force and no change
-                            waiting: every boundary an edge */
-    uint8_t near;        /* how a near step takes the output (tooth.c: NEAR_*): as plain, with
-                            missing teeth the only fault in force, or the faulted way */
+    uint8_t near;        /* how a step takes the output (tooth.c: NEAR_*): plain (no drive
+                            fault, missing teeth or jitter in force and no change waiting:
+                            every boundary an edge), with missing teeth the only fault in
+                            force, or the faulted way */
     bool changed;        /* fault set since the last step: the next one applies it */
     bool open;           /* open circuit applied by the last step: the HAL tri-states the pin */
 };
