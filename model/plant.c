@@ -694,8 +694,8 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         const float vz_free = s->vz_bogie[j] + dvz0, om_free = s->om_bogie[j] + dom0;
         /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
         float cap[2];
-        cap[0] = c->n_disk_f * brake_disk_force(&c->brake,
-                                                s->brake.p_cyl[fast ? j : c->cyl_of_axle[2 * j]]);
+        const int cyl0 = fast ? j : plant_cylinder_of_axle(c, 2 * j);
+        cap[0] = c->n_disk_f * brake_disk_force(&c->brake, s->brake.p_cyl[cyl0]);
         cap[1] = !fast && c->n_cyl == PLANT_AXLES
                      ? c->n_disk_f * brake_disk_force(
                                          &c->brake,
