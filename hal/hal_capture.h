@@ -2,7 +2,7 @@
  * hold and a vent line per valve).
  *
  * Every edge becomes an event (line, model tick, level after the edge), drained in arrival
- * order with hal_capture_pop(). Ticks are in the hal_time.h time base (model tick 0 = the step
+ * order with hal_capture_take() (or one at a time, hal_capture_pop()). Ticks are in the hal_time.h time base (model tick 0 = the step
  * start), without the pulse-output latency. Step k runs about (k + 1) periods after the start
  * (hal_time.h), so an edge that arrives while it runs is stamped inside [(k+1)P, (k+2)P) and is
  * seen by step k+1, the step that advances the model over that interval: within one step.
@@ -21,7 +21,7 @@
  * pin's. Filtering bounce and PWM holding current is the application's job.
  * A chattering line cannot take the CPU: an edge that finds the queue full is dropped and
  * turns its line's capture interrupt off (counted in `masked`); every edge of that line until
- * hal_capture_pop() has freed half the queue is lost too (counted in `dropped`: at least one
+ * a take has freed half the queue is lost too (counted in `dropped`: at least one
  * per interrupt-off stretch in which the line moved, the board cannot tell how many more).
  * Then the interrupt is turned on again and one event with the line's level then is queued
  * (board: stamped at that moment; virtual pin bus: at the line's last edge), so the level the
@@ -51,7 +51,13 @@ typedef struct {
 
 unsigned hal_capture_count(void);
 
-/* Take the oldest event; false if none. Call from one context only (the step). */
+/* Take the oldest events, up to max (at least 1), into ev[0..n) in arrival order; returns n (0:
+ * none). Events that arrive while it copies are left for the next call; a masked line's
+ * interrupt is turned on again once the take has left half the queue free. Call from one
+ * context only (the step). */
+unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max);
+
+/* hal_capture_take(ev, 1): the oldest event; false if none. */
 bool hal_capture_pop(hal_capture_event_t *ev);
 
 /* Current level of a line (board: the pin now; virtual bus: the last level driven). */

@@ -33,13 +33,17 @@ typedef struct {
 static vout_t vout[HAL_PULSE_MAX];
 static bool vattached;
 
-static hal_ring_t cap_ring;
-static hal_capture_event_t cap_queue[HAL_CAPTURE_QUEUE];
+/* The capture queue, with what a take reads in one place (one base address). As the board's
+ * capture interrupts (hal_capture.h): a line whose event found the queue full takes no events
+ * until half the queue is free again (`masked`, bit per line), then one with its last edge's
+ * level. */
+static struct {
+    hal_capture_event_t queue[HAL_CAPTURE_QUEUE];
+    hal_ring_t ring;
+    uint32_t masked;
+} cap;
 static hal_capture_stats_t cap_stats;
 static uint8_t cap_level[HAL_CAPTURE_MAX];
-/* As the board's capture interrupts (hal_capture.h): a line whose event found the queue full
- * takes no events until half the queue is free again, then one with its last edge's level. */
-static uint32_t cap_masked;
 static uint64_t cap_masked_tick[HAL_CAPTURE_MAX];
 static bool vpin_ready;
 
@@ -50,7 +54,7 @@ static void vpin_init_once(void)
 {
     if (!vpin_ready) {
         hal_pulse_reset();
-        hal_ring_init(&cap_ring, HAL_CAPTURE_QUEUE);
+        hal_ring_init(&cap.ring, HAL_CAPTURE_QUEUE);
         vpin_ready = true;
     }
 }
@@ -322,11 +326,11 @@ void hal_vpin_pulse_pin(unsigned out, hal_vpin_pin_t *pin)
 
 static void cap_queue_event(unsigned line, uint64_t tick)
 {
-    hal_capture_event_t *ev = &cap_queue[hal_ring_wr(&cap_ring)];
+    hal_capture_event_t *ev = &cap.queue[hal_ring_wr(&cap.ring)];
     ev->tick = tick;
     ev->line = (uint8_t)line;
     ev->level = cap_level[line];
-    hal_ring_push(&cap_ring, 1u);
+    hal_ring_push(&cap.ring, 1u);
     cap_stats.events++;
 }
 
@@ -339,9 +343,9 @@ bool hal_vpin_drive(unsigned line, uint64_t tick, bool level)
     }
     cap_level[line] = (uint8_t)level;     /* the pin's level, taken or not */
     uint32_t bit = 1u << line;
-    if ((cap_masked & bit) || hal_ring_space(&cap_ring) == 0u) {
-        cap_stats.masked += (cap_masked & bit) ? 0u : 1u;
-        cap_masked |= bit;
+    if ((cap.masked & bit) || hal_ring_space(&cap.ring) == 0u) {
+        cap_stats.masked += (cap.masked & bit) ? 0u : 1u;
+        cap.masked |= bit;
         cap_masked_tick[line] = tick;
         cap_stats.dropped++;
         return false;
@@ -350,30 +354,45 @@ bool hal_vpin_drive(unsigned line, uint64_t tick, bool level)
     return true;
 }
 
-uint32_t hal_vpin_masked_lines(void) { return cap_masked; }
+uint32_t hal_vpin_masked_lines(void) { return cap.masked; }
 
 unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
 
 /* No set-up check: an empty ring (zero indices) reads as empty before any set-up, and
- * hal_vpin_drive(), the only producer, sets it up. */
-bool hal_capture_pop(hal_capture_event_t *ev)
+ * hal_vpin_drive(), the only producer, sets it up. The head is read once: the events up to it
+ * are copied, then released together. */
+unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max)
 {
     hal_plat_capture_service();
-    if (hal_ring_count(&cap_ring) == 0u) {
-        return false;
+    const uint32_t tail = cap.ring.tail;
+    uint32_t n = cap.ring.head - tail;
+    if (n == 0u) {
+        return 0u;
     }
-    *ev = cap_queue[hal_ring_rd(&cap_ring)];
-    hal_ring_pop(&cap_ring, 1u);
-    if (cap_masked != 0u && hal_ring_space(&cap_ring) >= HAL_CAPTURE_QUEUE / 2u) {
+    if (n > max) {
+        n = max;
+        if (n == 0u) {
+            return 0u;
+        }
+    }
+    ev[0] = cap.queue[tail & (HAL_CAPTURE_QUEUE - 1u)];
+    for (uint32_t k = 1u; k < n; k++) {
+        ev[k] = cap.queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
+    }
+    HAL_RING_BARRIER();
+    cap.ring.tail = tail + n;
+    if (cap.masked != 0u && hal_ring_space(&cap.ring) >= HAL_CAPTURE_QUEUE / 2u) {
         for (unsigned line = 0; line < HAL_CAPTURE_MAX; line++) {
-            if (cap_masked & (1u << line)) {
+            if (cap.masked & (1u << line)) {
                 cap_queue_event(line, cap_masked_tick[line]);
             }
         }
-        cap_masked = 0u;
+        cap.masked = 0u;
     }
-    return true;
+    return (unsigned)n;
 }
+
+bool hal_capture_pop(hal_capture_event_t *ev) { return hal_capture_take(ev, 1u) != 0u; }
 
 bool hal_capture_level(unsigned line)
 {

@@ -72,7 +72,7 @@ static void service(tim_regs_t *t, unsigned first_line)
     }
 }
 
-/* From hal_capture_pop() once half the queue is free: each masked line's interrupt on again.
+/* From hal_capture_take() once half the queue is free: each masked line's interrupt on again.
  * An edge captured while it was off (CCxIF, and CCxOF for a second one) is lost: counted, its
  * capture discarded (it may be older than the 16-bit extension reaches); then the line's level
  * now, stamped now, so the application's level is right again (the edge that found the queue
@@ -133,18 +133,35 @@ void TIM4_IRQHandler(void) { service(TIM4, 4u); }
 
 unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
 
-bool hal_capture_pop(hal_capture_event_t *ev)
+/* The head is read once (the capture interrupts may move it meanwhile): the events up to it
+ * are copied, then their slots released together, so an interrupt during the copy writes
+ * only slots after them. */
+unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max)
 {
-    if (hal_ring_count(&cap_ring) == 0u) {
-        return false;
+    const uint32_t tail = cap_ring.tail;
+    uint32_t n = cap_ring.head - tail;
+    if (n == 0u) {
+        return 0u;
     }
-    *ev = cap_queue[hal_ring_rd(&cap_ring)];
-    hal_ring_pop(&cap_ring, 1u);
+    if (n > max) {
+        n = max;
+        if (n == 0u) {
+            return 0u;
+        }
+    }
+    ev[0] = cap_queue[tail & (HAL_CAPTURE_QUEUE - 1u)];
+    for (uint32_t k = 1u; k < n; k++) {
+        ev[k] = cap_queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
+    }
+    HAL_RING_BARRIER();
+    cap_ring.tail = tail + n;
     if (masked_lines != 0u && hal_ring_space(&cap_ring) >= HAL_CAPTURE_QUEUE / 2u) {
         unmask();
     }
-    return true;
+    return (unsigned)n;
 }
+
+bool hal_capture_pop(hal_capture_event_t *ev) { return hal_capture_take(ev, 1u) != 0u; }
 
 bool hal_capture_level(unsigned line)
 {

@@ -118,5 +118,35 @@ int main(void)
     last = &cap_queue[(cap_ring.head - 1u) & (HAL_CAPTURE_QUEUE - 1u)];
     CHECK(last->line == 2u && last->tick == fake_now && last->level == 1u);
     CHECK(cap_stats.dropped == 3u);
+
+    /* A take: the oldest events in order, at most max, the rest left; then the queue is
+     * filled by line 1 again, line 3's edge finds it full (masked), and one take that frees
+     * half the queue turns line 3 on again with its level now, queued after line 1's. */
+    hal_capture_event_t batch[HAL_CAPTURE_QUEUE];
+    uint32_t count = hal_ring_count(&cap_ring);
+    CHECK(count >= 2u);
+    hal_capture_event_t first = cap_queue[cap_ring.tail & (HAL_CAPTURE_QUEUE - 1u)];
+    hal_capture_event_t second = cap_queue[(cap_ring.tail + 1u) & (HAL_CAPTURE_QUEUE - 1u)];
+    CHECK(hal_capture_take(batch, 2u) == 2u && batch[0].tick == first.tick &&
+          batch[0].line == first.line && batch[1].tick == second.tick &&
+          batch[1].line == second.line && hal_ring_count(&cap_ring) == count - 2u);
+    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == count - 2u);
+    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == 0u);
+    for (unsigned i = 0; i < HAL_CAPTURE_QUEUE; i++) {
+        fake_now += 1000u;
+        edge_irq(0, TIM_SR_CCIF(1), 1, fake_now - 10u);
+    }
+    fake_now += 1000u;
+    edge_irq(0, TIM_SR_CCIF(3), 3, fake_now - 10u);
+    CHECK(masked_lines == (1u << 3) && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) == 0u);
+    fake_level[3] = true;
+    fake_now += 1000u;
+    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE / 2u) == HAL_CAPTURE_QUEUE / 2u);
+    CHECK(masked_lines == 0u && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) != 0u);
+    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == HAL_CAPTURE_QUEUE / 2u + 1u);
+    CHECK(batch[HAL_CAPTURE_QUEUE / 2u - 1u].line == 1u &&
+          batch[HAL_CAPTURE_QUEUE / 2u].line == 3u &&
+          batch[HAL_CAPTURE_QUEUE / 2u].tick == fake_now &&
+          batch[HAL_CAPTURE_QUEUE / 2u].level == 1u);
     return check_report("test_hal_capture");
 }
