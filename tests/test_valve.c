@@ -706,6 +706,55 @@ static void test_long_silence_and_late_edges(void)
     CHECK(vdec_state_of(&d, 0) == VDEC_FILL && vdec_change_count(&d, 0) == 2);
 }
 
+/* The two decoders in the same state, field by field. */
+static bool same_decoder(const struct vdec *a, const struct vdec *b)
+{
+    bool same = a->raw == b->raw && a->energised == b->energised &&
+                a->reported == b->reported && a->updated == b->updated &&
+                a->next_due == b->next_due;
+    for (uint32_t i = 0; i < VDEC_MAX_LINES; i++) {
+        const struct vdec_line *x = &a->line[i], *y = &b->line[i];
+        same = same && x->since == y->since && x->at == y->at && x->need == y->need &&
+               x->edges == y->edges && x->late == y->late &&
+               a->changed_at[i] == b->changed_at[i];
+    }
+    for (uint32_t v = 0; v < VDEC_MAX_VALVES; v++) {
+        const struct vdec_valve *x = &a->valve[v], *y = &b->valve[v];
+        same = same && x->state == y->state && x->changed_at == y->changed_at &&
+               x->changes == y->changes && x->faults == y->faults;
+    }
+    return same;
+}
+
+/* vdec_edge_current() against vdec_edge_in() on edges at or after the last update, as the
+ * step hands them in (pins.c: stamped up to two steps ahead), in random order within a step
+ * (so some are older than their line's last edge: `late`), on random lines including ones
+ * beyond the valves (ignored by both). */
+static void test_current(void)
+{
+    const uint64_t step = HZ / 10000u;
+    struct vdec a, b;
+    init(&a, 2u);
+    init(&b, 2u);
+    int differ = 0, late = 0;
+    for (uint64_t now = T0; now < T0 + 20000u * step; now += step) {
+        uint32_t n = rnd(0u, 3u);
+        for (uint32_t k = 0; k < n; k++) {
+            uint32_t line = rnd(0u, 5u);
+            uint64_t tick = now + rnd(0u, (uint32_t)(2u * step));
+            uint8_t level = (uint8_t)rnd(0u, 1u);
+            late += line < 4u && tick < a.line[line].since;
+            bool in = vdec_edge_in(&a, line, tick, level) == 0;
+            CHECK(vdec_edge_current(&b, line, tick, level != 0u) == in);
+        }
+        vdec_update(&a, now + step);
+        vdec_update(&b, now + step);
+        differ += !same_decoder(&a, &b);
+    }
+    CHECK(differ == 0 && late > 0);
+    CHECK(a.valve[0].changes > 0u && a.valve[1].changes > 0u);
+}
+
 /* Every test at one timer clock. */
 static void run_at(uint32_t hz)
 {
@@ -718,6 +767,7 @@ static void run_at(uint32_t hz)
     test_sequence();
     test_four_valves();
     test_long_silence_and_late_edges();
+    test_current();
     test_reference();
     g_force_eval = true;
     test_reference();

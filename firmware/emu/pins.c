@@ -54,28 +54,67 @@ uint32_t pins_prime(const struct sim *s)
 }
 
 /* An event stamped more than two steps ahead of the model cannot be real (a stale or wrapped
- * stamp): refused and counted, so the valve decoder never jumps ahead. */
+ * stamp): refused and counted, so the valve decoder never jumps ahead. One of a period before
+ * the last one waited in the queue: counted (the valve decoder takes it as arriving now,
+ * valve.h). With P the step period, the usual event is stamped in [now, now + P) (the next
+ * step's period, hal_capture.h): one unsigned test, tick - now <= 2P. The decoder's last
+ * update was at sim_tick(s) (sim_step), so such an event is not behind it
+ * (vdec_edge_current()); any other goes through sim_drive_edge(). */
+static inline void capture_in(struct sim *s, struct pins_counts *c, const hal_capture_event_t *e,
+                              uint64_t now, uint64_t p)
+{
+    if (e->tick - now > 2u * p) {
+        if (e->tick > now + 2u * p) {        /* ahead */
+            c->capture_ahead++;
+            return;
+        }
+        if (e->tick + p < now) {             /* before now - P */
+            c->capture_late++;
+        }
+        sim_drive_edge(s, e->line, e->tick, e->level);
+    } else {
+        (void)vdec_edge_current(&s->dec, e->line, e->tick, e->level != 0u);
+    }
+    c->capture_events++;
+}
+
+/* The events after a take's first, ev[1..n), then further takes up to PINS_CAPTURE_PER_STEP
+ * events in all. Apart from pins_in(): the usual step has one event. */
+__attribute__((noinline)) static void capture_more(struct sim *s, struct pins_counts *c,
+                                                   hal_capture_event_t *ev, unsigned n)
+{
+    const uint64_t now = sim_tick(s);
+    const uint64_t p = s->ticks_per_step;
+    unsigned takes = PINS_CAPTURE_PER_STEP / PINS_CAPTURE_TAKE;
+    unsigned i = 1u;
+    for (;;) {
+        for (; i < n; i++) {
+            capture_in(s, c, &ev[i], now, p);
+        }
+        if (n != PINS_CAPTURE_TAKE) {
+            return;
+        }
+        if (--takes == 0u) {
+            c->capture_deferred++;
+            return;
+        }
+        n = hal_capture_take(ev, PINS_CAPTURE_TAKE);
+        i = 0u;
+    }
+}
+
+/* The events come in takes of PINS_CAPTURE_TAKE: one take for the usual single event. */
 void pins_in(struct sim *s, struct pins_counts *c)
 {
-    hal_capture_event_t ev;
-    if (!hal_capture_pop(&ev)) {
+    hal_capture_event_t ev[PINS_CAPTURE_TAKE];
+    const unsigned n = hal_capture_take(ev, PINS_CAPTURE_TAKE);
+    if (n == 0u) {
         return;                       /* most steps: the drive lines did not switch */
     }
-    uint64_t ahead = sim_tick(s) + 2u * s->ticks_per_step;
-    uint32_t taken = 0u;
-    do {
-        taken++;
-        if (ev.tick > ahead) {
-            c->capture_ahead++;
-            continue;
-        }
-        /* Of a period before the last one: it waited in the queue (the valve decoder takes
-         * it as arriving now, valve.h). */
-        c->capture_late += ev.tick + s->ticks_per_step < sim_tick(s) ? 1u : 0u;
-        sim_drive_edge(s, ev.line, ev.tick, ev.level);
-        c->capture_events++;
-    } while (taken < PINS_CAPTURE_PER_STEP && hal_capture_pop(&ev));
-    c->capture_deferred += taken == PINS_CAPTURE_PER_STEP ? 1u : 0u;
+    capture_in(s, c, &ev[0], sim_tick(s), s->ticks_per_step);
+    if (n != 1u) {
+        capture_more(s, c, ev, n);
+    }
 }
 
 /* The tooth engine's edges are the HAL's batch records (same members, same places), its

@@ -28,6 +28,11 @@
  * (hal_capture.h), so the step and the interrupts stay bounded whatever the lines do. 64 a
  * step is 640,000 edges/s over all lines: every line's coil drive chopped at 40 kHz. */
 #define PINS_CAPTURE_PER_STEP HAL_CAPTURE_QUEUE
+/* Events pins_in() takes at once (hal_capture_take()), on the stack: PINS_CAPTURE_PER_STEP is a
+ * whole number of takes. */
+#define PINS_CAPTURE_TAKE 8u
+_Static_assert(PINS_CAPTURE_PER_STEP % PINS_CAPTURE_TAKE == 0u,
+               "pins_in: PINS_CAPTURE_PER_STEP a whole number of takes");
 
 struct pins_counts {
     uint32_t pulse_refused;   /* hal_pulse_push refusals (queue full, output not on this pinout) */

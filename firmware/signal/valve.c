@@ -12,23 +12,6 @@
  * reported. */
 #include "firmware/signal/valve.h"
 
-/* The line's filter reaches l->at with the level of its last edge. */
-static void line_fire(struct vdec *d, struct vdec_line *l, uint32_t line)
-{
-    uint32_t bit = 1u << line;
-    bool high = (d->raw & bit) != 0u;
-    /* high: t_on of high time gathered (`at` is only set while de-energised); low: t_off of
-     * quiet, which ends an energised period, if any */
-    if (high || (d->energised & bit) != 0u) {
-        d->energised ^= bit;
-        d->changed_at[line] = l->at;
-    }
-    if (!high) {
-        l->need = d->cfg.t_on_ticks; /* and forgets a partial accumulation */
-    }
-    l->at = UINT64_MAX;
-}
-
 /* Valve state from its hold (bit 0) and vent (bit 1) lines' filtered levels: FILL, HOLD, FAULT,
  * VENT for 0..3 is the Gray code of the pair. */
 static enum vdec_state combine(uint32_t pair)
@@ -72,42 +55,7 @@ int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick)
 
 int vdec_edge_in(struct vdec *d, uint32_t line, uint64_t tick, uint8_t level)
 {
-    if (d == NULL || line >= 2u * d->cfg.valves) {
-        return VDEC_ERR_ARG;
-    }
-    struct vdec_line *l = &d->line[line];
-    /* What is evaluated: up to the line's last edge or the last update (a skipped update
-     * evaluated nothing, but what it would have found is fixed all the same). */
-    if (tick < l->since || tick < d->updated) {
-        tick = l->since > d->updated ? l->since : d->updated; /* the past already reported */
-        l->late++;                                            /* cannot change: take it as now */
-    }
-    l->since = tick;
-    l->edges++;
-    if (tick >= l->at) {
-        line_fire(d, l, line);
-        d->next_due = 0u; /* the next update reports it */
-    }
-    uint32_t bit = 1u << line;
-    if (((d->raw ^ (level != 0u ? bit : 0u)) & bit) == 0u) {
-        return 0; /* a repeated level */
-    }
-    d->raw ^= bit;
-    bool on = (d->energised & bit) != 0u;
-    if (level != 0u) {
-        /* energised: a pending release is off; otherwise gather the missing high time */
-        l->at = on ? UINT64_MAX : tick + l->need;
-    } else {
-        if (!on) {
-            l->need = l->at - tick; /* the energise tick was still ahead: > 0 */
-        }
-        /* quiet for t_off ends an energised period or a partial accumulation, if any */
-        l->at = (on || l->need != d->cfg.t_on_ticks) ? tick + d->cfg.t_off_ticks : UINT64_MAX;
-    }
-    if (l->at < d->next_due) {
-        d->next_due = l->at;
-    }
-    return 0;
+    return (d != NULL && vdec_edge(d, line, tick, level != 0u)) ? 0 : VDEC_ERR_ARG;
 }
 
 size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n)
@@ -127,7 +75,7 @@ bool vdec_evaluate(struct vdec *d, uint64_t now)
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
         struct vdec_line *l = &d->line[i];
         if (l->at <= now) {
-            line_fire(d, l, i);
+            vdec_line_fire(d, l, i);
         }
         next = l->at < next ? l->at : next;
     }

@@ -109,6 +109,101 @@ void vdec_default_config(struct vdec_config *cfg, uint32_t valves, uint32_t time
 /* All lines low and de-energised since `tick`, every valve FILL. */
 int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick);
 
+/* The line's filter reaches l->at with the level of its last edge (the filter: valve.c). */
+static inline void vdec_line_fire(struct vdec *d, struct vdec_line *l, uint32_t line)
+{
+    uint32_t bit = 1u << line;
+    bool high = (d->raw & bit) != 0u;
+    /* high: t_on of high time gathered (`at` is only set while de-energised); low: t_off of
+     * quiet, which ends an energised period, if any */
+    if (high || (d->energised & bit) != 0u) {
+        d->energised ^= bit;
+        d->changed_at[line] = l->at;
+    }
+    if (!high) {
+        l->need = d->cfg.t_on_ticks; /* and forgets a partial accumulation */
+    }
+    l->at = UINT64_MAX;
+}
+
+/* A code-generation hint (GCC, Clang; C11 does not need it): the pointer is taken as it is,
+ * so the fields are addressed from it rather than rebuilt from the containing object's base
+ * per access. */
+#if defined(__GNUC__)
+#define VDEC_OPAQUE(p) __asm__("" : "+r"(p))
+#else
+#define VDEC_OPAQUE(p) ((void)0)
+#endif
+
+/* An edge into line l (number `line`) at a tick the filter has not evaluated yet. */
+static inline void vdec_edge_at(struct vdec *d, struct vdec_line *l, uint32_t line,
+                                uint64_t tick, bool high)
+{
+    l->since = tick;
+    l->edges++;
+    if (tick >= l->at) {
+        vdec_line_fire(d, l, line);
+        d->next_due = 0u; /* the next update reports it */
+    }
+    uint32_t bit = 1u << line;
+    if (((d->raw ^ (high ? bit : 0u)) & bit) == 0u) {
+        return; /* a repeated level */
+    }
+    d->raw ^= bit;
+    bool on = (d->energised & bit) != 0u;
+    if (high) {
+        /* energised: a pending release is off; otherwise gather the missing high time */
+        l->at = on ? UINT64_MAX : tick + l->need;
+    } else {
+        if (!on) {
+            l->need = l->at - tick; /* the energise tick was still ahead: > 0 */
+        }
+        /* quiet for t_off ends an energised period or a partial accumulation, if any */
+        l->at = (on || l->need != d->cfg.t_on_ticks) ? tick + d->cfg.t_off_ticks : UINT64_MAX;
+    }
+    if (l->at < d->next_due) {
+        d->next_due = l->at;
+    }
+}
+
+/* vdec_edge_in() of a decoder known to be there, level as a bool; false (nothing changed) for
+ * a line out of range. Inline: the step hands each captured edge in through it. */
+static inline bool vdec_edge(struct vdec *d, uint32_t line, uint64_t tick, bool high)
+{
+    VDEC_OPAQUE(d);
+    if (line >= 2u * d->cfg.valves) {
+        return false;
+    }
+    struct vdec_line *l = &d->line[line];
+    VDEC_OPAQUE(l);
+    /* What is evaluated: up to the line's last edge or the last update (a skipped update
+     * evaluated nothing, but what it would have found is fixed all the same). */
+    if (tick < l->since || tick < d->updated) {
+        tick = l->since > d->updated ? l->since : d->updated; /* the past already reported */
+        l->late++;                                            /* cannot change: take it as now */
+    }
+    vdec_edge_at(d, l, line, tick, high);
+    return true;
+}
+
+/* vdec_edge() of an edge the caller knows to be at or after the last update (tick >=
+ * d->updated): only the line's last edge can be later. */
+static inline bool vdec_edge_current(struct vdec *d, uint32_t line, uint64_t tick, bool high)
+{
+    VDEC_OPAQUE(d);
+    if (line >= 2u * d->cfg.valves) {
+        return false;
+    }
+    struct vdec_line *l = &d->line[line];
+    VDEC_OPAQUE(l);
+    if (tick < l->since) {
+        tick = l->since; /* taken as now, as vdec_edge() does */
+        l->late++;
+    }
+    vdec_edge_at(d, l, line, tick, high);
+    return true;
+}
+
 /* One captured edge. Returns 0 or VDEC_ERR_ARG (line out of range: ignored). An edge older
  * than what the filter has already evaluated (a capture delivered after the vdec_update() it
  * belonged before) is taken at that time and counted in `late`; a repeated level is a no-op
