@@ -54,6 +54,8 @@
 #define DIRECT_MAX 8u              /* most edges a direct step takes (sorted by insertion) */
 #define INDIRECT (-1)              /* run_direct(): the step takes the merged way */
 #define LEAVE_FAR 0x80000000u      /* tooth_step(): not the near way (bits 0..7: outputs) */
+#define LEAVE_SLOW 0x100u          /* tooth_step(): an output not NEAR_PLAIN left its window */
+#define LEAVE_OUTPUTS 0xFFu        /* tooth_step(): the outputs' bits */
 /* struct tooth_output's near: how a near step takes the output */
 #define NEAR_FAULTED 0u /* near_faulted(): jitter or a drive fault in force, or a change waiting */
 #define NEAR_PLAIN 1u   /* near_output(): no fault, every boundary an edge */
@@ -63,8 +65,10 @@
  * keeps its few registers (a code-generation hint only: C11 does not need it). */
 #if defined(__GNUC__)
 #define NOINLINE __attribute__((noinline))
+#define UNROLL_AXLES _Pragma("GCC unroll 4") /* TOOTH_MAX_AXLES */
 #else
 #define NOINLINE
+#define UNROLL_AXLES
 #endif
 
 /* An output outside its window in a step that takes the merged way. */
@@ -151,12 +155,13 @@ static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
  * 2r (< TOOTH_MAX_STEP_ANGLE once 2N >= 4) and stays in half-teeth k-1 .. k+1 (r is less than
  * a half-tooth), so it crosses one boundary at most, whatever fault is in force. 0: none (a
  * fault change waits: the step applying it takes the merged way; or N = 1). */
-static void set_plain(struct tooth_output *out)
+static void set_plain(struct tooth_output *out, uint32_t o)
 {
     const struct tooth_fault *f = &out->fault;
     const bool angle_only =
         !out->changed && f->drive == TOOTH_DRIVE_NORMAL && f->jitter_ticks == 0u;
     out->near = angle_only ? (f->missing_count == 0u ? NEAR_PLAIN : NEAR_GAPS) : NEAR_FAULTED;
+    out->leave_bit = out->near == NEAR_PLAIN ? 1u << o : (1u << o) | LEAVE_SLOW;
     out->reach = !out->changed && out->two_n >= 4u ? 3u * out->r - 1u : 0u;
 }
 
@@ -166,14 +171,15 @@ static bool inside(const struct tooth_output *out, int64_t angle)
     return (uint64_t)angle - out->win_lo < out->win_len;
 }
 
-/* inside() for tooth_step's scan: outside the window, `bit` is set in *leave, and LEAVE_FAR
- * too unless the angle is within the window's reach (below win_lo wraps to just under 2^64:
- * adding r brings the whole reach to 0 .. 3r - 2; an unhealthy output has no reach). */
-static void outside(const struct tooth_output *out, int64_t angle, uint32_t bit, uint32_t *leave)
+/* inside() for tooth_step's scan: outside the window, the output's leave_bit is set in *leave,
+ * and LEAVE_FAR too unless the angle is within the window's reach (below win_lo wraps to just
+ * under 2^64: adding r brings the whole reach to 0 .. 3r - 2; an unhealthy output has no
+ * reach). */
+static void outside(const struct tooth_output *out, int64_t angle, uint32_t *leave)
 {
     const uint64_t d = (uint64_t)angle - out->win_lo;
     if (d >= out->win_len) {
-        *leave |= d + out->r >= out->reach ? bit | LEAVE_FAR : bit;
+        *leave |= d + out->r >= out->reach ? out->leave_bit | LEAVE_FAR : out->leave_bit;
     }
 }
 
@@ -188,6 +194,15 @@ static bool motion(int64_t a0, int64_t a1, uint32_t *mag, uint32_t *flip)
     *flip = 0u - (uint32_t)(adv >> 63);
     *mag = ((uint32_t)adv ^ *flip) - *flip;
     return adv + TOOTH_MAX_STEP_ANGLE <= 2u * TOOTH_MAX_STEP_ANGLE;
+}
+
+/* motion() for a step within reach (set_plain()): the advance is less than 2r <= 2^31 - 2 in
+ * magnitude, so its low word holds it, sign and all. */
+static void near_motion(int64_t a0, int64_t a1, uint32_t *mag, uint32_t *flip)
+{
+    const uint32_t adv = (uint32_t)a1 - (uint32_t)a0;
+    *flip = 0u - (adv >> 31);
+    *mag = (adv ^ *flip) - *flip;
 }
 
 /* The boundaries output o crosses in a step from angle a0 by mag (see motion()). */
@@ -398,7 +413,7 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
                                    uint32_t n, bool gaps)
 {
     uint32_t mag, flip;
-    (void)motion(a0, a1, &mag, &flip); /* in range: within reach */
+    near_motion(a0, a1, &mag, &flip);
     const struct span sp = span_of(out, o, a0, mag, flip);
     out->win_lo = window_lo(out, a1, sp.frac1); /* no change waiting: win_len is r - 1 */
     if (sp.cross == 0u) {
@@ -415,8 +430,9 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
         out->up += 2u;
     }
     const float k = dtf / (out->two_n_f * (float)mag);
-    /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 */
-    const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
+    /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 and the distance is
+     * 2^32, which 2^32 - 1 = d0 - m converts to (rounded to nearest) */
+    const float x = (float)(sp.d0 - sp.m);
     uint64_t t = t0 + crossing_at(x, k, dt);
     t = t < out->next_min ? out->next_min : t; /* edges are at or after t0 anyway */
     out->level ^= 1u; /* an edge: the level flips */
@@ -468,6 +484,24 @@ static inline int near_step_a(struct tooth_engine *e, const int64_t *angle,
             } else {
                 n = near_faulted(e, o, *a1, dt, edges, n);
             }
+        }
+    }
+    return (int)n;
+}
+
+/* near_step_a() when every output in `leave` is NEAR_PLAIN, unrolled over the axles: each
+ * output's fields and angles at fixed offsets, and the first output's edge stored in place. */
+static inline int near_step_plain(struct tooth_engine *e, const int64_t *angle,
+                                  struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+{
+    const uint64_t t0 = e->tick;
+    const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
+    uint32_t n = 0u;
+    UNROLL_AXLES
+    for (uint32_t a = 0u; a < TOOTH_MAX_AXLES; a++) {
+        if ((leave & (1u << (2u * a))) != 0u) {
+            n = near_output(&e->out[2u * a], 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n,
+                            false);
         }
     }
     return (int)n;
@@ -651,7 +685,7 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
             out->changed = false;
             out->open = f->drive == TOOTH_DRIVE_OPEN;
             e->open_mask = out->open ? e->open_mask | (1u << pl->o) : e->open_mask & ~(1u << pl->o);
-            set_plain(out);
+            set_plain(out, pl->o);
         }
         set_window(out, angle[pl->o >> 1], pl->frac1);
         w->next = out->next_min > t0 ? out->next_min : t0;
@@ -724,7 +758,7 @@ int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int
             set_teeth(out, cfg->teeth[o >> 1]);
             out->level = angle_level(&out->fault, locate(a, out->two_n, phase_of(o)),
                                      cfg->teeth[o >> 1]);
-            set_plain(out);
+            set_plain(out, o);
             set_window(out, angle[o >> 1], out->two_n * a - phase_of(o));
         }
     }
@@ -755,7 +789,7 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
     }
     set_teeth(out, n);
     out->changed = true;
-    set_plain(out); /* not plain until the change is applied; no reach meanwhile */
+    set_plain(out, output); /* not plain until the change is applied; no reach meanwhile */
     /* an empty window: the next step looks at the output (transition, open flag, new N) */
     out->win_len = 0u;
     return 0;
@@ -801,13 +835,14 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     }
     const bool both = e->cfg.channel_b;
     const struct tooth_output *out = e->out;
-    /* bit o: output o outside its window; LEAVE_FAR: one of them not within reach */
+    /* bit o: output o outside its window; LEAVE_SLOW: one of them not NEAR_PLAIN; LEAVE_FAR:
+     * one of them not within reach */
     uint32_t leave = 0u;
     for (uint32_t a = 0u; a < e->cfg.axles; a++, out += 2) {
         const int64_t x = angle[a];
-        outside(&out[0], x, 1u << (2u * a), &leave);
+        outside(&out[0], x, &leave);
         if (both) {
-            outside(&out[1], x, 2u << (2u * a), &leave);
+            outside(&out[1], x, &leave);
         }
     }
     int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
@@ -815,12 +850,14 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
         if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) { /* room for an edge per output */
             const uint32_t dt = (uint32_t)(tick - e->tick);
             if (both) {
-                n = near_step(e, angle, edges, leave, dt);
+                n = near_step(e, angle, edges, leave & LEAVE_OUTPUTS, dt);
+            } else if (leave < LEAVE_SLOW) {
+                n = near_step_plain(e, angle, edges, leave, dt);
             } else {
-                n = near_step_a(e, angle, edges, leave, dt);
+                n = near_step_a(e, angle, edges, leave & LEAVE_OUTPUTS, dt);
             }
         } else {
-            n = step_general(e, angle, tick, edges, capacity, leave);
+            n = step_general(e, angle, tick, edges, capacity, leave & LEAVE_OUTPUTS);
             if (n < 0) {
                 return n;
             }

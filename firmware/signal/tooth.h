@@ -154,6 +154,7 @@ struct tooth_output {
                             boundary at most from the window's: 3r - 1; 0 while a fault change
                             waits, or for N = 1 */
     uint32_t rng;        /* xorshift32 state for jitter */
+    uint32_t leave_bit;  /* bit o for output o, and bit 8 unless near is plain (tooth.c) */
     uint8_t level;       /* current logical level, 0 or 1 */
     uint8_t near;        /* how a step takes the output (tooth.c: NEAR_*): plain (no drive
                             fault, missing teeth or jitter in force and no change waiting:
