@@ -838,11 +838,25 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     /* bit o: output o outside its window; LEAVE_SLOW: one of them not NEAR_PLAIN; LEAVE_FAR:
      * one of them not within reach */
     uint32_t leave = 0u;
-    for (uint32_t a = 0u; a < e->cfg.axles; a++, out += 2) {
-        const int64_t x = angle[a];
-        outside(&out[0], x, &leave);
-        if (both) {
-            outside(&out[1], x, &leave);
+    if (both) {
+        for (uint32_t a = 0u; a < e->cfg.axles; a++, out += 2) {
+            outside(&out[0], angle[a], &leave);
+            outside(&out[1], angle[a], &leave);
+        }
+    } else {
+        switch (e->cfg.axles) { /* channel A: the axles from the last, without a loop */
+        case 4u:
+            outside(&out[6], angle[3], &leave);
+            /* fall through */
+        case 3u:
+            outside(&out[4], angle[2], &leave);
+            /* fall through */
+        case 2u:
+            outside(&out[2], angle[1], &leave);
+            /* fall through */
+        default:
+            outside(&out[0], angle[0], &leave);
+            break;
         }
     }
     int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
@@ -863,8 +877,19 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
             }
         }
     }
-    for (uint32_t a = 0; a < e->cfg.axles; a++) {
-        e->angle[a] = angle[a];
+    switch (e->cfg.axles) { /* the angles kept, from the last axle, without a loop */
+    case 4u:
+        e->angle[3] = angle[3];
+        /* fall through */
+    case 3u:
+        e->angle[2] = angle[2];
+        /* fall through */
+    case 2u:
+        e->angle[1] = angle[1];
+        /* fall through */
+    default:
+        e->angle[0] = angle[0];
+        break;
     }
     e->tick = tick;
     return n;
