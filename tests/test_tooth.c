@@ -514,6 +514,63 @@ static void test_random_motion(void)
     CHECK(h->mismatches == 0);
 }
 
+/* Channel A for every axle count: tooth_step's scan and its kept angles go by the count, and a
+ * step whose outputs are all healthy takes the near way unrolled over the axles. 1 to 4 axles
+ * of N = 128, where a half-tooth is exactly 2^24 angle units: from angles on boundaries, each
+ * axle in turn and then all at once step forwards exactly a half-tooth (the boundary crossed
+ * is 2^32 scaled units from the start, a whole half-tooth, and reached at the step end), and
+ * back (crossed at the step start, one tick after the arrival edge), and the last axle with a
+ * fault set between steps (the general way, then the faulted near way); then random motion. Every
+ * edge against the reference. */
+static void test_axle_counts(void)
+{
+    struct harness *h = &g_h;
+    const uint32_t teeth[4] = {128, 128, 128, 128};
+    const int64_t half = (int64_t)1 << 24;
+    uint32_t seed = 777u;
+    uint32_t wrong = 0u, edges = 0u;
+    for (uint32_t axles = 1u; axles <= 4u; axles++) {
+        int64_t ang[4] = {0, 8 * half, -4 * half, 1000 * half};
+        h_init(h, axles, teeth, false, ang, 1000u);
+        uint64_t tick = 1000u;
+        for (uint32_t dir = 0u; dir < 2u; dir++) {
+            for (uint32_t a = 0u; a <= axles; a++) { /* a == axles: all of them */
+                for (uint32_t i = 0u; i < axles; i++) {
+                    ang[i] += (a == axles || a == i) ? (dir == 0u ? half : -half) : 0;
+                }
+                tick += 1000u;
+                const int n = h_step(h, ang, tick, EDGE_BUF);
+                wrong += n != (int)(a == axles ? axles : 1u);
+                for (int j = 0; j < n; j++) { /* forwards at the end, back at the start */
+                    const uint64_t t = h->buf[j].tick;
+                    wrong += dir == 0u ? t != tick : t < tick - 1000u || t > tick - 999u;
+                }
+                edges += n > 0 ? (uint32_t)n : 0u;
+            }
+        }
+        struct tooth_fault f = {0};
+        f.jitter_ticks = 3u;
+        CHECK(h_fault(h, 2u * (axles - 1u), &f) == 0);
+        double rate[4] = {0, 0, 0, 0}; /* rev/s */
+        for (int i = 0; i < 4000 / TEST_SCALE; i++) {
+            const uint32_t dt = STEP / 10u + lcg(&seed) % (STEP - STEP / 10u + 1u);
+            for (uint32_t a = 0u; a < axles; a++) {
+                rate[a] += ((double)(lcg(&seed) % 2001u) - 1000.0) / 200.0;
+                if (rate[a] > 41.0 || rate[a] < -41.0) {
+                    rate[a] *= 0.5;
+                }
+                ang[a] += (int64_t)(rate[a] * (dt / TIMER_HZ) * 4294967296.0);
+            }
+            tick += dt;
+            const int n = h_step(h, ang, tick, EDGE_BUF);
+            edges += n > 0 ? (uint32_t)n : 0u;
+        }
+        wrong += (uint32_t)h->mismatches; /* h_init() clears them */
+    }
+    printf("axle counts 1-4, channel A: %u edges, %u wrong\n", (unsigned)edges, (unsigned)wrong);
+    CHECK(wrong == 0u && edges > 1000u / TEST_SCALE);
+}
+
 /* The near way's order, channel A: four healthy axles each crossing one boundary in a step,
  * at crossing offsets chosen from four values for every axle (4^4 assignments: every
  * permutation of four distinct ticks and every pattern of ties). The step's edges must be one
@@ -1299,6 +1356,7 @@ static void run_at(double hz)
     test_ways_agree();
     test_fault_order();
     test_near_order();
+    test_axle_counts();
     test_reach_limit();
     test_channel_b_direction();
     test_channel_b_off();
