@@ -30,22 +30,23 @@
  * conversions between float and 32-bit integers appear, which IEEE 754 rounds the same way on
  * every target (built with -ffp-contract=off): host and MCU emit identical ticks.
  *
- * Three ways through a step, the same edges and output states whichever is taken. The near
- * way, the usual one: every output that leaves its window has no fault change waiting and ends
- * within reach, and the caller has room for an edge per output. near_step() then takes each
- * such output once, updating it in place and inserting its edge, if any, among the step's
- * others (sorted by insertion: next to nothing for so few); an output with missing teeth the
- * only fault in force takes the healthy output's way, which swallows its boundary where the
- * level stays (near_output(): only a rising edge can be swallowed); one with jitter or a drive
- * fault has its one boundary filtered and moved there (near_faulted(): jitter moves it, a drive
- * fault has none), so a faulted step costs about what a healthy one does. Else the direct
- * way, when no fault change waits on those outputs and they cross up to DIRECT_MAX boundaries
- * in all: run_direct() checks that first, changing nothing, then does the same with an
- * output's edges in turn. Else (a fault change to apply, or
- * many edges, where insertion would cost the square of their number) plan() bounds the step's
- * edges against the caller's capacity, then run_merged() lets each output's sweep yield its
- * edges one at a time and takes the earliest pending one next. Both sort by tick, the lower
- * output first on a tie. */
+ * Three ways through a step, the same edges and output states whichever is taken. The near way,
+ * the usual one: every output that leaves its window has no fault change waiting and ends within
+ * reach, and the caller has room for an edge per output. near_step() then takes each such output
+ * once, updating it in place and inserting its edge, if any, among the step's others (sorted by
+ * insertion: next to nothing for so few); with channel A only, near_step_a() walks the axles, or
+ * near_step_plain() when the scan found every such output plain (no LEAVE_SLOW bit), unrolled over
+ * the axles without asking each output its way; an output with missing teeth the only fault in
+ * force takes the healthy output's way, which swallows its boundary where the level stays
+ * (near_output(): only a rising edge can be swallowed); one with jitter or a drive fault has its
+ * one boundary filtered and moved there (near_faulted(): jitter moves it, a drive fault has none),
+ * so a faulted step costs about what a healthy one does. Else the direct way, when no fault change
+ * waits on those outputs and they cross up to DIRECT_MAX boundaries in all: run_direct() checks
+ * that first, changing nothing, then does the same with an output's edges in turn. Else (a fault
+ * change to apply, or many edges, where insertion would cost the square of their number) plan()
+ * bounds the step's edges against the caller's capacity, then run_merged() lets each output's
+ * sweep yield its edges one at a time and takes the earliest pending one next. Both sort by tick,
+ * the lower output first on a tie. */
 #include "firmware/signal/tooth.h"
 
 #define PHASE_B 0x80000000u        /* channel B lag: a quarter tooth, scaled units */
