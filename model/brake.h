@@ -99,6 +99,90 @@ void brake_reset(struct brake_state *s, float p_start, float p_res);
 /* Advance the pressures of n_cyl cylinders by one step taken at step number `step`. */
 void brake_step(const struct brake_consts *c, struct brake_state *s, int n_cyl, uint64_t step,
                 float p_demand, const enum valve_state *valve);
+
+/* p_res += d, compensated (Kahan): a cylinder's last draws are far below the reservoir's ulp. */
+static inline void brake_res_add(struct brake_state *s, float d)
+{
+    float y = d - s->p_res_err;
+    float t = s->p_res + y;
+    s->p_res_err = (t - s->p_res) - y;
+    s->p_res = t;
+}
+
+/* brake_step's body, inline: plant_step's specialised copy steps its two cylinders with it
+ * (model/plant.c), brake_step is it out of line. */
+static inline __attribute__((always_inline)) void
+brake_step_body(const struct brake_consts *c, struct brake_state *s, int n_cyl, uint64_t step,
+                float p_demand, const enum valve_state *valve)
+{
+    if (p_demand != s->p_demand_last) {
+        /* A new demand enters the pipe. If the queue is full (more than BRAKE_QUEUE changes
+         * inside one dead time) the newest pending entry takes the new value instead. */
+        if (s->count < BRAKE_QUEUE) {
+            uint8_t tail = (uint8_t)((s->head + s->count) % BRAKE_QUEUE);
+            s->due[tail] = step + c->dead_steps;
+            s->value[tail] = p_demand;
+            s->count++;
+        } else {
+            s->value[(s->head + BRAKE_QUEUE - 1) % BRAKE_QUEUE] = p_demand;
+        }
+        s->p_demand_last = p_demand;
+    }
+    int arrived = 0;
+    while (s->count > 0 && s->due[s->head] <= step) {
+        s->p_target = s->value[s->head];
+        s->head = (uint8_t)((s->head + 1) % BRAKE_QUEUE);
+        s->count--;
+        arrived = 1;
+    }
+    if (arrived) {
+        for (int i = 0; i < n_cyl; i++) {
+            s->p_err[i] = s->p_cyl[i] - s->p_target; /* same pressure, new target */
+        }
+    }
+    for (int i = 0; i < n_cyl; i++) {
+        switch (valve[i]) {
+        case VALVE_FILL:
+            if (c->draw) {
+                /* from the supply reservoir: at most its pressure, its air drawn */
+                float before = s->p_cyl[i];
+                float err = s->p_err[i] - s->p_err[i] * c->k_fill;
+                float dp = (s->p_target + err) - before;
+                /* the rise that leaves the cylinder at the reservoir's pressure after every
+                 * cylinder's draw at that rise (no cylinder fills above the reservoir; none
+                 * flows back into it either: the relay valve only fills) */
+                float room = (s->p_res - before) / (1.0f + (float)n_cyl * c->res_per_pa);
+                if (dp > 0.0f && dp > room) {
+                    dp = room > 0.0f ? room : 0.0f;
+                    s->p_cyl[i] = before + dp;
+                    s->p_err[i] = s->p_cyl[i] - s->p_target;
+                } else {
+                    s->p_err[i] = err; /* the lag's own sum: it reaches its target exactly */
+                    s->p_cyl[i] = s->p_target + err;
+                }
+                if (dp > 0.0f) {
+                    brake_res_add(s, -(dp * c->res_per_pa));
+                }
+                break;
+            }
+            s->p_err[i] -= s->p_err[i] * c->k_fill;
+            s->p_cyl[i] = s->p_target + s->p_err[i];
+            break;
+        case VALVE_VENT:
+            s->p_cyl[i] -= s->p_cyl[i] * c->k_vent;
+            s->p_err[i] = s->p_cyl[i] - s->p_target;
+            break;
+        case VALVE_HOLD:
+        default:
+            break;
+        }
+    }
+    if (c->feed && s->p_res < c->p_charge_pa) {
+        float add = c->p_charge_pa - s->p_res;
+        brake_res_add(s, add < c->feed_step ? add : c->feed_step);
+    }
+}
+
 /* Pressure that makes a disk friction force f (N); clamped to [0, p_max] (callers refuse a
  * force above c->force_max: firmware/emu/config.c). */
 float brake_pressure_for_force(const struct brake_params *p, const struct brake_consts *c, float f);

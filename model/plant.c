@@ -576,8 +576,12 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     const struct plant_params *p = &c->p;
     const float h = p->dt;
 
-    /* 1. Pneumatics. */
-    brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
+    /* 1. Pneumatics (the fast path's two cylinders inline). */
+    if (fast) {
+        brake_step_body(&c->brake, &s->brake, PLANT_BOGIES, s->step, in->p_demand, in->valve);
+    } else {
+        brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
+    }
 
     /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
      * in this phase of the multi-rate cycle from the current positions and velocities, the

@@ -768,14 +768,12 @@ static void test_multirate_modes(void)
  * 200 km/h on low, changing adhesion, the valves cycling so that wheels slide, lock and
  * recover, over the first steps (mu_avail of every wheel) and every phase of the multi-rate
  * cycle. And only that parameter set takes it. */
-static void test_fast_path(void)
+/* The two copies of plant_step on p from one start: the first step whose states differ (-1:
+ * none over n steps), the steps with wheel 1 sliding above 20 % in *slid. demand_every > 0:
+ * the brake demand steps through 400, 250, 350 and 150 kPa, one each demand_every steps. */
+static long fast_path_differ(const struct plant_params *p, long n, long demand_every, long *slid)
 {
-    struct plant_params p = base(1e-4f);
-    p.contact.model = CONTACT_POLACH;
-    contact_polach_wet(&p.contact);
-    p.contact.own = 1;
-    p.slow_div = PLANT_SLOW_DIV_MAX;
-    CHECK(plant_prepare(&p, &c) == 0);
+    CHECK(plant_prepare(p, &c) == 0);
     CHECK(c.fast == 1);
     struct plant_consts c_any = c;
     c_any.fast = 0;
@@ -785,23 +783,57 @@ static void test_fast_path(void)
     plant_reset(&c, &s, 200.0f / 3.6f, 0.0f);
     plant_reset(&c_any, &s_any, 200.0f / 3.6f, 0.0f);
     struct plant_inputs in = inputs(0.06f, 400e3f);
-    long differ_at = -1, slid = 0;
-    for (long k = 0; k < 60000 && differ_at < 0; k++) {
+    static const float demand[4] = {400e3f, 250e3f, 350e3f, 150e3f};
+    long differ_at = -1;
+    *slid = 0;
+    for (long k = 0; k < n && differ_at < 0; k++) {
         for (int i = 0; i < PLANT_AXLES; i++) {
             in.mu[i] = ((k / 2500 + i) % 3 == 0) ? 0.03f : 0.06f + 0.01f * (float)i;
         }
         /* cylinder 1 vents for 0.3 s of every second, cylinder 2 holds for 0.2 s */
         in.valve[0] = (k % 10000) < 3000 ? VALVE_VENT : VALVE_FILL;
         in.valve[1] = (k % 10000) >= 5000 && (k % 10000) < 7000 ? VALVE_HOLD : VALVE_FILL;
+        if (demand_every > 0) {
+            in.p_demand = demand[(k / demand_every) % 4];
+        }
         plant_step(&c, &s, &in);
         plant_step(&c_any, &s_any, &in);
         if (memcmp(&s, &s_any, sizeof s) != 0) differ_at = k;
-        if (s.out[0].creep > 0.2f) slid++;
+        if (s.out[0].creep > 0.2f) (*slid)++;
     }
+    return differ_at;
+}
+
+static void test_fast_path(void)
+{
+    struct plant_params p = base(1e-4f);
+    p.contact.model = CONTACT_POLACH;
+    contact_polach_wet(&p.contact);
+    p.contact.own = 1;
+    p.slow_div = PLANT_SLOW_DIV_MAX;
+    long slid;
+    long differ_at = fast_path_differ(&p, 60000, 0, &slid);
     printf("fast path against the general one: %s (%ld steps of wheel 1 sliding above 20 %%)\n",
            differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
     CHECK(differ_at == -1);
     CHECK(slid > 1000);
+    /* The brake's other paths in the fast copy's inline pneumatics: the demand changing
+     * (several changes inside one dead time, 0.15 s: 1000 steps apart, 1500 steps queued),
+     * cylinders drawing from a reservoir too small to fill both (10 L at 500 kPa: capped at
+     * its pressure) and its feed refilling it. */
+    struct plant_params ps = p;
+    ps.brake.supply = 1;
+    ps.brake.v_res = 0.010f;
+    ps.brake.p_charge = 500e3f;
+    ps.brake.q_feed = 0.002f;
+    ps.brake.v_cyl = 0.006f;
+    differ_at = fast_path_differ(&ps, 20000, 1000, &slid);
+    printf("fast path, supply and changing demand: %s; reservoir %.1f kPa, cylinders %.1f / %.1f "
+           "kPa\n", differ_at < 0 ? "bit for bit over 20000 steps" : "differ",
+           (double)s.brake.p_res / 1e3, (double)s.brake.p_cyl[0] / 1e3,
+           (double)s.brake.p_cyl[1] / 1e3);
+    CHECK(differ_at == -1);
+    CHECK(s.brake.p_res < 0.9f * ps.brake.p_charge); /* the cylinders drew from it */
     /* any other parameter set takes the general path */
     struct plant_params q = p;
     q.contact.model = CONTACT_KALKER;
