@@ -367,8 +367,8 @@ static inline struct pad_result pad_solve(float w00, float w01, float w11, float
      * velocities keep their signs. */
     float p0 = g0 > 0.0f ? -cap0 : cap0, p1 = g1 > 0.0f ? -cap1 : cap1;
     float n0 = g0 + w00 * p0 + w01 * p1, n1 = g1 + w01 * p0 + w11 * p1;
-    if ((cap0 == 0.0f || (g0 != 0.0f && (n0 > 0.0f) == (g0 > 0.0f) && n0 != 0.0f)) &&
-        (cap1 == 0.0f || (g1 != 0.0f && (n1 > 0.0f) == (g1 > 0.0f) && n1 != 0.0f))) {
+    if ((cap0 == 0.0f || plant_pad_keeps_sliding(g0, n0)) &&
+        (cap1 == 0.0f || plant_pad_keeps_sliding(g1, n1))) {
         r.p[0] = p0;
         r.p[1] = p1;
         return r;

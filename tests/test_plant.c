@@ -768,6 +768,26 @@ static void test_multirate_modes(void)
  * 200 km/h on low, changing adhesion, the valves cycling so that wheels slide, lock and
  * recover, over the first steps (mu_avail of every wheel) and every phase of the multi-rate
  * cycle. And only that parameter set takes it. */
+/* The pad solve's sliding test against its definition over every sign, zero, tiny, infinite
+ * and NaN pair. */
+static void test_pad_keeps_sliding(void)
+{
+    const float nan = __builtin_nanf("");
+    const float v[] = {-__builtin_inff(), -1.0f, -1e-45f, -0.0f, 0.0f, 1e-45f, 1.0f,
+                       __builtin_inff(), nan, -nan};
+    const int nv = (int)(sizeof v / sizeof v[0]);
+    int wrong = 0;
+    for (int a = 0; a < nv; a++) {
+        for (int b = 0; b < nv; b++) {
+            float g = v[a], n = v[b];
+            int want = g != 0.0f && (n > 0.0f) == (g > 0.0f) && n != 0.0f;
+            wrong += plant_pad_keeps_sliding(g, n) != want;
+        }
+    }
+    printf("pad sliding test against its definition: %d of %d pairs differ\n", wrong, nv * nv);
+    CHECK(wrong == 0);
+}
+
 /* The two copies of plant_step on p from one start: the first step whose states differ (-1:
  * none over n steps), the steps with wheel 1 sliding above 20 % in *slid. demand_every > 0:
  * the brake demand steps through 400, 250, 350 and 150 kPa, one each demand_every steps. */
@@ -868,6 +888,7 @@ int main(void)
     test_stability_sweep();
     test_locked_polach(0);
     test_locked_polach(1);
+    test_pad_keeps_sliding();
     test_fast_path();
     CHECK(test_mu_avail_turns(1) == 0.0);
     /* 3 steps (0.3 ms) of a locking wheel's load, speed and own friction: 1.5e-3 measured */
