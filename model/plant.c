@@ -367,8 +367,8 @@ static inline struct pad_result pad_solve(float w00, float w01, float w11, float
      * velocities keep their signs. */
     float p0 = g0 > 0.0f ? -cap0 : cap0, p1 = g1 > 0.0f ? -cap1 : cap1;
     float n0 = g0 + w00 * p0 + w01 * p1, n1 = g1 + w01 * p0 + w11 * p1;
-    if ((cap0 == 0.0f || (g0 != 0.0f && (n0 > 0.0f) == (g0 > 0.0f) && n0 != 0.0f)) &&
-        (cap1 == 0.0f || (g1 != 0.0f && (n1 > 0.0f) == (g1 > 0.0f) && n1 != 0.0f))) {
+    if ((cap0 == 0.0f || plant_pad_keeps_sliding(g0, n0)) &&
+        (cap1 == 0.0f || plant_pad_keeps_sliding(g1, n1))) {
         r.p[0] = p0;
         r.p[1] = p1;
         return r;
@@ -576,8 +576,12 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     const struct plant_params *p = &c->p;
     const float h = p->dt;
 
-    /* 1. Pneumatics. */
-    brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
+    /* 1. Pneumatics (the fast path's two cylinders inline). */
+    if (fast) {
+        brake_step_body(&c->brake, &s->brake, PLANT_BOGIES, s->step, in->p_demand, in->valve);
+    } else {
+        brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
+    }
 
     /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
      * in this phase of the multi-rate cycle from the current positions and velocities, the
