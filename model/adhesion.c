@@ -116,8 +116,19 @@ int32_t adhesion_cell_at(const struct adh_consts *c, double x)
     return cell_of(c, (int64_t)(x * (double)PLANT_POS_ONE_M) - c->origin);
 }
 
-/* adhesion_cell_mu, inline for the step's cell entry. */
-static inline float cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k)
+/* 1 - lambda for a cell's energy e: lambda by fm_expf_neg, within fm_expf's bound 11
+ * instructions fewer (model/fmath.h). */
+static inline float one_minus_lambda(const struct adh_consts *c, float e)
+{
+    return 1.0f - fm_expf_neg(-e * c->inv_e_clean);
+}
+
+/* mu met in cell k: mu_d + (1 - lambda) (mu_r - mu_d), exactly mu_d where nothing was
+ * dissipated (e^-0 is exactly 1, so the rail no wheel has cleaned skips it: wheelset 1's
+ * cells). With a track's lam[] (adhesion_enter), 1 - lambda is taken from its slot when the
+ * slot's energy bits are the cell's: the same float as worked out here. */
+static inline float cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k,
+                            int cached)
 {
     if (k < 0 || k >= c->n_cells || t->stretch[k] == 0u) {
         return c->mu_clean;
@@ -125,18 +136,20 @@ static inline float cell_mu(const struct adh_consts *c, const struct adh_track *
     const uint32_t q = t->stretch[k];
     const float mu_d = t->mu_d[q];
     const float e = t->energy[k];
-    /* mu_d + (1 - lambda) (mu_r - mu_d): exactly mu_d where nothing was dissipated (e^-0 is
-     * exactly 1, so the rail no wheel has cleaned skips it: wheelset 1's cells). lambda by
-     * fm_expf_neg: within fm_expf's bound, 11 instructions fewer (model/fmath.h). */
-    if (!c->recovery || e == 0.0f) {
+    /* e == 0 from its bits: the energy starts at +0 and only grows (-0 would take the e^x
+     * path to the same mu_d) */
+    const uint32_t e_bits = fm_float_to_bits(e);
+    if (!c->recovery || e_bits == 0u) {
         return mu_d;
     }
-    return mu_d + (1.0f - fm_expf_neg(-e * c->inv_e_clean)) * t->mu_rd[q];
+    const uint32_t slot = (uint32_t)k % ADH_LAM_SLOTS;
+    const float onem = cached && t->lam_e[slot] == e_bits ? t->lam[slot] : one_minus_lambda(c, e);
+    return mu_d + onem * t->mu_rd[q];
 }
 
 float adhesion_cell_mu(const struct adh_consts *c, const struct adh_track *t, int32_t k)
 {
-    return cell_mu(c, t, k);
+    return cell_mu(c, t, k, 0);
 }
 
 /* Is track coordinate x (m) inside stretch st? */
@@ -162,6 +175,10 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     }
     t->mu_d[0] = c->mu_clean;
     t->mu_rd[0] = 0.0f;
+    for (int i = 0; i < ADH_LAM_SLOTS; i++) {
+        t->lam_e[i] = 0u; /* +0: energy 0 never reaches the slots (cell_mu) */
+        t->lam[i] = 0.0f;
+    }
     float x_origin = (float)((double)c->origin / (double)PLANT_POS_ONE_M);
     for (int32_t k = 0; k < c->n_cells; k++) {
         /* A cell takes the profile at its centre; later stretches override earlier ones. */
@@ -183,7 +200,22 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     }
     a->lo[PLANT_AXLES] = INT64_MAX;
     a->hi[PLANT_AXLES] = INT64_MIN;
+    a->n_pend = 0;
     nearest_bounds(a);
+}
+
+/* The lam[] slot of cell k for its energy now (a cell on clean rail or without energy has
+ * no use for one). Not inlined: a step without an entry. */
+__attribute__((noinline)) static void lam_fill(const struct adh_consts *c,
+                                               struct adh_track *t, int32_t k)
+{
+    const float e = t->energy[k];
+    if (t->stretch[k] == 0u || e == 0.0f) {
+        return;
+    }
+    const uint32_t slot = (uint32_t)k % ADH_LAM_SLOTS;
+    t->lam_e[slot] = fm_float_to_bits(e);
+    t->lam[slot] = one_minus_lambda(c, e);
 }
 
 /* adhesion_enter's cell for axle i off the ends of the cells or farther than the neighbour,
@@ -219,12 +251,22 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
         i++; /* the first axle outside its cell, or the end */
     }
     if (i == PLANT_AXLES) {
-        nearest_bounds(a); /* the step after an entry, and no axle left its cell since */
+        /* the steps after an entry, and no axle left its cell since: the cells entries
+         * cleaned get their lam[] slots, one per step (the search comes back while hi_min
+         * is INT64_MIN), then the nearest bounds are found */
+        if (a->n_pend > 0) {
+            lam_fill(c, t, a->pend[--a->n_pend]);
+            return -1;
+        }
+        nearest_bounds(a);
         return -1;
     }
     const int32_t old = a->cell[i];
     if (c->recovery && old >= 0) {
         t->energy[old] += a->acc[i] * c->inv_cell;
+        if (a->n_pend < PLANT_AXLES) {
+            a->pend[a->n_pend++] = old; /* more: the cell works 1 - lambda out at its entry */
+        }
     }
     a->acc[i] = 0.0f;
     /* Cells are entered one at a time (at 400 km/h a step moves 11 mm, a cell is >= 0.1 m):
@@ -257,6 +299,6 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
             k = enter_far(c, a, i, x);
         }
     }
-    a->mu[i] = cell_mu(c, t, k);
+    a->mu[i] = cell_mu(c, t, k, 1);
     return i;
 }

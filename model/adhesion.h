@@ -74,6 +74,9 @@
 #define ADH_MAX_CELLS 4096   /* 4 km ahead of wheelset 1 at 1 m cells (20 KB of RAM) */
 #define ADH_MAX_STRETCHES 16 /* stretches of a profile */
 #define ADH_MU_SCALE 60000.0f /* a stretch's mu_d is rounded to whole 1/60000 */
+/* Cleaned cells' 1 - e^(-E/E0) kept for the wheels behind: slots by cell modulo this, more
+ * than the cells between the first and last wheelset at the shortest cell (20 m / 0.1 m) */
+#define ADH_LAM_SLOTS 256
 
 /* A stretch of contaminated rail: from x0 to x1 (m, track coordinate) friction mu; with a
  * period > 0 only patches of `on` metres every `period` metres from x0 on. */
@@ -106,6 +109,12 @@ struct adh_consts {
  * contamination is the stretch of the profile it lies in: its mu_d, and the recovered curve's
  * distance from it, mu_r - mu_d, are worked out once per run for each stretch. */
 struct adh_track {
+    /* 1 - e^(-E / E0) of the cell's energy E, worked out in a step after a wheel left the cell
+     * (adhesion_enter) for the wheel that enters it next: slot k % ADH_LAM_SLOTS holds the
+     * value for the energy whose bits are lam_e[], a pure function of those bits (whatever
+     * cell it came from), so a cell whose energy has those bits takes it as it is. */
+    uint32_t lam_e[ADH_LAM_SLOTS];
+    float lam[ADH_LAM_SLOTS];
     uint8_t stretch[ADH_MAX_CELLS]; /* 1 + the stretch that sets the cell's mu, 0: clean */
     float energy[ADH_MAX_CELLS];    /* J per metre of rail, summed over the wheels that passed */
     float mu_d[ADH_MAX_STRETCHES + 1];  /* per stretch (index as stretch[]): mu_d ... */
@@ -122,6 +131,10 @@ struct adh_axles {
     int64_t lo_max, hi_min;
     float acc[PLANT_AXLES];    /* energy its wheel dissipated in that cell so far, J */
     float mu[PLANT_AXLES];     /* friction coefficient it meets */
+    /* cells whose energy an axle's entry changed, their lam[] not yet worked out: one per
+     * step, in the steps after the entries (hi_min stays INT64_MIN until all are done) */
+    int32_t pend[PLANT_AXLES];
+    int32_t n_pend;
 };
 
 /* Consts from the parameters and the car's geometry (wheelset k is 2 l2 or 2 l1 ... behind

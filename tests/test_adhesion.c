@@ -63,9 +63,12 @@ static int32_t ref_cell_at(const struct adh_consts *c, int j, int64_t x)
  * lowest-numbered axle that is not in the cell it has takes the cell it is in, one axle a
  * step. A walk of steps up to an eighth of a cell with reversals, off both ends of the cells,
  * on the default car and on one whose four axles cross their bounds together (l2, l1 whole
- * cells); after a step without an entry the nearest bounds are the axles' (exact). Returns
- * the steps that differed. */
-static int walk_cases(float l1, float l2, float cell)
+ * cells); after a step without an entry and no cell left for its lam[] slot the nearest
+ * bounds are the axles' (exact). The wheels dissipate a random energy every step, so the
+ * cells' energies change between a slot's filling and the next entry (reversals): every
+ * entered cell's mu is the one adhesion_cell_mu works out, and *hits counts the entries that
+ * took 1 - lambda from a slot. Returns the steps that differed. */
+static int walk_cases(float l1, float l2, float cell, int *hits)
 {
     static struct drive d;
     memset(&d, 0, sizeof d);
@@ -92,7 +95,12 @@ static int walk_cases(float l1, float l2, float cell)
         const int dir = dx >= 0 ? 1 : -1;
         reversals += dir != last_dir;
         last_dir = dir;
-        for (int j = 0; j < PLANT_AXLES; j++) d.s.out[j].f_creep = 100.0f; /* some energy */
+        d.s.v_body = 1.0f; /* the wheels at rest: |f_creep| dt each */
+        for (int j = 0; j < PLANT_AXLES; j++) {
+            rnd = rnd * 1103515245u + 12345u;
+            d.s.out[j].f_creep = (float)(rnd >> 20); /* 0 .. 4095 N */
+        }
+        const int pending = d.a.n_pend;
         const int got = adhesion_step(&d.c, &track, &d.a, &d.s);
         int want = -1;
         for (int j = 0; j < PLANT_AXLES && want < 0; j++) {
@@ -104,8 +112,15 @@ static int walk_cases(float l1, float l2, float cell)
         }
         int same = got == want;
         for (int j = 0; j < PLANT_AXLES; j++) same = same && d.a.cell[j] == ref[j];
-        if (want >= 0) same = same && d.a.mu[want] == adhesion_cell_mu(&d.c, &track, ref[want]);
-        if (got < 0) {
+        if (want >= 0) {
+            same = same && d.a.mu[want] == adhesion_cell_mu(&d.c, &track, ref[want]);
+            const int32_t kw = ref[want];
+            if (kw >= 0 && track.stretch[kw] != 0u && track.energy[kw] != 0.0f &&
+                track.lam_e[(uint32_t)kw % ADH_LAM_SLOTS] == fm_float_to_bits(track.energy[kw])) {
+                (*hits)++;
+            }
+        }
+        if (got < 0 && pending == 0) {
             /* a step without an entry leaves the nearest bounds exact (adhesion_step's test) */
             int64_t lo_max = d.a.lo[0], hi_min = d.a.hi[0];
             for (int j = 1; j < PLANT_AXLES; j++) {
@@ -231,7 +246,10 @@ int main(void)
     struct adh_consts before = d.c;
     CHECK(adhesion_prepare(&d.ap, &d.pp, &d.c, &why) == ERR_INVALID && strlen(why) > 10);
     CHECK(memcmp(&before, &d.c, sizeof before) == 0);
-    CHECK(walk_cases(8.7f, 1.27f, 1.0f) == 0);
-    CHECK(walk_cases(8.75f, 1.25f, 0.25f) == 0);
+    int hits = 0;
+    CHECK(walk_cases(8.7f, 1.27f, 1.0f, &hits) == 0);
+    CHECK(walk_cases(8.75f, 1.25f, 0.25f, &hits) == 0);
+    printf("walk: %d entries took 1 - lambda from a slot\n", hits);
+    CHECK(hits > 1000);
     return check_report("test_adhesion");
 }
