@@ -6,7 +6,9 @@
  *     every phase of its multi-rate cycle (sim.slow_div 4) and on the seed's car; the guard's
  *     speed bounds against the floats' comparisons are test_limits' cases;
  *   - the valves' statistics kept from the venting valves' mask (stats_valves, stats_update)
- *     against the states counted valve by valve, step by step, over scripted valve changes.
+ *     against the states counted valve by valve, step by step, over scripted valve changes;
+ *   - the run's end: with sim.stop_at_rest in the step the car comes to rest (sim_step moves
+ *     the end step there), without it at sim.t_end.
  * The state is finite before each injection (the guard keeps it so), as in a run. */
 #include <float.h>
 #include <math.h>
@@ -148,6 +150,33 @@ static void programme_physics(struct wsp_config *cfg, int slow_div)
     cfg->plant.slow_div = slow_div;
 }
 
+/* A run of the seed's car from 10 km/h: the step it comes to rest (stats.stopped set) ends it
+ * with sim.stop_at_rest, else it runs on to sim.t_end (10 s: past the stop). Returns
+ * the cases that did not. */
+static int end_cases(const struct wsp_config *def)
+{
+    int bad = 0;
+    for (int at_rest = 1; at_rest >= 0; at_rest--) {
+        s.cfg = *def;
+        s.cfg.v0_kmh = 10.0f;
+        s.cfg.t_end = 10.0f;
+        s.cfg.stop_at_rest = at_rest;
+        const char *why = "";
+        CHECK(sim_start(&s, &why) == 0);
+        uint64_t stop_step = 0, end = 0;
+        while (s.running && s.state.step < 200000u) {
+            bad += sim_step(&s) != 0;
+            if (s.stats.stopped && stop_step == 0) stop_step = s.state.step;
+            if (!s.running) end = s.state.step;
+        }
+        const uint64_t want = at_rest ? stop_step : 100000u;
+        printf("end (stop_at_rest %d): at rest in step %llu, the run ended in step %llu\n",
+               at_rest, (unsigned long long)stop_step, (unsigned long long)end);
+        bad += !(stop_step > 0 && stop_step < 100000u && s.finished && end == want);
+    }
+    return bad;
+}
+
 int main(void)
 {
     sim_init(&s);
@@ -162,5 +191,6 @@ int main(void)
     CHECK(inject_cases(100) == 0); /* the seed's car: Kalker, no track, every group a step */
     CHECK(valve_cases(2) == 0);
     CHECK(valve_cases(4) == 0);
+    CHECK(end_cases(&def) == 0);
     return check_report("test_sim");
 }

@@ -346,7 +346,9 @@ int sim_step(struct sim *s)
     if (++s->stream_phase >= s->stream_every) {
         s->stream_phase = 0;
     }
-    stats_update(&s->stats, &s->consts, &s->state, s->v_stop);
+    if (stats_update(&s->stats, &s->consts, &s->state, s->v_stop) && s->cfg.stop_at_rest) {
+        s->end_step = s->state.step; /* the run ends with this step */
+    }
     uint64_t now = sim_tick(s);
     int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);
     if (n < 0) {
@@ -374,7 +376,7 @@ int sim_step(struct sim *s)
         s->valve_fault = fault;
         stats_valves(&s->stats, s->in.valve, s->consts.n_cyl);
     }
-    if ((s->cfg.stop_at_rest && s->stats.stopped) || s->state.step >= s->end_step) {
+    if (s->state.step >= s->end_step) {
         s->running = 0;
         s->finished = 1;
     }

@@ -73,7 +73,8 @@ struct sim {
     uint32_t timer_hz; /* the tick clock: HAL_TICK_HZ (the board's timers), host-sim --timer-hz */
     uint64_t ticks_per_step;
     uint64_t tick;        /* state.step * ticks_per_step, added up by sim_step */
-    uint64_t end_step;    /* sim.t_end in steps */
+    uint64_t end_step;    /* the step that ends the run: sim.t_end in steps, or with
+                             sim.stop_at_rest (not live) the step the car came to rest */
     float v_stop;         /* sim.v_stop in m/s (not live: fixed for the run) */
     float guard_dv;       /* the step guard's largest speed change per step, m/s */
     float guard_v_max;    /* ... and its top speed, m/s */

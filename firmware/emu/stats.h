@@ -39,27 +39,32 @@ static inline void stats_valves(struct run_stats *st, const enum valve_state *va
     st->vent_now = vent;
 }
 
-/* After a plant step, its valve states as stats_valves last had them; v_stop in m/s. Every
+/* After a plant step, its valve states as stats_valves last had them; v_stop in m/s. Returns
+ * 1 in the step the car came to rest (st->stopped set), else 0. Every
  * step (inline: one caller, sim_step): the plant's outputs are read into locals first (a float
  * store to max_creep[] could otherwise alias them and force reloads). */
-static inline void stats_update(struct run_stats *st, const struct plant_consts *c,
-                                const struct plant_state *s, float v_stop)
+static inline int stats_update(struct run_stats *st, const struct plant_consts *c,
+                               const struct plant_state *s, float v_stop)
 {
     const float v_body = s->v_body;
+    int stopped_now = 0;
     st->steps++;
     if (!st->stopped && v_body < v_stop) {
         st->stopped = 1;
         st->stop_time_s = plant_time_s(c, s);
         st->stop_distance_m = plant_position_m(s);
+        stopped_now = 1;
     }
     /* The comparisons on the floats' bits as signed integers (CMP, not VCMP and VMRS): for
      * floats a, b, not NaN, with b >= +0, a > b exactly when bits(a) > bits(b) as signed
      * (the negative floats are the negative integers). No NaN: the creep is the last state's
      * slip over a speed of at least contact.v_reg, the state checked finite by the step
      * guard, and max_creep starts at 0; v_wheel passed the guard's range test; v_lock > 0
-     * while the train is above STATS_LOCK_MIN_V, and below it no bits are below lock_bits. */
+     * while the train is above STATS_LOCK_MIN_V (v_body > 1 compared so too: v_body passed the
+     * guard's range test), and below it no bits are below lock_bits. */
     const int32_t slide_bits = (int32_t)fm_float_to_bits(STATS_SLIDE_CREEP);
-    const int32_t lock_bits = v_body > STATS_LOCK_MIN_V
+    const int32_t lock_bits = (int32_t)fm_float_to_bits(v_body) >
+                                      (int32_t)fm_float_to_bits(STATS_LOCK_MIN_V)
                                   ? (int32_t)fm_float_to_bits(STATS_LOCK_RATIO * v_body)
                                   : INT32_MIN;
     for (int i = 0; i < PLANT_AXLES; i++) {
@@ -87,6 +92,7 @@ static inline void stats_update(struct run_stats *st, const struct plant_consts 
     for (uint32_t m = vent; m != 0u; m &= m - 1u) {
         st->vent_steps[__builtin_ctz(m)]++; /* the venting valves only */
     }
+    return stopped_now;
 }
 
 #endif
