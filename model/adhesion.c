@@ -275,7 +275,7 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
      * division. The nearest bounds are left for the next step (hi_min INT64_MIN: adhesion_step
      * calls again), which moves the next axle outside its cell if there is one, or finds
      * them: the same axles enter the same cells in the same steps as with the nearest bounds
-     * kept exact, and a step has either the entry or the search. */
+     * kept exact, and a step has the entry, a slot's fill or the search. */
     const int64_t hi = a->hi[i], lo = a->lo[i], len = c->cell_units;
     int32_t k;
     if (x >= hi) {

@@ -58,8 +58,10 @@
  * each axle's cell bounds are integers and no step divides. Cost per model step: the energy
  * of each wheel added (recovery on), and one comparison of the car's position with the
  * nearest bound any axle has ahead or behind. When an axle leaves its cell its energy goes to
- * the cell it left and the new cell's mu is computed (one e^x, fm_expf_neg); the nearest
- * bounds are found in the next step (adhesion_enter). At most one axle enters a cell per
+ * the cell it left and the new cell's mu is computed, its 1 - e^(-E/E0) from the cell's
+ * lam[] slot when that holds the cell's energy (the cells the wheels ahead cleaned: filled in
+ * the steps after their entries, one e^x a step), else by fm_expf_neg; the nearest bounds are
+ * found once the slots are filled (adhesion_enter). At most one axle enters a cell per
  * step: another one that does so in the same step is handled in the next (its mu changes one
  * step, at most 11 mm at 400 km/h, late), so the worst step has one e^x whatever the
  * geometry. */

@@ -56,21 +56,7 @@ struct sim_losses {
 };
 
 struct sim {
-    struct wsp_config cfg;
-    struct plant_consts consts;
-    struct plant_state state;
-    struct plant_inputs in;
-    struct run_stats stats;
-    struct tooth_engine tooth;
-    struct vdec dec;
-    /* Track adhesion (model/adhesion.h), in use when the profile has a stretch: the cells
-     * live outside this struct (sim.c, one set per program; the telemetry snapshot copies
-     * struct sim), the axles' state here. */
-    struct adh_track *track;
-    struct adh_consts adh_c;
-    struct adh_axles adh;
-    int adh_on;
-    uint32_t timer_hz; /* the tick clock: HAL_TICK_HZ (the board's timers), host-sim --timer-hz */
+    /* What every step reads and writes, first: within the loads' short offsets. */
     uint64_t ticks_per_step;
     uint64_t tick;        /* state.step * ticks_per_step, added up by sim_step */
     uint64_t end_step;    /* the step that ends the run: sim.t_end in steps, or with
@@ -80,10 +66,28 @@ struct sim {
     float guard_v_max;    /* ... and its top speed, m/s */
     float v_cm;           /* the centre of mass's speed after the last step (the guard's), m/s:
                              the next step's starting figure, the state being the same */
-    const char *error_why; /* the step guard ended the last run: why (NULL: it did not) */
     uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
     int valve_fault;      /* a valve was in FAULT after the last step */
     int n_edges;
+    uint32_t stream_every; /* steps between telemetry lines */
+    uint32_t stream_phase; /* state.step modulo stream_every, counted by sim_step */
+    int running;  /* a run is going: sim_step advances it */
+    int adh_on;
+    /* Track adhesion (model/adhesion.h), in use when the profile has a stretch: the cells
+     * live outside this struct (sim.c, one set per program; the telemetry snapshot copies
+     * struct sim), the axles' state here. */
+    struct adh_track *track;
+    struct adh_consts adh_c;
+    struct adh_axles adh;
+    struct wsp_config cfg;
+    struct plant_consts consts;
+    struct plant_state state;
+    struct plant_inputs in;
+    struct run_stats stats;
+    struct tooth_engine tooth;
+    struct vdec dec;
+    uint32_t timer_hz; /* the tick clock: HAL_TICK_HZ (the board's timers), host-sim --timer-hz */
+    const char *error_why; /* the step guard ended the last run: why (NULL: it did not) */
     struct tooth_edge edges[SIM_EDGE_CAP];
     struct tooth_fault faults[TOOTH_MAX_OUTPUTS]; /* injected faults, kept across runs */
     uint32_t overruns;    /* model steps that overran their period (counted by the platform) */
@@ -93,9 +97,6 @@ struct sim {
     uint32_t reply_drops; /* reply lines the link could not take, each dropped whole, since the
                              link came up (client connected, boot); counted by the platform */
     float stream_hz;      /* telemetry rate, 0 = off */
-    uint32_t stream_every; /* steps between telemetry lines */
-    uint32_t stream_phase; /* state.step modulo stream_every, counted by sim_step */
-    int running;  /* a run is going: sim_step advances it */
     int finished; /* the last run ended (stopped at rest or reached sim.t_end) */
     int started;  /* a run was prepared (state valid) */
 };

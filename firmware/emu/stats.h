@@ -39,7 +39,7 @@ static inline void stats_valves(struct run_stats *st, const enum valve_state *va
     st->vent_now = vent;
 }
 
-/* After a plant step, its valve states as stats_valves last had them; v_stop in m/s. Returns
+/* After a plant step, its valve states as stats_valves last had them; v_stop in m/s, > 0. Returns
  * 1 in the step the car came to rest (st->stopped set), else 0. Every
  * step (inline: one caller, sim_step): the plant's outputs are read into locals first (a float
  * store to max_creep[] could otherwise alias them and force reloads). */
@@ -49,7 +49,9 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
     const float v_body = s->v_body;
     int stopped_now = 0;
     st->steps++;
-    if (!st->stopped && v_body < v_stop) {
+    /* v_body < v_stop on the bits as signed (below): v_stop > 0 (sim.v_stop's range) */
+    if (!st->stopped &&
+        (int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop)) {
         st->stopped = 1;
         st->stop_time_s = plant_time_s(c, s);
         st->stop_distance_m = plant_position_m(s);
@@ -68,16 +70,17 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
                                   ? (int32_t)fm_float_to_bits(STATS_LOCK_RATIO * v_body)
                                   : INT32_MIN;
     for (int i = 0; i < PLANT_AXLES; i++) {
+        if ((int32_t)fm_float_to_bits(s->out[i].v_wheel) < lock_bits) {
+            st->locked_steps[i]++;
+        }
+    }
+    for (int i = 0; i < PLANT_AXLES; i++) {
         const int32_t cr = (int32_t)fm_float_to_bits(s->out[i].creep);
-        const int32_t vw = (int32_t)fm_float_to_bits(s->out[i].v_wheel);
         if (cr > (int32_t)fm_float_to_bits(st->max_creep[i])) {
             st->max_creep[i] = fm_bits_to_float((uint32_t)cr);
         }
         if (cr > slide_bits) {
             st->slide_steps[i]++;
-        }
-        if (vw < lock_bits) {
-            st->locked_steps[i]++;
         }
     }
     /* A valve's step in VENT, and a cycle where the last step's was not. */
