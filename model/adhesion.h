@@ -58,8 +58,10 @@
  * each axle's cell bounds are integers and no step divides. Cost per model step: the energy
  * of each wheel added (recovery on), and one comparison of the car's position with the
  * nearest bound any axle has ahead or behind. When an axle leaves its cell its energy goes to
- * the cell it left and the new cell's mu is computed (one e^x, fm_expf_neg); the nearest
- * bounds are found in the next step (adhesion_enter). At most one axle enters a cell per
+ * the cell it left and the new cell's mu is computed, its 1 - e^(-E/E0) from the cell's
+ * lam[] slot when that holds the cell's energy (the cells the wheels ahead cleaned: filled in
+ * the steps after their entries, one e^x a step), else by fm_expf_neg; the nearest bounds are
+ * found once the slots are filled (adhesion_enter). At most one axle enters a cell per
  * step: another one that does so in the same step is handled in the next (its mu changes one
  * step, at most 11 mm at 400 km/h, late), so the worst step has one e^x whatever the
  * geometry. */
@@ -74,6 +76,9 @@
 #define ADH_MAX_CELLS 4096   /* 4 km ahead of wheelset 1 at 1 m cells (20 KB of RAM) */
 #define ADH_MAX_STRETCHES 16 /* stretches of a profile */
 #define ADH_MU_SCALE 60000.0f /* a stretch's mu_d is rounded to whole 1/60000 */
+/* Cleaned cells' 1 - e^(-E/E0) kept for the wheels behind: slots by cell modulo this, more
+ * than the cells between the first and last wheelset at the shortest cell (20 m / 0.1 m) */
+#define ADH_LAM_SLOTS 256
 
 /* A stretch of contaminated rail: from x0 to x1 (m, track coordinate) friction mu; with a
  * period > 0 only patches of `on` metres every `period` metres from x0 on. */
@@ -106,6 +111,12 @@ struct adh_consts {
  * contamination is the stretch of the profile it lies in: its mu_d, and the recovered curve's
  * distance from it, mu_r - mu_d, are worked out once per run for each stretch. */
 struct adh_track {
+    /* 1 - e^(-E / E0) of the cell's energy E, worked out in a step after a wheel left the cell
+     * (adhesion_enter) for the wheel that enters it next: slot k % ADH_LAM_SLOTS holds the
+     * value for the energy whose bits are lam_e[], a pure function of those bits (whatever
+     * cell it came from), so a cell whose energy has those bits takes it as it is. */
+    uint32_t lam_e[ADH_LAM_SLOTS];
+    float lam[ADH_LAM_SLOTS];
     uint8_t stretch[ADH_MAX_CELLS]; /* 1 + the stretch that sets the cell's mu, 0: clean */
     float energy[ADH_MAX_CELLS];    /* J per metre of rail, summed over the wheels that passed */
     float mu_d[ADH_MAX_STRETCHES + 1];  /* per stretch (index as stretch[]): mu_d ... */
@@ -122,6 +133,10 @@ struct adh_axles {
     int64_t lo_max, hi_min;
     float acc[PLANT_AXLES];    /* energy its wheel dissipated in that cell so far, J */
     float mu[PLANT_AXLES];     /* friction coefficient it meets */
+    /* cells whose energy an axle's entry changed, their lam[] not yet worked out: one per
+     * step, in the steps after the entries (hi_min stays INT64_MIN until all are done) */
+    int32_t pend[PLANT_AXLES];
+    int32_t n_pend;
 };
 
 /* Consts from the parameters and the car's geometry (wheelset k is 2 l2 or 2 l1 ... behind
