@@ -2,8 +2,8 @@
  * hold and a vent line per valve).
  *
  * Every edge becomes an event (line, model tick, level after the edge), drained in arrival
- * order with hal_capture_take() (or one at a time, hal_capture_pop()). Ticks are in the hal_time.h time base (model tick 0 = the step
- * start), without the pulse-output latency. Step k runs about (k + 1) periods after the start
+ * order with hal_capture_take() (or one at a time, hal_capture_pop()). Ticks are in the
+ * hal_time.h time base (model tick 0 = the step start), without the pulse-output latency. Step k runs about (k + 1) periods after the start
  * (hal_time.h), so an edge that arrives while it runs is stamped inside [(k+1)P, (k+2)P) and is
  * seen by step k+1, the step that advances the model over that interval: within one step.
  *
@@ -21,8 +21,8 @@
  * pin's. Filtering bounce and PWM holding current is the application's job.
  * A chattering line cannot take the CPU: an edge that finds the queue full is dropped and
  * turns its line's capture interrupt off (counted in `masked`); every edge of that line until
- * a take has freed half the queue is lost too (counted in `dropped`: at least one
- * per interrupt-off stretch in which the line moved, the board cannot tell how many more).
+ * a take has freed half the queue is lost too (counted in `dropped`: at least one per
+ * interrupt-off stretch in which the line moved, the board cannot tell how many more).
  * Then the interrupt is turned on again and one event with the line's level then is queued
  * (board: stamped at that moment; virtual pin bus: at the line's last edge), so the level the
  * application tracks is right again. So a line costs at most one interrupt per queue slot.

@@ -60,10 +60,11 @@ test_vbench_SRCS := firmware/vascu/bench.c firmware/vascu/vascu.c hal/common/vpi
 
 # The step's drive-line input (pins_in) on the virtual pin bus, into the sim's valve decoder.
 UNIT_TESTS += test_pins
-test_pins_SRCS := firmware/emu/pins.c firmware/emu/sim.c firmware/emu/config.c firmware/emu/stats.c \
-                  firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
-                  model/brake.c model/contact.c model/fmath.c model/hanvit200.c hal/common/format.c \
-                  firmware/vascu/bench.c firmware/vascu/vascu.c hal/common/vpin.c
+test_pins_SRCS := firmware/emu/pins.c firmware/emu/sim.c firmware/emu/config.c \
+                  firmware/emu/stats.c firmware/signal/tooth.c firmware/signal/valve.c \
+                  model/plant.c model/adhesion.c model/brake.c model/contact.c model/fmath.c \
+                  model/hanvit200.c hal/common/format.c firmware/vascu/bench.c \
+                  firmware/vascu/vascu.c hal/common/vpin.c
 
 # Every parameter at its limits (tests/test_limits.c): native only (about 10^6 model steps, too
 # many for QEMU), with UBSan's float-cast-overflow on top of the sanitizers (GCC's

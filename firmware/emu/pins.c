@@ -59,8 +59,8 @@ uint32_t pins_prime(const struct sim *s)
  * valve.h). With P the step period, the usual event is stamped in [now, now + P) (the next
  * step's period, hal_capture.h): one unsigned test, tick - now <= 2P. The decoder's last
  * update was at sim_tick(s) (sim_step), so such an event is not behind it
- * (vdec_edge_current()); any other goes through sim_drive_edge(). */
-static inline void capture_in(struct sim *s, struct pins_counts *c, const hal_capture_event_t *e,
+ * (vdec_edge_current()); any other goes through vdec_edge(), as sim_drive_edge() does. */
+static inline void capture_in(struct vdec *d, struct pins_counts *c, const hal_capture_event_t *e,
                               uint64_t now, uint64_t p)
 {
     if (e->tick - now > 2u * p) {
@@ -71,9 +71,9 @@ static inline void capture_in(struct sim *s, struct pins_counts *c, const hal_ca
         if (e->tick + p < now) {             /* before now - P */
             c->capture_late++;
         }
-        sim_drive_edge(s, e->line, e->tick, e->level);
+        (void)vdec_edge(d, e->line, e->tick, e->level != 0u);
     } else {
-        (void)vdec_edge_current(&s->dec, e->line, e->tick, e->level != 0u);
+        (void)vdec_edge_current(d, e->line, e->tick, e->level != 0u);
     }
     c->capture_events++;
 }
@@ -89,7 +89,7 @@ __attribute__((noinline)) static void capture_more(struct sim *s, struct pins_co
     unsigned i = 1u;
     for (;;) {
         for (; i < n; i++) {
-            capture_in(s, c, &ev[i], now, p);
+            capture_in(&s->dec, c, &ev[i], now, p);
         }
         if (n != PINS_CAPTURE_TAKE) {
             return;
@@ -111,7 +111,7 @@ void pins_in(struct sim *s, struct pins_counts *c)
     if (n == 0u) {
         return;                       /* most steps: the drive lines did not switch */
     }
-    capture_in(s, c, &ev[0], sim_tick(s), s->ticks_per_step);
+    capture_in(&s->dec, c, &ev[0], sim_tick(s), s->ticks_per_step);
     if (n != 1u) {
         capture_more(s, c, ev, n);
     }

@@ -113,12 +113,11 @@ void sim_set_param(struct sim *s, const struct param_value *pv);
  * the run (s->error_why says why), or the tooth engine's TOOTH_ERR_* if it refused the step
  * (the run stops; cannot happen within the checked configuration). */
 int sim_step(struct sim *s);
-/* A drive-line edge (line 2v = hold of valve v, 2v+1 = vent) at a model tick; one on a line
- * beyond the configured valves is ignored. Inline, the decoder's edge with it (vdec_edge()):
- * the step hands captured edges in through it. */
+/* A drive-line edge (line 2v = hold of valve v, 2v+1 = vent) at a model tick. Inline: the
+ * step drains every captured edge through it. */
 static inline void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, uint8_t level)
 {
-    (void)vdec_edge(&s->dec, line, tick, level != 0u);
+    (void)vdec_edge_in(&s->dec, line, tick, level);
 }
 /* The step guard on s->state as a step left it: NULL, or what left physics (the text
  * s->error_why takes). v_cm_prev: the centre of mass's speed before the step; *v_cm: after it

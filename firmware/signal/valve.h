@@ -86,8 +86,8 @@ struct vdec_valve {
 };
 
 struct vdec {
+    struct vdec_line line[VDEC_MAX_LINES]; /* first: a line's address is its index shifted */
     struct vdec_config cfg;
-    struct vdec_line line[VDEC_MAX_LINES];
     struct vdec_valve valve[VDEC_MAX_VALVES];
     uint64_t updated;                    /* `now` of the last vdec_update() */
     uint64_t next_due;                   /* vdec_update() has nothing to do before this tick */

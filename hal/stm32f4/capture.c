@@ -12,20 +12,23 @@
 #include "hal/stm32f4/regs.h"
 #include "hal/stm32f4/stm32f4.h"
 
-static hal_ring_t cap_ring;
-static hal_capture_event_t cap_queue[HAL_CAPTURE_QUEUE];
+/* The event queue, with what a take reads in one place (one base address). */
+static struct {
+    hal_capture_event_t queue[HAL_CAPTURE_QUEUE];
+    hal_ring_t ring;
+    volatile uint32_t masked;   /* bit per line: capture interrupt off, queue was full */
+} cap;
 static hal_capture_stats_t cap_stats;
-static volatile uint32_t masked_lines;   /* bit per line: capture interrupt off, queue was full */
 
 static tim_regs_t *line_timer(unsigned line) { return line < 4u ? TIM3 : TIM4; }
 
 static void queue_event(unsigned line, uint64_t tick)
 {
-    hal_capture_event_t *ev = &cap_queue[hal_ring_wr(&cap_ring)];
+    hal_capture_event_t *ev = &cap.queue[hal_ring_wr(&cap.ring)];
     ev->tick = tick;
     ev->line = (uint8_t)line;
     ev->level = (uint8_t)stm32f4_pin_read(&stm32f4_capture_pins[line]);
-    hal_ring_push(&cap_ring, 1u);
+    hal_ring_push(&cap.ring, 1u);
     cap_stats.events++;
 }
 
@@ -60,10 +63,10 @@ static void service(tim_regs_t *t, unsigned first_line)
     uint64_t epoch = stm32f4_timebase_epoch();
     for (unsigned i = 0; i < n; i++) {
         unsigned line = first_line + which[i];
-        if (hal_ring_space(&cap_ring) == 0u) {
+        if (hal_ring_space(&cap.ring) == 0u) {
             /* Full: this line's interrupt off until the step has made room (unmask()). */
             t->DIER &= ~TIM_DIER_CCIE(which[i]);
-            masked_lines |= 1u << line;
+            cap.masked |= 1u << line;
             cap_stats.dropped++;
             cap_stats.masked++;
             continue;
@@ -76,7 +79,7 @@ static void service(tim_regs_t *t, unsigned first_line)
  * An edge captured while it was off (CCxIF, and CCxOF for a second one) is lost: counted, its
  * capture discarded (it may be older than the 16-bit extension reaches); then the line's level
  * now, stamped now, so the application's level is right again (the edge that found the queue
- * full was dropped too). Masked: the capture interrupts write DIER and masked_lines. */
+ * full was dropped too). Masked: the capture interrupts write DIER and cap.masked. */
 /* A pending capture of `line` discarded (counted), then its level now, stamped `now`. */
 static bool restart_line(unsigned line, uint64_t now)
 {
@@ -91,18 +94,18 @@ static bool restart_line(unsigned line, uint64_t now)
         t->SR = ~TIM_SR_CCOF(ch);
         cap_stats.dropped++;
     }
-    if (hal_ring_space(&cap_ring) != 0u) {
+    if (hal_ring_space(&cap.ring) != 0u) {
         queue_event(line, now);
     }
     return true;
 }
 
-static void unmask(void)
+__attribute__((noinline)) static void unmask(void)
 {
     hal_crit_t c = hal_crit_enter();
     uint64_t now = timecalc_since(stm32f4_timebase_now(), stm32f4_timebase_epoch());
     for (unsigned line = 0; line < HAL_CAPTURE_MAX; line++) {
-        if (!(masked_lines & (1u << line))) {
+        if (!(cap.masked & (1u << line))) {
             continue;
         }
         if (!restart_line(line, now)) {
@@ -110,7 +113,7 @@ static void unmask(void)
         }
         line_timer(line)->DIER |= TIM_DIER_CCIE(line % 4u);
     }
-    masked_lines = 0u;
+    cap.masked = 0u;
     hal_crit_exit(c);
 }
 
@@ -122,7 +125,7 @@ void stm32f4_capture_resync(void)
 {
     uint64_t now = timecalc_since(stm32f4_timebase_now(), stm32f4_timebase_epoch());
     for (unsigned line = 0; line < HAL_CAPTURE_MAX; line++) {
-        if (!(masked_lines & (1u << line))) {
+        if (!(cap.masked & (1u << line))) {
             (void)restart_line(line, now);
         }
     }
@@ -138,8 +141,9 @@ unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
  * only slots after them. */
 unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max)
 {
-    const uint32_t tail = cap_ring.tail;
-    uint32_t n = cap_ring.head - tail;
+    const uint32_t tail = cap.ring.tail;
+    uint32_t n = cap.ring.head - tail;
+    HAL_RING_BARRIER();                          /* the slots are read after the head */
     if (n == 0u) {
         return 0u;
     }
@@ -149,13 +153,13 @@ unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max)
             return 0u;
         }
     }
-    ev[0] = cap_queue[tail & (HAL_CAPTURE_QUEUE - 1u)];
+    ev[0] = cap.queue[tail & (HAL_CAPTURE_QUEUE - 1u)];
     for (uint32_t k = 1u; k < n; k++) {
-        ev[k] = cap_queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
+        ev[k] = cap.queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
     }
     HAL_RING_BARRIER();
-    cap_ring.tail = tail + n;
-    if (masked_lines != 0u && hal_ring_space(&cap_ring) >= HAL_CAPTURE_QUEUE / 2u) {
+    cap.ring.tail = tail + n;
+    if (cap.masked != 0u && hal_ring_space(&cap.ring) >= HAL_CAPTURE_QUEUE / 2u) {
         unmask();
     }
     return (unsigned)n;
@@ -173,8 +177,8 @@ void hal_capture_stats(hal_capture_stats_t *stats) { *stats = cap_stats; }
 /* Called by hal_init() with the timers stopped. */
 void stm32f4_capture_init(void)
 {
-    hal_ring_init(&cap_ring, HAL_CAPTURE_QUEUE);
-    masked_lines = 0u;
+    hal_ring_init(&cap.ring, HAL_CAPTURE_QUEUE);
+    cap.masked = 0u;
     tim_regs_t *const tims[2] = { TIM3, TIM4 };
     for (unsigned i = 0; i < 2u; i++) {
         tim_regs_t *t = tims[i];

@@ -49,15 +49,15 @@ static void edge_irq(unsigned t, uint32_t sr_flags, unsigned ch, uint64_t at)
 static unsigned queued_for(unsigned line)
 {
     unsigned n = 0;
-    for (uint32_t i = 0; i < hal_ring_count(&cap_ring); i++) {
-        n += cap_queue[(cap_ring.tail + i) & (HAL_CAPTURE_QUEUE - 1u)].line == line;
+    for (uint32_t i = 0; i < hal_ring_count(&cap.ring); i++) {
+        n += cap.queue[(cap.ring.tail + i) & (HAL_CAPTURE_QUEUE - 1u)].line == line;
     }
     return n;
 }
 
 int main(void)
 {
-    hal_ring_init(&cap_ring, HAL_CAPTURE_QUEUE);
+    hal_ring_init(&cap.ring, HAL_CAPTURE_QUEUE);
     for (unsigned t = 0; t < 2u; t++) {
         fake_tim[t].DIER = TIM_DIER_CCIE(0) | TIM_DIER_CCIE(1) | TIM_DIER_CCIE(2) |
                            TIM_DIER_CCIE(3);
@@ -67,16 +67,16 @@ int main(void)
         fake_now = 1000u * (i + 1u);
         edge_irq(0, TIM_SR_CCIF(1), 1, fake_now - 10u);
     }
-    CHECK(hal_ring_count(&cap_ring) == HAL_CAPTURE_QUEUE);
+    CHECK(hal_ring_count(&cap.ring) == HAL_CAPTURE_QUEUE);
     /* Line 0's edge finds it full: its interrupt off, counted. */
     fake_now += 1000u;
     edge_irq(0, TIM_SR_CCIF(0), 0, fake_now - 10u);
     CHECK((fake_tim[0].DIER & TIM_DIER_CCIE(0)) == 0u);
-    CHECK(masked_lines == 1u && cap_stats.masked == 1u && cap_stats.dropped == 1u);
+    CHECK(cap.masked == 1u && cap_stats.masked == 1u && cap_stats.dropped == 1u);
     /* The step takes one event (room for one, less than half: line 0 stays masked). */
     hal_capture_event_t ev;
     CHECK(hal_capture_pop(&ev) && ev.line == 1u);
-    CHECK(masked_lines == 1u);
+    CHECK(cap.masked == 1u);
     /* Line 0 keeps toggling with its interrupt off: its CCxIF set, a capture 200,000 ticks
      * old by the time line 1 interrupts. */
     uint64_t stale = fake_now + 10u;
@@ -94,11 +94,11 @@ int main(void)
     for (unsigned i = 0; i < HAL_CAPTURE_QUEUE / 2u; i++) {
         CHECK(hal_capture_pop(&ev) && ev.line == 1u);
     }
-    CHECK(masked_lines == 0u && (fake_tim[0].DIER & TIM_DIER_CCIE(0)) != 0u);
+    CHECK(cap.masked == 0u && (fake_tim[0].DIER & TIM_DIER_CCIE(0)) != 0u);
     /* One event for line 0, stamped now with its level now; the stale capture discarded. */
     CHECK(queued_for(0) == 1u);
     const hal_capture_event_t *last =
-        &cap_queue[(cap_ring.head - 1u) & (HAL_CAPTURE_QUEUE - 1u)];
+        &cap.queue[(cap.ring.head - 1u) & (HAL_CAPTURE_QUEUE - 1u)];
     CHECK(last->line == 0u && last->tick == fake_now && last->level == 1u);
     CHECK(cap_stats.dropped == 2u && cap_stats.masked == 1u);
 
@@ -107,15 +107,15 @@ int main(void)
      * it discards that capture (counted) and queues line 2's level now; line 3, with nothing
      * pending, gets nothing. Serviced as usual instead, the capture would be stamped some
      * multiple of 65,536 ticks away from its edge. */
-    uint32_t before = hal_ring_count(&cap_ring);
+    uint32_t before = hal_ring_count(&cap.ring);
     uint64_t erase_start = fake_now;
     fake_now = erase_start + 126000000u;
     fake_tim[0].CCR[2] = (uint16_t)(erase_start + 7u);
     fake_tim[0].SR = TIM_SR_CCIF(2);
     fake_level[2] = true;
     stm32f4_capture_resync();
-    CHECK(hal_ring_count(&cap_ring) == before + 1u);
-    last = &cap_queue[(cap_ring.head - 1u) & (HAL_CAPTURE_QUEUE - 1u)];
+    CHECK(hal_ring_count(&cap.ring) == before + 1u);
+    last = &cap.queue[(cap.ring.head - 1u) & (HAL_CAPTURE_QUEUE - 1u)];
     CHECK(last->line == 2u && last->tick == fake_now && last->level == 1u);
     CHECK(cap_stats.dropped == 3u);
 
@@ -123,13 +123,13 @@ int main(void)
      * filled by line 1 again, line 3's edge finds it full (masked), and one take that frees
      * half the queue turns line 3 on again with its level now, queued after line 1's. */
     hal_capture_event_t batch[HAL_CAPTURE_QUEUE];
-    uint32_t count = hal_ring_count(&cap_ring);
+    uint32_t count = hal_ring_count(&cap.ring);
     CHECK(count >= 2u);
-    hal_capture_event_t first = cap_queue[cap_ring.tail & (HAL_CAPTURE_QUEUE - 1u)];
-    hal_capture_event_t second = cap_queue[(cap_ring.tail + 1u) & (HAL_CAPTURE_QUEUE - 1u)];
+    hal_capture_event_t first = cap.queue[cap.ring.tail & (HAL_CAPTURE_QUEUE - 1u)];
+    hal_capture_event_t second = cap.queue[(cap.ring.tail + 1u) & (HAL_CAPTURE_QUEUE - 1u)];
     CHECK(hal_capture_take(batch, 2u) == 2u && batch[0].tick == first.tick &&
           batch[0].line == first.line && batch[1].tick == second.tick &&
-          batch[1].line == second.line && hal_ring_count(&cap_ring) == count - 2u);
+          batch[1].line == second.line && hal_ring_count(&cap.ring) == count - 2u);
     CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == count - 2u);
     CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == 0u);
     for (unsigned i = 0; i < HAL_CAPTURE_QUEUE; i++) {
@@ -138,11 +138,11 @@ int main(void)
     }
     fake_now += 1000u;
     edge_irq(0, TIM_SR_CCIF(3), 3, fake_now - 10u);
-    CHECK(masked_lines == (1u << 3) && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) == 0u);
+    CHECK(cap.masked == (1u << 3) && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) == 0u);
     fake_level[3] = true;
     fake_now += 1000u;
     CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE / 2u) == HAL_CAPTURE_QUEUE / 2u);
-    CHECK(masked_lines == 0u && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) != 0u);
+    CHECK(cap.masked == 0u && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) != 0u);
     CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == HAL_CAPTURE_QUEUE / 2u + 1u);
     CHECK(batch[HAL_CAPTURE_QUEUE / 2u - 1u].line == 1u &&
           batch[HAL_CAPTURE_QUEUE / 2u].line == 3u &&
