@@ -3,9 +3,10 @@
  *
  * Every edge becomes an event (line, model tick, level after the edge), drained in arrival
  * order with hal_capture_take() (or one at a time, hal_capture_pop()). Ticks are in the
- * hal_time.h time base (model tick 0 = the step start), without the pulse-output latency. Step k runs about (k + 1) periods after the start
- * (hal_time.h), so an edge that arrives while it runs is stamped inside [(k+1)P, (k+2)P) and is
- * seen by step k+1, the step that advances the model over that interval: within one step.
+ * hal_time.h time base (model tick 0 = the step start), without the pulse-output latency. Step
+ * k runs about (k + 1) periods after the start (hal_time.h), so an edge that arrives while it
+ * runs is stamped inside [(k+1)P, (k+2)P) and is seen by step k+1, the step that advances the
+ * model over that interval: within one step.
  *
  * Board: TIM3 CH1-4 (lines 0-3) and TIM4 CH1-4 (lines 4-7) in input capture on both edges,
  * input filter 8 samples at the timer clock (84 MHz: rejects glitches < 95 ns, adds a constant
@@ -51,13 +52,14 @@ typedef struct {
 
 unsigned hal_capture_count(void);
 
-/* Take the oldest events, up to max (at least 1), into ev[0..n) in arrival order; returns n (0:
- * none). Events that arrive while it copies are left for the next call; a masked line's
+/* Take the oldest events, up to HAL_CAPTURE_TAKE, into ev[0..n) in arrival order; returns n
+ * (0: none). Events that arrive while it copies are left for the next call; a masked line's
  * interrupt is turned on again once the take has left half the queue free. Call from one
  * context only (the step). */
-unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max);
+#define HAL_CAPTURE_TAKE 8u
+unsigned hal_capture_take(hal_capture_event_t ev[HAL_CAPTURE_TAKE]);
 
-/* hal_capture_take(ev, 1): the oldest event; false if none. */
+/* As hal_capture_take(), one event at most: false if none. */
 bool hal_capture_pop(hal_capture_event_t *ev);
 
 /* Current level of a line (board: the pin now; virtual bus: the last level driven). */

@@ -98,7 +98,7 @@ __attribute__((noinline)) static void capture_more(struct sim *s, struct pins_co
             c->capture_deferred++;
             return;
         }
-        n = hal_capture_take(ev, PINS_CAPTURE_TAKE);
+        n = hal_capture_take(ev);
         i = 0u;
     }
 }
@@ -107,7 +107,7 @@ __attribute__((noinline)) static void capture_more(struct sim *s, struct pins_co
 void pins_in(struct sim *s, struct pins_counts *c)
 {
     hal_capture_event_t ev[PINS_CAPTURE_TAKE];
-    const unsigned n = hal_capture_take(ev, PINS_CAPTURE_TAKE);
+    const unsigned n = hal_capture_take(ev);
     if (n == 0u) {
         return;                       /* most steps: the drive lines did not switch */
     }

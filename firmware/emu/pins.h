@@ -30,7 +30,7 @@
 #define PINS_CAPTURE_PER_STEP HAL_CAPTURE_QUEUE
 /* Events pins_in() takes at once (hal_capture_take()), on the stack: PINS_CAPTURE_PER_STEP is a
  * whole number of takes. */
-#define PINS_CAPTURE_TAKE 8u
+#define PINS_CAPTURE_TAKE HAL_CAPTURE_TAKE
 _Static_assert(PINS_CAPTURE_PER_STEP % PINS_CAPTURE_TAKE == 0u,
                "pins_in: PINS_CAPTURE_PER_STEP a whole number of takes");
 

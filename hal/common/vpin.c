@@ -361,7 +361,7 @@ unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
 /* No set-up check: an empty ring (zero indices) reads as empty before any set-up, and
  * hal_vpin_drive(), the only producer, sets it up. The head is read once: the events up to it
  * are copied, then released together. */
-unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max)
+static inline unsigned take(hal_capture_event_t *ev, uint32_t max)
 {
     hal_plat_capture_service();
     const uint32_t tail = cap.ring.tail;
@@ -369,15 +369,12 @@ unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max)
     if (n == 0u) {
         return 0u;
     }
-    if (n > max) {
-        n = max;
-        if (n == 0u) {
-            return 0u;
-        }
-    }
     ev[0] = cap.queue[tail & (HAL_CAPTURE_QUEUE - 1u)];
-    for (uint32_t k = 1u; k < n; k++) {
-        ev[k] = cap.queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
+    if (n > 1u) {                                /* the usual take has one */
+        n = n < max ? n : max;
+        for (uint32_t k = 1u; k < n; k++) {
+            ev[k] = cap.queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
+        }
     }
     HAL_RING_BARRIER();
     cap.ring.tail = tail + n;
@@ -392,7 +389,12 @@ unsigned hal_capture_take(hal_capture_event_t *ev, unsigned max)
     return (unsigned)n;
 }
 
-bool hal_capture_pop(hal_capture_event_t *ev) { return hal_capture_take(ev, 1u) != 0u; }
+unsigned hal_capture_take(hal_capture_event_t ev[HAL_CAPTURE_TAKE])
+{
+    return take(ev, HAL_CAPTURE_TAKE);
+}
+
+bool hal_capture_pop(hal_capture_event_t *ev) { return take(ev, 1u) != 0u; }
 
 bool hal_capture_level(unsigned line)
 {

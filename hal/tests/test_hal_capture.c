@@ -119,19 +119,23 @@ int main(void)
     CHECK(last->line == 2u && last->tick == fake_now && last->level == 1u);
     CHECK(cap_stats.dropped == 3u);
 
-    /* A take: the oldest events in order, at most max, the rest left; then the queue is
-     * filled by line 1 again, line 3's edge finds it full (masked), and one take that frees
-     * half the queue turns line 3 on again with its level now, queued after line 1's. */
-    hal_capture_event_t batch[HAL_CAPTURE_QUEUE];
+    /* A take: the oldest events in order, at most HAL_CAPTURE_TAKE, the rest left; then the
+     * queue is filled by line 1 again, line 3's edge finds it full (masked), and the take that
+     * frees half the queue turns line 3 on again with its level now, queued after line 1's. */
+    hal_capture_event_t batch[HAL_CAPTURE_TAKE];
     uint32_t count = hal_ring_count(&cap.ring);
-    CHECK(count >= 2u);
+    CHECK(count > HAL_CAPTURE_TAKE);
     hal_capture_event_t first = cap.queue[cap.ring.tail & (HAL_CAPTURE_QUEUE - 1u)];
     hal_capture_event_t second = cap.queue[(cap.ring.tail + 1u) & (HAL_CAPTURE_QUEUE - 1u)];
-    CHECK(hal_capture_take(batch, 2u) == 2u && batch[0].tick == first.tick &&
+    CHECK(hal_capture_take(batch) == HAL_CAPTURE_TAKE && batch[0].tick == first.tick &&
           batch[0].line == first.line && batch[1].tick == second.tick &&
-          batch[1].line == second.line && hal_ring_count(&cap.ring) == count - 2u);
-    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == count - 2u);
-    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == 0u);
+          batch[1].line == second.line &&
+          hal_ring_count(&cap.ring) == count - HAL_CAPTURE_TAKE);
+    uint32_t drained = HAL_CAPTURE_TAKE;
+    for (unsigned k = hal_capture_take(batch); k != 0u; k = hal_capture_take(batch)) {
+        drained += k;
+    }
+    CHECK(drained == count && hal_ring_count(&cap.ring) == 0u);
     for (unsigned i = 0; i < HAL_CAPTURE_QUEUE; i++) {
         fake_now += 1000u;
         edge_irq(0, TIM_SR_CCIF(1), 1, fake_now - 10u);
@@ -141,12 +145,21 @@ int main(void)
     CHECK(cap.masked == (1u << 3) && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) == 0u);
     fake_level[3] = true;
     fake_now += 1000u;
-    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE / 2u) == HAL_CAPTURE_QUEUE / 2u);
-    CHECK(cap.masked == 0u && (fake_tim[0].DIER & TIM_DIER_CCIE(3)) != 0u);
-    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == HAL_CAPTURE_QUEUE / 2u + 1u);
-    CHECK(batch[HAL_CAPTURE_QUEUE / 2u - 1u].line == 1u &&
-          batch[HAL_CAPTURE_QUEUE / 2u].line == 3u &&
-          batch[HAL_CAPTURE_QUEUE / 2u].tick == fake_now &&
-          batch[HAL_CAPTURE_QUEUE / 2u].level == 1u);
+    unsigned taken = 0u;
+    while (taken + HAL_CAPTURE_TAKE < HAL_CAPTURE_QUEUE / 2u) {
+        taken += hal_capture_take(batch);
+    }
+    CHECK(cap.masked == (1u << 3));                /* fewer than half free */
+    taken += hal_capture_take(batch);
+    CHECK(taken == HAL_CAPTURE_QUEUE / 2u && cap.masked == 0u &&
+          (fake_tim[0].DIER & TIM_DIER_CCIE(3)) != 0u);
+    unsigned n = 0u;
+    while (taken < HAL_CAPTURE_QUEUE) {
+        n = hal_capture_take(batch);
+        taken += n;
+    }
+    CHECK(taken == HAL_CAPTURE_QUEUE && batch[n - 1u].line == 1u);
+    CHECK(hal_capture_take(batch) == 1u && batch[0].line == 3u && batch[0].tick == fake_now &&
+          batch[0].level == 1u);
     return check_report("test_hal_capture");
 }

@@ -272,33 +272,43 @@ int main(void)
           last.level == 1u && cs.dropped == 7u && cs.masked == 1u);
     CHECK(hal_vpin_drive(2u, 102u, false) && hal_capture_pop(&ev) && ev.tick == 102u);
 
-    /* A take: up to max events in arrival order across the ring's wrap (the tail is past
-     * the queue's size by now), the rest left for the next; none from an empty queue. */
-    hal_capture_event_t batch[HAL_CAPTURE_QUEUE];
-    for (unsigned i = 0; i < 5u; i++) {
-        CHECK(hal_vpin_drive(i, 200u + i, (i & 1u) == 0u));
+    /* A take: up to HAL_CAPTURE_TAKE events in arrival order across the ring's wrap (the tail
+     * is past the queue's size by now), the rest left for the next; none from an empty one. */
+    hal_capture_event_t batch[HAL_CAPTURE_TAKE];
+    for (unsigned i = 0; i < HAL_CAPTURE_TAKE + 3u; i++) {
+        CHECK(hal_vpin_drive(i % HAL_CAPTURE_MAX, 200u + i, (i & 1u) == 0u));
     }
-    CHECK(hal_capture_take(batch, 3u) == 3u);
-    CHECK(batch[0].line == 0u && batch[0].tick == 200u && batch[0].level == 1u &&
-          batch[1].line == 1u && batch[1].tick == 201u && batch[1].level == 0u &&
-          batch[2].line == 2u && batch[2].tick == 202u && batch[2].level == 1u);
-    CHECK(hal_capture_take(batch, 8u) == 2u && batch[0].line == 3u && batch[1].line == 4u &&
-          batch[1].tick == 204u);
-    CHECK(hal_capture_take(batch, 8u) == 0u);
-    /* A full queue masks line 6; a take that leaves half the queue free turns it on again,
+    CHECK(hal_capture_take(batch) == HAL_CAPTURE_TAKE);
+    bool in_order = true;
+    for (unsigned k = 0; k < HAL_CAPTURE_TAKE; k++) {
+        in_order = in_order && batch[k].line == k % HAL_CAPTURE_MAX &&
+                   batch[k].tick == 200u + k && batch[k].level == ((k & 1u) == 0u);
+    }
+    CHECK(in_order);
+    CHECK(hal_capture_take(batch) == 3u && batch[0].tick == 200u + HAL_CAPTURE_TAKE &&
+          batch[2].tick == 202u + HAL_CAPTURE_TAKE);
+    CHECK(hal_capture_take(batch) == 0u);
+    /* A full queue masks line 6; the take that leaves half the queue free turns it on again,
      * its event (its last edge's level) behind the events still queued. */
     for (unsigned i = 0; i < HAL_CAPTURE_QUEUE; i++) {
         CHECK(hal_vpin_drive(5u, 300u + i, (i & 1u) == 0u));
     }
     CHECK(!hal_vpin_drive(6u, 400u, true) && (hal_vpin_masked_lines() & (1u << 6)) != 0u);
-    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE / 2u - 1u) == HAL_CAPTURE_QUEUE / 2u - 1u);
+    unsigned taken = 0u;
+    while (taken + HAL_CAPTURE_TAKE < HAL_CAPTURE_QUEUE / 2u) {
+        taken += hal_capture_take(batch);
+    }
     CHECK((hal_vpin_masked_lines() & (1u << 6)) != 0u);  /* fewer than half free */
-    CHECK(hal_capture_take(batch, 1u) == 1u && batch[0].tick == 300u + HAL_CAPTURE_QUEUE / 2u - 1u);
-    CHECK(hal_vpin_masked_lines() == 0u);
-    CHECK(hal_capture_take(batch, HAL_CAPTURE_QUEUE) == HAL_CAPTURE_QUEUE / 2u + 1u);
-    CHECK(batch[HAL_CAPTURE_QUEUE / 2u - 1u].line == 5u &&
-          batch[HAL_CAPTURE_QUEUE / 2u].line == 6u && batch[HAL_CAPTURE_QUEUE / 2u].tick == 400u &&
-          batch[HAL_CAPTURE_QUEUE / 2u].level == 1u);
+    taken += hal_capture_take(batch);
+    CHECK(taken == HAL_CAPTURE_QUEUE / 2u && hal_vpin_masked_lines() == 0u);
+    unsigned n = 0u;
+    while (taken < HAL_CAPTURE_QUEUE) {
+        n = hal_capture_take(batch);
+        taken += n;
+    }
+    CHECK(taken == HAL_CAPTURE_QUEUE && batch[n - 1u].line == 5u);
+    CHECK(hal_capture_take(batch) == 1u && batch[0].line == 6u && batch[0].tick == 400u &&
+          batch[0].level == 1u);
 
     hal_plat_outputs_safe();
     unsigned open = 0u;
