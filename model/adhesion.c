@@ -143,7 +143,8 @@ static inline float cell_mu(const struct adh_consts *c, const struct adh_track *
         return mu_d;
     }
     const uint32_t slot = (uint32_t)k % ADH_LAM_SLOTS;
-    const float onem = cached && t->lam_e[slot] == e_bits ? t->lam[slot] : one_minus_lambda(c, e);
+    const float onem = cached && t->lam[slot].e_bits == e_bits ? t->lam[slot].lam
+                                                           : one_minus_lambda(c, e);
     return mu_d + onem * t->mu_rd[q];
 }
 
@@ -176,8 +177,8 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     t->mu_d[0] = c->mu_clean;
     t->mu_rd[0] = 0.0f;
     for (int i = 0; i < ADH_LAM_SLOTS; i++) {
-        t->lam_e[i] = 0u; /* +0: energy 0 never reaches the slots (cell_mu) */
-        t->lam[i] = 0.0f;
+        t->lam[i].e_bits = 0u; /* +0: energy 0 never reaches the slots (cell_mu) */
+        t->lam[i].lam = 0.0f;
     }
     float x_origin = (float)((double)c->origin / (double)PLANT_POS_ONE_M);
     for (int32_t k = 0; k < c->n_cells; k++) {
@@ -200,7 +201,9 @@ void adhesion_reset(const struct adh_consts *c, const struct adh_params *p, stru
     }
     a->lo[PLANT_AXLES] = INT64_MAX;
     a->hi[PLANT_AXLES] = INT64_MIN;
-    a->n_pend = 0;
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        a->pend[i] = 0;
+    }
     nearest_bounds(a);
 }
 
@@ -214,8 +217,8 @@ __attribute__((noinline)) static void lam_fill(const struct adh_consts *c,
         return;
     }
     const uint32_t slot = (uint32_t)k % ADH_LAM_SLOTS;
-    t->lam_e[slot] = fm_float_to_bits(e);
-    t->lam[slot] = one_minus_lambda(c, e);
+    t->lam[slot].e_bits = fm_float_to_bits(e);
+    t->lam[slot].lam = one_minus_lambda(c, e);
 }
 
 /* adhesion_enter's cell for axle i off the ends of the cells or farther than the neighbour,
@@ -254,9 +257,12 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
         /* the steps after an entry, and no axle left its cell since: the cells entries
          * cleaned get their lam[] slots, one per step (the search comes back while hi_min
          * is INT64_MIN), then the nearest bounds are found */
-        if (a->n_pend > 0) {
-            lam_fill(c, t, a->pend[--a->n_pend]);
-            return -1;
+        for (int j = 0; j < PLANT_AXLES; j++) {
+            if (a->pend[j] != 0) {
+                lam_fill(c, t, a->pend[j] - 1);
+                a->pend[j] = 0;
+                return -1;
+            }
         }
         nearest_bounds(a);
         return -1;
@@ -264,9 +270,7 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
     const int32_t old = a->cell[i];
     if (c->recovery && old >= 0) {
         t->energy[old] += a->acc[i] * c->inv_cell;
-        if (a->n_pend < PLANT_AXLES) {
-            a->pend[a->n_pend++] = old; /* more: the cell works 1 - lambda out at its entry */
-        }
+        a->pend[i] = old + 1; /* one not filled yet: that cell works it out at its entry */
     }
     a->acc[i] = 0.0f;
     /* Cells are entered one at a time (at 400 km/h a step moves 11 mm, a cell is >= 0.1 m):

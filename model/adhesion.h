@@ -113,10 +113,12 @@ struct adh_consts {
 struct adh_track {
     /* 1 - e^(-E / E0) of the cell's energy E, worked out in a step after a wheel left the cell
      * (adhesion_enter) for the wheel that enters it next: slot k % ADH_LAM_SLOTS holds the
-     * value for the energy whose bits are lam_e[], a pure function of those bits (whatever
+     * value lam for the energy whose bits are e_bits, a pure function of those bits (whatever
      * cell it came from), so a cell whose energy has those bits takes it as it is. */
-    uint32_t lam_e[ADH_LAM_SLOTS];
-    float lam[ADH_LAM_SLOTS];
+    struct {
+        uint32_t e_bits;
+        float lam;
+    } lam[ADH_LAM_SLOTS];
     uint8_t stretch[ADH_MAX_CELLS]; /* 1 + the stretch that sets the cell's mu, 0: clean */
     float energy[ADH_MAX_CELLS];    /* J per metre of rail, summed over the wheels that passed */
     float mu_d[ADH_MAX_STRETCHES + 1];  /* per stretch (index as stretch[]): mu_d ... */
@@ -133,10 +135,10 @@ struct adh_axles {
     int64_t lo_max, hi_min;
     float acc[PLANT_AXLES];    /* energy its wheel dissipated in that cell so far, J */
     float mu[PLANT_AXLES];     /* friction coefficient it meets */
-    /* cells whose energy an axle's entry changed, their lam[] not yet worked out: one per
-     * step, in the steps after the entries (hi_min stays INT64_MIN until all are done) */
+    /* 1 + the cell whose energy axle i's last entry changed while its lam[] slot is not yet
+     * worked out (0: none): one per step, in the steps after the entries (hi_min stays
+     * INT64_MIN until all are done) */
     int32_t pend[PLANT_AXLES];
-    int32_t n_pend;
 };
 
 /* Consts from the parameters and the car's geometry (wheelset k is 2 l2 or 2 l1 ... behind

@@ -100,7 +100,8 @@ static int walk_cases(float l1, float l2, float cell, int *hits)
             rnd = rnd * 1103515245u + 12345u;
             d.s.out[j].f_creep = (float)(rnd >> 20); /* 0 .. 4095 N */
         }
-        const int pending = d.a.n_pend;
+        int pending = 0;
+        for (int j = 0; j < PLANT_AXLES; j++) pending |= d.a.pend[j] != 0;
         const int got = adhesion_step(&d.c, &track, &d.a, &d.s);
         int want = -1;
         for (int j = 0; j < PLANT_AXLES && want < 0; j++) {
@@ -116,7 +117,7 @@ static int walk_cases(float l1, float l2, float cell, int *hits)
             same = same && d.a.mu[want] == adhesion_cell_mu(&d.c, &track, ref[want]);
             const int32_t kw = ref[want];
             if (kw >= 0 && track.stretch[kw] != 0u && track.energy[kw] != 0.0f &&
-                track.lam_e[(uint32_t)kw % ADH_LAM_SLOTS] == fm_float_to_bits(track.energy[kw])) {
+                track.lam[(uint32_t)kw % ADH_LAM_SLOTS].e_bits == fm_float_to_bits(track.energy[kw])) {
                 (*hits)++;
             }
         }

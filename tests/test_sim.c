@@ -8,7 +8,9 @@
  *   - the valves' statistics kept from the venting valves' mask (stats_valves, stats_update)
  *     against the states counted valve by valve, step by step, over scripted valve changes;
  *   - the run's end: with sim.stop_at_rest in the step the car comes to rest (sim_step moves
- *     the end step there), without it at sim.t_end.
+ *     the end step there), without it at sim.t_end;
+ *   - the telemetry's due steps (sim_stream_due, counted down by sim_step): the multiples of
+ *     the rate's step count, the rate changed mid-run at a step that is none and turned off.
  * The state is finite before each injection (the guard keeps it so), as in a run. */
 #include <float.h>
 #include <math.h>
@@ -177,6 +179,28 @@ static int end_cases(const struct wsp_config *def)
     return bad;
 }
 
+/* sim_stream_due after each step against state.step % stream_every == 0: 100 Hz (every
+ * 100th step at the default 1e-4 s), 330 Hz from step 1234 (every 30th), off from step 2500.
+ * Returns the steps that differed. */
+static int stream_cases(const struct wsp_config *def)
+{
+    s.cfg = *def;
+    const char *why = "";
+    CHECK(sim_set_stream(&s, 100.0f) == 0);
+    CHECK(sim_start(&s, &why) == 0);
+    int bad = 0, due = 0;
+    for (int n = 0; n < 3000; n++) {
+        if (s.state.step == 1234u) CHECK(sim_set_stream(&s, 330.0f) == 0 && s.stream_every == 30u);
+        if (s.state.step == 2500u) CHECK(sim_set_stream(&s, 0.0f) == 0);
+        bad += sim_step(&s) != 0;
+        const int want = s.stream_every && s.state.step % s.stream_every == 0u;
+        due += sim_stream_due(&s);
+        bad += sim_stream_due(&s) != want;
+    }
+    printf("stream: %d lines due in 3000 steps, %d steps differ\n", due, bad);
+    return bad + (due != 12 + 42);
+}
+
 int main(void)
 {
     sim_init(&s);
@@ -192,5 +216,6 @@ int main(void)
     CHECK(valve_cases(2) == 0);
     CHECK(valve_cases(4) == 0);
     CHECK(end_cases(&def) == 0);
+    CHECK(stream_cases(&def) == 0);
     return check_report("test_sim");
 }

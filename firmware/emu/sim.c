@@ -163,7 +163,7 @@ int sim_start(struct sim *s, const char **why)
     s->valve_fault = 0;
     s->n_edges = 0;
     s->stream_every = stream_every(s->stream_hz, p.dt);
-    s->stream_phase = 0;
+    s->stream_left = 0;
     for (int k = 0; k < BRAKE_MAX_CYL; k++) {
         s->in.valve[k] = VALVE_FILL;
     }
@@ -206,14 +206,15 @@ int sim_set_stream(struct sim *s, float hz)
     if (!(hz >= 0.0f) || hz > 1000.0f) return ERR_RANGE;
     s->stream_hz = hz;
     s->stream_every = stream_every(hz, s->started ? s->consts.p.dt : s->cfg.plant.dt);
-    /* the one 64-bit modulo: from here on sim_step counts the phase */
-    s->stream_phase = s->stream_every ? (uint32_t)(s->state.step % s->stream_every) : 0u;
+    /* the one 64-bit modulo: from here on sim_step counts down */
+    const uint32_t phase = s->stream_every ? (uint32_t)(s->state.step % s->stream_every) : 0u;
+    s->stream_left = phase ? s->stream_every - phase : 0u;
     return 0;
 }
 
 int sim_stream_due(const struct sim *s)
 {
-    return s->stream_every && s->stream_phase == 0u;
+    return s->stream_every && s->stream_left == 0u;
 }
 
 /* The step guard (sim.h): NULL while the state is physics, or what left it. Non-finite
@@ -343,9 +344,8 @@ int sim_step(struct sim *s)
         return SIM_ERR_DIVERGED;
     }
     s->tick += s->ticks_per_step;
-    if (++s->stream_phase >= s->stream_every) {
-        s->stream_phase = 0;
-    }
+    /* 0 when state.step is a multiple of stream_every (with stream_every 0 it wraps, unread) */
+    s->stream_left = s->stream_left ? s->stream_left - 1u : s->stream_every - 1u;
     if (stats_update(&s->stats, &s->consts, &s->state, s->v_stop) && s->cfg.stop_at_rest) {
         s->end_step = s->state.step; /* the run ends with this step */
     }

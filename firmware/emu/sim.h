@@ -70,7 +70,7 @@ struct sim {
     int valve_fault;      /* a valve was in FAULT after the last step */
     int n_edges;
     uint32_t stream_every; /* steps between telemetry lines */
-    uint32_t stream_phase; /* state.step modulo stream_every, counted by sim_step */
+    uint32_t stream_left; /* steps to the next multiple of stream_every, counted down by sim_step */
     int running;  /* a run is going: sim_step advances it */
     int adh_on;
     /* Track adhesion (model/adhesion.h), in use when the profile has a stretch: the cells
