@@ -431,9 +431,8 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
         out->up += 2u;
     }
     const float k = dtf / (out->two_n_f * (float)mag);
-    /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 and the distance is
-     * 2^32, which 2^32 - 1 = d0 - m converts to (rounded to nearest) */
-    const float x = (float)(sp.d0 - sp.m);
+    /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 */
+    const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
     uint64_t t = t0 + crossing_at(x, k, dt);
     t = t < out->next_min ? out->next_min : t; /* edges are at or after t0 anyway */
     out->level ^= 1u; /* an edge: the level flips */
