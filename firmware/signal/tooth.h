@@ -69,22 +69,22 @@
  * channel A only, tooth_step itself (its path in objdump of the QEMU build): a step in which no
  * output leaves its window of angles that cross none of its boundaries (72 % of the steps of a
  * 1.3 m/s^2 stop from 100 km/h at 10 kHz) costs 95 (a 64-bit subtraction and comparison per
- * output, the axles without a loop), one in which one healthy output crosses a boundary 199,
+ * output, the axles without a loop), one in which one healthy output crosses a boundary 200,
  * each further one about 105 (one float division per such output, a few float operations per
  * edge, edges sorted by insertion; the near way unrolled over the axles when every output
- * leaving its window is healthy; 02c below). Programme 02c (make bench-profile
- * BENCH_PROFILE=02c_low_006_200_service), the tooth engine as profiled: 519 in the worst step
- * (all four axles crossing), 531 the largest in the run, mean 190. With channel B too (measured
- * before the channel A way was unrolled): ~150 without an exit, mean 263, worst 644. An output
- * with a fault in force (missing teeth, jitter, a drive fault) takes the same near way, its one
- * boundary filtered or moved there: a faulted step costs about what a healthy one does (before
- * the channel A way was unrolled, make bench-profile: 637 for four edges with jitter on one
- * output, 633 for four healthy ones in scenario (c); ~820 for three when a faulted output took
- * the direct way; programme 08b, 5 missing teeth on one output: 672 for four edges when missing
- * teeth took the faulted near way, 609 on the healthy one, against 579 for four healthy edges
- * in 02c). A step in which an output ends more than about a half-tooth away takes the direct
- * way, inserting each edge; one applying a fault change, or with more than 8 edges, merges them
- * one at a time. */
+ * leaving its window is healthy; 02c below). Programme 02c, recovery on (tools/bench_fw.py,
+ * make bench-profile BENCH_PROFILE=02c_low_006_200_service): its worst step, all four axles
+ * crossing, 2966 -> 2915 with the step's other parts as they were, the tooth engine 574 -> 523.
+ * With channel B too (measured before the channel A way was unrolled): ~150 without an exit,
+ * mean 263, worst 644. An output with a fault in force (missing teeth, jitter, a drive fault)
+ * takes the same near way, its one boundary filtered or moved there: a faulted step costs about
+ * what a healthy one does (before the channel A way was unrolled, make bench-profile: 637 for
+ * four edges with jitter on one output, 633 for four healthy ones in scenario (c); ~820 for
+ * three when a faulted output took the direct way; programme 08b, 5 missing teeth on one
+ * output: 672 for four edges when missing teeth took the faulted near way, 609 on the healthy
+ * one, against 579 for four healthy edges in 02c). A step in which an output ends more than
+ * about a half-tooth away takes the direct way, inserting each edge; one applying a fault
+ * change, or with more than 8 edges, merges them one at a time. */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
