@@ -82,9 +82,10 @@
  * four edges with jitter on one output, 633 for four healthy ones in scenario (c); ~820 for
  * three when a faulted output took the direct way; programme 08b, 5 missing teeth on one
  * output: 672 for four edges when missing teeth took the faulted near way, 609 on the healthy
- * one, against 579 for four healthy edges in 02c). A step in which an output ends more than
- * about a half-tooth away takes the direct way, inserting each edge; one applying a fault
- * change, or with more than 8 edges, merges them one at a time. */
+ * one, against 579 for four healthy edges in 02c; now programme 08c, jitter on 3a: its worst
+ * step (the faulted near way) 3008 -> 3005, the tooth engine 645 -> 642). A step in which an
+ * output ends more than about a half-tooth away takes the direct way, inserting each edge; one
+ * applying a fault change, or with more than 8 edges, merges them one at a time. */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
