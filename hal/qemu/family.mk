@@ -15,6 +15,8 @@
 #   make qemu-test      (in make test) tests/qemu/test_qemu.py: host-sim under QEMU bit-identical
 #                       with the native one, a UART conversation with the firmware image,
 #                       the firmware against host-sim, repeatable instruction counts
+#   make budget-test    (in make test) tests/qemu/test_budget.py: no step above 3000
+#                       instructions in the programme windows with the dearest coincidences
 #   make runstart-test  (in make test) tests/qemu/test_runstart.py: drive-line edges from the
 #                       platform's line source (hal/qemu/linesrc.c) asynchronous to the step:
 #                       run starts, a chattering line on every input
@@ -215,7 +217,14 @@ realtime-test: $(QEMU_DIR)/wsp-plant.elf
 runstart-test: $(QEMU_DIR)/wsp-plant.elf
 	timeout $(QEMU_TEST_TIMEOUT) $(PYTHON) tests/qemu/test_runstart.py --qemu $(QEMU) --fw-elf $<
 
-TEST_TARGETS += qemu-test realtime-test runstart-test
+# The step's instruction budget (tests/qemu/test_budget.py): the two programme windows with
+# the dearest coincidences of edges, cell entries and captures, recovery on, each step at most
+# 3000 instructions; about 30 s.
+.PHONY: budget-test
+budget-test: $(QEMU_DIR)/wsp-plant.elf
+	timeout $(QEMU_TEST_TIMEOUT) $(PYTHON) tests/qemu/test_budget.py --qemu $(QEMU) --fw-elf $<
+
+TEST_TARGETS += qemu-test realtime-test runstart-test budget-test
 
 # ---- HAL's own unit tests (hal/tests), natively and under QEMU -------------------------------
 -include hal/tests/hal_tests.mk
