@@ -6,6 +6,7 @@
 #include "hal/hal_time.h"
 #include "hal/hal_vpin.h"
 #include "hal/common/hal_internal.h"
+#include "hal/common/capture_take.h"
 #include "hal/common/ring.h"
 
 #include <string.h>
@@ -359,26 +360,13 @@ uint32_t hal_vpin_masked_lines(void) { return cap.masked; }
 unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
 
 /* No set-up check: an empty ring (zero indices) reads as empty before any set-up, and
- * hal_vpin_drive(), the only producer, sets it up. The head is read once: the events up to it
- * are copied, then released together. */
+ * hal_vpin_drive(), the only producer, sets it up. The events (hal/common/capture_take.h),
+ * then each masked line's event once half the queue is free. */
 static inline unsigned take(hal_capture_event_t *ev, uint32_t max)
 {
     hal_plat_capture_service();
-    const uint32_t tail = cap.ring.tail;
-    uint32_t n = cap.ring.head - tail;
-    if (n == 0u) {
-        return 0u;
-    }
-    ev[0] = cap.queue[tail & (HAL_CAPTURE_QUEUE - 1u)];
-    if (n > 1u) {                                /* the usual take has one */
-        n = n < max ? n : max;
-        for (uint32_t k = 1u; k < n; k++) {
-            ev[k] = cap.queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
-        }
-    }
-    HAL_RING_BARRIER();
-    cap.ring.tail = tail + n;
-    if (cap.masked != 0u && hal_ring_space(&cap.ring) >= HAL_CAPTURE_QUEUE / 2u) {
+    const uint32_t n = hal_capture_queue_take(cap.queue, &cap.ring, ev, max);
+    if (n != 0u && cap.masked != 0u && hal_ring_space(&cap.ring) >= HAL_CAPTURE_QUEUE / 2u) {
         for (unsigned line = 0; line < HAL_CAPTURE_MAX; line++) {
             if (cap.masked & (1u << line)) {
                 cap_queue_event(line, cap_masked_tick[line]);

@@ -5,6 +5,7 @@
  * keeps a single producer; a line whose event finds the queue full has its CCxIE off until
  * the consumer has freed half of it (hal_capture.h). Not verifiable under QEMU (no input
  * capture there); the virtual pin bus (hal/common/vpin.c) counts the same way. */
+#include "hal/common/capture_take.h"
 #include "hal/common/ring.h"
 #include "hal/common/timecalc.h"
 #include "hal/hal_capture.h"
@@ -136,27 +137,12 @@ void TIM4_IRQHandler(void) { service(TIM4, 4u); }
 
 unsigned hal_capture_count(void) { return HAL_CAPTURE_MAX; }
 
-/* The head is read once (the capture interrupts may move it meanwhile): the events up to it
- * are copied, then their slots released together, so an interrupt during the copy writes
- * only slots after them. */
+/* The events (hal/common/capture_take.h), then each masked line's interrupt on again once
+ * half the queue is free. */
 static inline unsigned take(hal_capture_event_t *ev, uint32_t max)
 {
-    const uint32_t tail = cap.ring.tail;
-    uint32_t n = cap.ring.head - tail;
-    if (n == 0u) {
-        return 0u;
-    }
-    HAL_RING_BARRIER();                          /* the slots are read after the head */
-    ev[0] = cap.queue[tail & (HAL_CAPTURE_QUEUE - 1u)];
-    if (n > 1u) {                                /* the usual take has one */
-        n = n < max ? n : max;
-        for (uint32_t k = 1u; k < n; k++) {
-            ev[k] = cap.queue[(tail + k) & (HAL_CAPTURE_QUEUE - 1u)];
-        }
-    }
-    HAL_RING_BARRIER();
-    cap.ring.tail = tail + n;
-    if (cap.masked != 0u && hal_ring_space(&cap.ring) >= HAL_CAPTURE_QUEUE / 2u) {
+    const uint32_t n = hal_capture_queue_take(cap.queue, &cap.ring, ev, max);
+    if (n != 0u && cap.masked != 0u && hal_ring_space(&cap.ring) >= HAL_CAPTURE_QUEUE / 2u) {
         unmask();
     }
     return (unsigned)n;
