@@ -16,6 +16,11 @@ INC      := -I.
 
 HOST_CFLAGS := $(CSTD) -O2 -g $(FP_FLAGS) $(WARN) $(INC) -ffunction-sections -fdata-sections
 SAN_FLAGS   := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+# host-sim (and the FMU's generator, which links its objects) is link-time optimised: the
+# emulator's step calls across files (sim, tooth engine, pin bus, bench) every step, and
+# -ffp-contract=off keeps every float operation as written whatever is inlined (make bench:
+# native_rtf).
+HOSTSIM_CFLAGS := $(HOST_CFLAGS) -flto=auto
 # Tests compute references in double: the float-only warnings guard production code.
 TEST_CFLAGS := $(SAN_FLAGS) -Wno-double-promotion -Wno-conversion
 HOST_LDLIBS := -lm
@@ -67,13 +72,13 @@ NATIVE_SRCS := $(HOSTSIM_SRCS) $(VASCU_SRCS) $(MODEL_SRCS) $(filter-out $(FW_APP
                $(HOSTSIM_HAL_SRCS) $(HOSTSIM_BUS_SRCS)
 
 # Native targets: host-sim (HAL_HOST_CPPFLAGS) and the unit tests (sanitizers, TEST_CFLAGS).
-$(eval $(call obj_rule,host-sim,$(CC),$(HOST_CFLAGS) $(HAL_HOST_CPPFLAGS),Makefile))
+$(eval $(call obj_rule,host-sim,$(CC),$(HOSTSIM_CFLAGS) $(HAL_HOST_CPPFLAGS),Makefile))
 $(eval $(call obj_rule,test,$(CC),$(HOST_CFLAGS) $(TEST_CFLAGS),Makefile))
 HOSTSIM_OBJS := $(call objs,host-sim,$(NATIVE_SRCS))
 
 $(BUILD)/host-sim: $(HOSTSIM_OBJS)
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) -o $@ $^ $(HOST_LDLIBS)
+	$(CC) $(HOSTSIM_CFLAGS) -o $@ $^ $(HOST_LDLIBS)
 
 # ---- unit tests: one binary per module, each listing exactly the production files it links
 include tests/tests.mk

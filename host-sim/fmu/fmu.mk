@@ -39,7 +39,7 @@ $(FMU_DIR)/wsp_plant.dll: $(call objs,fmu-win64,$(FMU_CORE_SRCS))
 
 $(FMU_DIR)/gen: $(call objs,host-sim,$(FMU_GEN_SRCS))
 	@mkdir -p $(@D)
-	$(CC) $(HOST_CFLAGS) -o $@ $^ $(HOST_LDLIBS)
+	$(CC) $(HOSTSIM_CFLAGS) -o $@ $^ $(HOST_LDLIBS)
 
 # The virtual ASCU as a controller outside the FMU (tests and the README's example).
 $(FMU_DIR)/libvascu.so: $(call objs,fmu-linux64,$(FMU_VASCU_SRCS))
