@@ -15,6 +15,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "hal/hal_pulse.h"
+
 typedef struct {
     uint64_t tick;      /* emission time, model ticks (pulse) */
     uint8_t index;      /* output index */
@@ -35,6 +37,9 @@ void hal_vpin_attach(bool attached);
 
 /* Oldest queued edge of output out; false if none. */
 bool hal_vpin_pulse_pop(unsigned out, hal_vpin_edge_t *edge);
+/* The oldest queued edge of every output whose bit in skip is clear and whose queue holds
+ * one, into edge[out]; returns the outputs popped (bit per output). */
+uint32_t hal_vpin_pulse_pop_each(uint32_t skip, hal_vpin_edge_t edge[HAL_PULSE_MAX]);
 
 void hal_vpin_pulse_pin(unsigned out, hal_vpin_pin_t *pin);
 

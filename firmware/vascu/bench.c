@@ -21,9 +21,13 @@ static uint32_t n_valves;
 static uint8_t hold[VASCU_VALVES], vent[VASCU_VALVES];   /* levels driven so far */
 static vbench_tap_fn tap;
 static void *tap_ctx;
-/* Per output, the oldest edge popped from the bus and not yet taken. */
+/* Per output, the oldest edge popped from the bus and not yet taken (bit out of `held` set),
+ * and the earliest of them: its tick and the lowest output that holds one at that tick (the
+ * one taken first). */
 static hal_vpin_edge_t head[HAL_PULSE_MAX];
-static bool has_head[HAL_PULSE_MAX];
+static uint32_t held;
+static uint64_t earliest = UINT64_MAX;
+static unsigned first = HAL_PULSE_MAX;
 
 void vbench_tap(vbench_tap_fn fn, void *ctx)
 {
@@ -47,7 +51,9 @@ static void release_lines(void)
 static void connect(bool with_unit, bool with_loopback)
 {
     release_lines();
-    memset(has_head, 0, sizeof has_head);
+    held = 0u;
+    earliest = UINT64_MAX;
+    first = HAL_PULSE_MAX;
     unit = with_unit;
     loopback = with_loopback;
     hal_vpin_attach(unit || loopback || tap != NULL);
@@ -109,6 +115,47 @@ static void cycle(uint64_t t)
     }
 }
 
+/* The earliest of the held edges (none held: UINT64_MAX and HAL_PULSE_MAX). */
+static void find_earliest(void)
+{
+    uint64_t t = UINT64_MAX;
+    unsigned f = HAL_PULSE_MAX;
+    for (uint32_t m = held; m != 0u; m &= m - 1u) {
+        const unsigned o = (unsigned)__builtin_ctz(m);
+        if (head[o].tick < t) {
+            t = head[o].tick;
+            f = o;
+        }
+    }
+    earliest = t;
+    first = f;
+}
+
+/* Edges and cycles in time order, up to now: the earliest due edge (at equal ticks the lowest
+ * output's) before a cycle at its tick or later. The queues change only between calls
+ * (nothing taken here pushes a pulse edge), so an output is popped again only when its edge
+ * is taken. Out of line: the usual step does not set up its registers. */
+__attribute__((noinline)) static void take_due(uint64_t now)
+{
+    for (;;) {
+        const uint64_t next_cycle = unit ? ascu.next_cycle : UINT64_MAX;
+        if (earliest <= now && held != 0u && earliest <= next_cycle) {
+            const unsigned o = first;
+            take_edge(&head[o]);
+            if (!hal_vpin_pulse_pop(o, &head[o])) {
+                held &= ~(1u << o);
+            }
+            find_earliest();
+        } else if (next_cycle <= now) {
+            cycle(next_cycle);
+        } else {
+            return;
+        }
+    }
+}
+
+/* Each output holds its oldest queued edge: the outputs holding none are popped, and the
+ * usual step, where neither an edge nor a cycle is due, ends there. */
 void hal_bench_step(uint64_t now)
 {
     if (!unit && !loopback && tap == NULL) {
@@ -116,26 +163,13 @@ void hal_bench_step(uint64_t now)
     }
     /* Every output's queue is drained as its edges come due (channel B too), so no push is
      * ever refused. */
-    for (;;) {
-        unsigned first = HAL_PULSE_MAX;
-        for (unsigned o = 0; o < HAL_PULSE_MAX; o++) {
-            if (!has_head[o]) {
-                has_head[o] = hal_vpin_pulse_pop(o, &head[o]);
-            }
-            if (has_head[o] && head[o].tick <= now &&
-                (first == HAL_PULSE_MAX || head[o].tick < head[first].tick)) {
-                first = o;
-            }
-        }
-        uint64_t next_cycle = unit ? ascu.next_cycle : UINT64_MAX;
-        if (first < HAL_PULSE_MAX && head[first].tick <= next_cycle) {
-            take_edge(&head[first]);
-            has_head[first] = false;
-        } else if (next_cycle <= now) {
-            cycle(next_cycle);
-        } else {
-            return;
-        }
+    const uint32_t fresh = hal_vpin_pulse_pop_each(held, head);
+    if (fresh != 0u) {
+        held |= fresh;
+        find_earliest();
+    }
+    if (earliest <= now || (unit && ascu.next_cycle <= now)) {
+        take_due(now);
     }
 }
 

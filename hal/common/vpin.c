@@ -314,6 +314,24 @@ bool hal_vpin_pulse_pop(unsigned out, hal_vpin_edge_t *edge)
     return true;
 }
 
+uint32_t hal_vpin_pulse_pop_each(uint32_t skip, hal_vpin_edge_t edge[HAL_PULSE_MAX])
+{
+    uint32_t popped = 0u;
+    /* unrolled: every output's ring at a fixed address, its head and tail compared */
+    _Pragma("GCC unroll 8") for (unsigned out = 0; out < HAL_PULSE_MAX; out++) {
+        hal_ring_t *r = &vout[out].ring;
+        if (skip & (1u << out)) {
+            continue;
+        }
+        if (hal_ring_count(r) != 0u) {
+            edge[out] = vout[out].queue[hal_ring_rd(r)];
+            hal_ring_pop(r, 1u);
+            popped |= 1u << out;
+        }
+    }
+    return popped;
+}
+
 void hal_vpin_pulse_pin(unsigned out, hal_vpin_pin_t *pin)
 {
     vpin_init_once();

@@ -5,6 +5,8 @@
  * a stop (hal_pulse_flush) takes back exactly the edges not emitted by its tick, from the pin
  * and from the consumer's queue, and the pin holds the level of the last one emitted;
  * hal_pulse_set_level changes the level at once (one edge, stamped now, or none). */
+#include <string.h>
+
 #include "hal/common/hal_internal.h"
 #include "hal/hal_capture.h"
 #include "hal/hal_pulse.h"
@@ -190,6 +192,30 @@ static void check_batch(void)
     hal_pulse_reset();
 }
 
+/* hal_vpin_pulse_pop_each: one edge of each output not skipped whose queue holds one, into
+ * its own slot; the outputs popped as bits; a skipped output's slot and queue untouched. */
+static void check_pop_each(void)
+{
+    hal_vpin_edge_t e[HAL_PULSE_MAX];
+    hal_pulse_reset();
+    hal_vpin_attach(true);
+    CHECK(hal_vpin_pulse_pop_each(0u, e) == 0u);    /* every queue empty */
+    CHECK(hal_pulse_push(0u, 100u, true) && hal_pulse_push(3u, 200u, true) &&
+          hal_pulse_push(3u, 300u, false) && hal_pulse_push(5u, 400u, true) &&
+          hal_pulse_push(7u, 500u, true));
+    memset(e, 0, sizeof e);
+    e[5].tick = 77u;
+    CHECK(hal_vpin_pulse_pop_each(1u << 5, e) == ((1u << 0) | (1u << 3) | (1u << 7)));
+    CHECK(e[0].tick == 100u + 16800u && e[0].index == 0u && e[0].level == 1u);
+    CHECK(e[3].tick == 200u + 16800u && e[3].index == 3u && e[3].level == 1u);
+    CHECK(e[7].tick == 500u + 16800u && e[7].index == 7u);
+    CHECK(e[5].tick == 77u && hal_pulse_pending(5u) == 1u && hal_pulse_pending(3u) == 1u);
+    CHECK(hal_vpin_pulse_pop_each(0u, e) == ((1u << 3) | (1u << 5)));
+    CHECK(e[3].tick == 300u + 16800u && e[3].level == 0u && e[5].tick == 400u + 16800u);
+    CHECK(hal_vpin_pulse_pop_each(0u, e) == 0u);
+    hal_pulse_reset();
+}
+
 int main(void)
 {
     hal_vpin_edge_t e;
@@ -320,5 +346,6 @@ int main(void)
     CHECK(!hal_pulse_is_open(0u));
     check_flush();
     check_batch();
+    check_pop_each();
     return check_report("test_hal_vpin");
 }
