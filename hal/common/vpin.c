@@ -19,8 +19,8 @@
 #define VPIN_HIST (2u * HAL_PULSE_QUEUE)
 #define VPIN_RING (2u * VPIN_HIST)
 typedef struct {
+    hal_vpin_edge_t queue[HAL_PULSE_QUEUE]; /* first: an entry is at o + index x 16, one add */
     hal_ring_t ring;
-    hal_vpin_edge_t queue[HAL_PULSE_QUEUE];
     hal_vpin_pin_t pin;
     hal_pulse_stats_t stats; /* its pushed read as pin.edges - unpushed (hal_pulse_stats) */
     uint32_t unpushed;       /* level changes not pushed (hal_pulse_set_level's) less those a
@@ -32,6 +32,13 @@ typedef struct {
 } vout_t;
 
 static vout_t vout[HAL_PULSE_MAX];
+/* Each sensor signal's output (hal_pulse.h), for a step's edges: one load per edge. */
+#define OUT_OF(s) &vout[HAL_PULSE_OF_SIGNAL(s)]
+static vout_t *const vout_of_signal[HAL_PULSE_MAX] = {OUT_OF(0u), OUT_OF(1u), OUT_OF(2u),
+                                                      OUT_OF(3u), OUT_OF(4u), OUT_OF(5u),
+                                                      OUT_OF(6u), OUT_OF(7u)};
+#undef OUT_OF
+_Static_assert(HAL_PULSE_MAX == 8u, "vout_of_signal lists HAL_PULSE_MAX signals");
 static bool vattached;
 
 /* The capture queue, with what a take reads in one place (one base address). As the board's
@@ -101,12 +108,11 @@ static void change_to(vout_t *o, uint64_t t, uint8_t level)
     o->pin.edges = edges + 1u;
 }
 
-/* An edge of output out (in range) to level lv at emission tick emit: no set-up check (a ring
- * is only used once hal_vpin_attach() has set it up; before that the bus is a sink). The
- * producer's own head is read once: only this side writes it. */
-static inline bool push(unsigned out, uint64_t emit, uint8_t lv, bool attached)
+/* An edge of output o to level lv at emission tick emit: no set-up check (a ring is only used
+ * once hal_vpin_attach() has set it up; before that the bus is a sink). The producer's own
+ * head is read once: only this side writes it. */
+static inline bool push(vout_t *o, uint64_t emit, uint8_t lv, bool attached)
 {
-    vout_t *o = &vout[out];
     OPAQUE(o);
     if (lv == o->pin.level) {
         o->stats.redundant++;
@@ -136,8 +142,8 @@ static inline bool push(unsigned out, uint64_t emit, uint8_t lv, bool attached)
 
 bool hal_pulse_push(unsigned out, uint64_t tick, bool level)
 {
-    return out < HAL_PULSE_MAX && push(out, tick + hal_pulse_latency_ticks(), (uint8_t)level,
-                                       vattached);
+    return out < HAL_PULSE_MAX && push(&vout[out], tick + hal_pulse_latency_ticks(),
+                                       (uint8_t)level, vattached);
 }
 
 /* The edges[0..n) with or without a consumer; the number refused. */
@@ -148,7 +154,7 @@ static inline unsigned push_edges(const hal_pulse_edge_t *edges, unsigned n, boo
     for (const hal_pulse_edge_t *e = edges, *end = edges + n; e != end; e++) {
         const unsigned signal = e->signal;
         if (signal >= HAL_PULSE_MAX ||
-            !push(HAL_PULSE_OF_SIGNAL(signal), e->tick + latency, e->level & 1u, attached)) {
+            !push(vout_of_signal[signal], e->tick + latency, e->level & 1u, attached)) {
             refused++;
         }
     }
