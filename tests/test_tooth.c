@@ -1238,6 +1238,80 @@ static void test_jitter_sequence(void)
     CHECK(h->mismatches == 0 && h2->mismatches == 0);
 }
 
+/* An output driven from the angle alone whose next edge may not come before the step after
+ * next (its previous edge lies past the step's end: jitter just cleared, or boundaries less
+ * than a tick apart) takes the faulted near way until it may again (firmware/signal/tooth.c,
+ * set_plain()): the healthy way moves only an edge at the step start to the previous edge + 1.
+ * First, jitter of three steps on output 0 (channel A alone, then A and B: the near way's
+ * three shapes) cleared while its last edge lies more than two steps ahead, the next edges
+ * moved after it; second, N = 1000 stepped four half-teeth in 2 ticks (the direct way, its
+ * last edge past the step end), then across one boundary within reach, again 2 ticks. Every
+ * edge against the reference, the edges moved by the +1 rule counted, and the output back on
+ * the healthy way afterwards (its `near` that of a never faulted output). */
+static void test_late_edges(void)
+{
+    struct harness *h = &g_h;
+    const uint32_t teeth[2] = {100, 100};
+    const int64_t adv = (int64_t)(0.9 * 4294967296.0 / 200.0); /* 0.9 half-tooth a step */
+    for (int chb = 0; chb < 2; chb++) {
+        for (int one = 0; one < 2; one++) { /* output 0 alone leaving its window, or both axles */
+            h_init(h, 2, teeth, chb != 0, ANGLE0, TICK0);
+            struct tooth_fault f = {0};
+            f.jitter_ticks = 3u * STEP;
+            f.jitter_seed = 31u + (uint32_t)one;
+            CHECK(h_fault(h, 0, &f) == 0);
+            int64_t ang[2] = {h->angle[0], h->angle[1]};
+            int i = 0;
+            for (; i < 20000 && h->e.out[0].next_min <= h->tick + 2u * STEP + 1u; i++) {
+                ang[0] += adv;
+                ang[1] += one ? 0 : adv;
+                h_step(h, ang, h->tick + STEP, EDGE_BUF);
+            }
+            CHECK(i < 20000); /* its last edge more than two steps past the step's end */
+            f.jitter_ticks = 0u;
+            CHECK(h_fault(h, 0, &f) == 0);
+            const uint64_t clamped = h->clamped;
+            for (int j = 0; j < 400; j++) {
+                ang[0] += adv;
+                ang[1] += one ? 0 : adv;
+                h_step(h, ang, h->tick + STEP, EDGE_BUF);
+            }
+            CHECK(h->mismatches == 0);
+            CHECK(h->clamped > clamped); /* edges moved after the last jittered one */
+            CHECK(h->e.out[0].near == h->e.out[2].near);
+        }
+    }
+    /* the healthy near way's own move: N = 128 (a half-tooth exactly 2^24), landing exactly
+     * on boundary 1 (its edge at the step end), then back across it (at the step start) */
+    const uint32_t teeth128[1] = {128};
+    const int64_t near_b1[1] = {((int64_t)1 << 24) - 1000};
+    for (int chb = 0; chb < 2; chb++) {
+        h_init(h, 1, teeth128, chb != 0, near_b1, TICK0);
+        int64_t a[1] = {(int64_t)1 << 24};
+        CHECK(h_step(h, a, TICK0 + STEP, EDGE_BUF) == 1 && h->buf[0].tick == TICK0 + STEP);
+        a[0] -= 1000;
+        CHECK(h_step(h, a, TICK0 + 2u * STEP, EDGE_BUF) == 1);
+        CHECK(h->buf[0].tick == TICK0 + STEP + 1u && h->mismatches == 0);
+    }
+    const uint32_t teeth1[1] = {1000};
+    const int64_t zero[1] = {0};
+    h_init(h, 1, teeth1, false, zero, TICK0);
+    const uint8_t healthy_way = h->e.out[0].near;
+    const int64_t b5 = (5 * ((int64_t)1 << 32) + 1999) / 2000; /* boundary 5: ceil(5 2^32 / 2N) */
+    int64_t ang[1] = {b5 - 1000};
+    CHECK(h_step(h, ang, h->tick + 2u, EDGE_BUF) == 4); /* boundaries 1..4 in 2 ticks */
+    CHECK(h->e.out[0].next_min > h->tick + 1u);
+    const uint64_t clamped = h->clamped;
+    ang[0] = b5 + 1000;
+    CHECK(h_step(h, ang, h->tick + 2u, EDGE_BUF) == 1); /* boundary 5, within reach */
+    CHECK(h->clamped > clamped);
+    ang[0] += 1000;
+    CHECK(h_step(h, ang, h->tick + 2u, EDGE_BUF) == 0);
+    CHECK(h->mismatches == 0);
+    CHECK(h->e.out[0].near == healthy_way);
+    printf("late edges: after jitter and after boundaries under a tick apart, as the reference\n");
+}
+
 static void test_capacity_and_errors(void)
 {
     struct harness *h = &g_h;
@@ -1367,6 +1441,7 @@ static void run_at(double hz)
     test_wrong_teeth();
     test_jitter();
     test_jitter_sequence();
+    test_late_edges();
     test_capacity_and_errors();
     printf("timer clock %.0f MHz: %llu edges checked so far\n", TIMER_HZ / 1e6,
            (unsigned long long)g_err.n);

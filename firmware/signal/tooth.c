@@ -34,13 +34,15 @@
  * the usual one: every output that leaves its window has no fault change waiting and ends within
  * reach, and the caller has room for an edge per output. near_step() then takes each such output
  * once, updating it in place and inserting its edge, if any, among the step's others (sorted by
- * insertion: next to nothing for so few); with channel A only, near_step_a() walks the axles, or
- * near_step_plain() when the scan found every such output plain (no LEAVE_SLOW bit), unrolled over
- * the axles without asking each output its way; an output with missing teeth the only fault in
+ * insertion: next to nothing for so few); with channel A only, near_step_a() unrolled over the
+ * axles, asking each output its way, or near_step_plain() when the scan found every such output
+ * plain (no LEAVE_SLOW bit), without asking; an output with missing teeth the only fault in
  * force takes the healthy output's way, which swallows its boundary where the level stays
  * (near_output(): only a rising edge can be swallowed); one with jitter or a drive fault has its
  * one boundary filtered and moved there (near_faulted(): jitter moves it, a drive fault has none),
- * so a faulted step costs about what a healthy one does. Else the direct way, when no fault change
+ * so a faulted step costs about what a healthy one does; so does an output whose previous edge
+ * lies past the step's end (set_plain(): late). Each of these runs apart from tooth_step(),
+ * whose step without an edge then keeps its few registers. Else the direct way, when no fault change
  * waits on those outputs and they cross up to DIRECT_MAX boundaries in all: run_direct() checks
  * that first, changing nothing, then does the same with an output's edges in turn. Else (a fault
  * change to apply, or many edges, where insertion would cost the square of their number) plan()
@@ -154,17 +156,21 @@ static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
 }
 
 /* Whether every boundary of the output is an edge, which way a near step takes it (tooth.h,
- * near), and with it the reach of its windows:
+ * near), and with it the reach of its windows. `end` is the tick the output's state is at (the
+ * end of the last step, or of the one being taken): an output whose next edge may not come
+ * before end + 2 (next_min > end + 1: jitter just cleared, or boundaries less than a tick
+ * apart) takes the faulted way until it may again, so that the healthy way's edges are at or
+ * after next_min with no 64-bit comparison (near_output()). The reach:
  * the angles at most r below win_lo or less than 2r - 1 above it. From the angle a window was
  * made for (win_lo .. win_lo + r - 1, in half-tooth k) a step to one of them moves less than
  * 2r (< TOOTH_MAX_STEP_ANGLE once 2N >= 4) and stays in half-teeth k-1 .. k+1 (r is less than
  * a half-tooth), so it crosses one boundary at most, whatever fault is in force. 0: none (a
  * fault change waits: the step applying it takes the merged way; or N = 1). */
-static void set_plain(struct tooth_output *out, uint32_t o)
+static void set_plain(struct tooth_output *out, uint32_t o, uint64_t end)
 {
     const struct tooth_fault *f = &out->fault;
-    const bool angle_only =
-        !out->changed && f->drive == TOOTH_DRIVE_NORMAL && f->jitter_ticks == 0u;
+    const bool angle_only = !out->changed && f->drive == TOOTH_DRIVE_NORMAL &&
+                            f->jitter_ticks == 0u && out->next_min <= end + 1u;
     out->near = angle_only ? (f->missing_count == 0u ? NEAR_PLAIN : NEAR_GAPS) : NEAR_FAULTED;
     out->leave_bit = out->near == NEAR_PLAIN ? 1u << o : (1u << o) | LEAVE_SLOW;
     out->reach = !out->changed && out->two_n >= 4u ? 3u * out->r - 1u : 0u;
@@ -184,7 +190,10 @@ static void outside(const struct tooth_output *out, int64_t angle, uint32_t *lea
 {
     const uint64_t d = (uint64_t)angle - out->win_lo;
     if (d >= out->win_len) {
-        *leave |= d + out->r >= out->reach ? out->leave_bit | LEAVE_FAR : out->leave_bit;
+        *leave |= out->leave_bit;
+        if (d + out->r >= out->reach) {
+            *leave |= LEAVE_FAR;
+        }
     }
 }
 
@@ -306,10 +315,10 @@ static uint32_t crossing(uint32_t d0, uint32_t m, float k, uint32_t dt)
     return crossing_at((float)d0 + (float)m * HALF_TOOTH_F, k, dt);
 }
 
-/* An output's counters and state after a step that emitted `edges` edges, `turned` of them
- * angle-driven, ending at `level` with the last edge just before `next`. */
-static void record(struct tooth_output *out, bool back, uint8_t level, uint32_t edges,
-                   uint32_t turned, uint64_t next)
+/* Output o's counters and state after a step ending at `end` that emitted `edges` edges,
+ * `turned` of them angle-driven, ending at `level` with the last edge just before `next`. */
+static void record(struct tooth_output *out, uint32_t o, bool back, uint8_t level,
+                   uint32_t edges, uint32_t turned, uint64_t next, uint64_t end)
 {
     out->level = level;
     if (back) {
@@ -320,15 +329,18 @@ static void record(struct tooth_output *out, bool back, uint8_t level, uint32_t 
     out->up += edges - turned;
     out->down += edges - turned;
     out->next_min = next;
+    set_plain(out, o, end); /* the way for next_min */
 }
 
 /* Edge (t, o, level) into the n sorted edges[], after those not later (stable: ties stay in
- * output order, as the outputs come in order); the new number of edges. */
+ * output order, as the outputs come in order); the new number of edges. A step's edges lie
+ * within 2^31 ticks of each other (from its start to at most a step and the jitter past its
+ * end, each under 2^24 ticks), so the sign of their low words' difference orders them. */
 static uint32_t insert(struct tooth_edge *edges, uint32_t n, uint64_t t, uint32_t o,
                        uint8_t level)
 {
     struct tooth_edge *p = edges + n;
-    for (; p != edges && p[-1].tick > t; p--) {
+    for (; p != edges && (int32_t)((uint32_t)t - (uint32_t)p[-1].tick) < 0; p--) {
         p[0] = p[-1];
     }
     p->tick = t;
@@ -346,37 +358,37 @@ static uint32_t next_half(uint32_t kl, uint32_t two_n, bool back)
     return (kl == 0u ? two_n : kl) - 1u;
 }
 
-/* Final tick of an angle-driven edge at or after t0: jitter, then never before the step start
- * nor before `next` (the output's previous edge + 1, or later). */
-static uint64_t place(struct tooth_output *out, uint64_t nominal, uint64_t t0, uint64_t next)
+/* Final tick of an angle-driven edge `off` ticks after t0 (its nominal tick): jitter, then
+ * never before the step start nor before `next` (the output's previous edge + 1, or later). */
+static uint64_t place(struct tooth_output *out, uint64_t t0, uint32_t off, uint64_t next)
 {
-    uint64_t t = nominal;
-    uint32_t j = out->fault.jitter_ticks;
+    uint64_t t = t0 + off;
+    const uint32_t j = out->fault.jitter_ticks;
     if (j != 0u) {
-        /* multiply-high maps the 32-bit draw onto 0..2J without a division */
-        uint32_t u = (uint32_t)(((uint64_t)xorshift32(&out->rng) * (2u * (uint64_t)j + 1u)) >> 32);
+        /* multiply-high maps the 32-bit draw onto 0..2J without a division (2J + 1 < 2^32) */
+        const uint32_t u = (uint32_t)(((uint64_t)xorshift32(&out->rng) * (2u * j + 1u)) >> 32);
         if (u >= j) {
-            t += (uint64_t)(u - j);
+            t += u - j;
         } else {
-            uint64_t back = (uint64_t)(j - u);
-            t = t - t0 > back ? t - back : t0;
+            const uint32_t back = j - u;
+            t = off > back ? t - back : t0;
         }
     }
     return t < next ? next : t;
 }
 
-/* Output o of a near step (see near_output()) with a fault in force, from e->angle to a1 in a
- * step dt ticks long: its new window and its one boundary, if any, as run_direct() would emit
- * it: a drive fault has no edge, missing teeth swallow it where the level stays, jitter moves
- * it; inserted among the n edges[]; their new number. Apart, so that the healthy outputs' way
- * keeps its registers. */
+/* Output o of a near step (see near_output()) with a fault in force, or late (set_plain()),
+ * from e->angle to a1 in a step dt ticks long: its new window and its one boundary, if any, as
+ * run_direct() would emit it: a drive fault has no edge, missing teeth swallow it where the
+ * level stays, jitter moves it, and none comes before next_min; inserted among the n edges[];
+ * their new number. Apart, so that the healthy outputs' way keeps its registers. */
 static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_t a1, uint32_t dt,
                                       struct tooth_edge *edges, uint32_t n)
 {
     struct tooth_output *out = &e->out[o];
     const int64_t a0 = e->angle[o >> 1];
     uint32_t mag, flip;
-    (void)motion(a0, a1, &mag, &flip); /* in range: within reach */
+    near_motion(a0, a1, &mag, &flip); /* within reach */
     const struct span sp = span_of(out, o, a0, mag, flip);
     out->win_lo = window_lo(out, a1, sp.frac1); /* win_len is r - 1: no change waiting */
     const struct tooth_fault *f = &out->fault;
@@ -396,7 +408,7 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_
     const uint64_t t0 = e->tick;
     const float k = (float)dt / (out->two_n_f * (float)mag);
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
-    const uint64_t t = place(out, t0 + crossing_at(x, k, dt), t0, out->next_min);
+    const uint64_t t = place(out, t0, crossing_at(x, k, dt), out->next_min);
     if (back) {
         out->down += 2u;
     } else {
@@ -404,6 +416,9 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_
     }
     out->level = level;
     out->next_min = t + 1u;
+    if (f->jitter_ticks == 0u) {
+        set_plain(out, o, t0 + dt); /* no fault: a late output back on the healthy way */
+    }
     return insert(edges, n, t, o, level);
 }
 
@@ -437,8 +452,11 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
     const float k = dtf / (out->two_n_f * (float)mag);
     /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 */
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
-    uint64_t t = t0 + crossing_at(x, k, dt);
-    t = t < out->next_min ? out->next_min : t; /* edges are at or after t0 anyway */
+    const uint32_t off = crossing_at(x, k, dt);
+    uint64_t t = t0 + off;
+    if (off == 0u && out->next_min > t0) {
+        t = out->next_min; /* t0 + 1 at most (set_plain()): later offsets are past it */
+    }
     out->level ^= 1u; /* an edge: the level flips */
     out->next_min = t + 1u;
     return insert(edges, n, t, o, out->level);
@@ -448,7 +466,7 @@ static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
  * windows bit o of `leave` (all healthy, within reach, room for one edge each): its edges in
  * edges[] and their number. */
 static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
-                              struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
     const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
@@ -469,34 +487,34 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
     return (int)n;
 }
 
-/* near_step() with channel A only: an axle per output, its angles and output walked in step.
- * Inline in tooth_step(), which has saved the registers it needs already. */
-static inline int near_step_a(struct tooth_engine *e, const int64_t *angle,
-                              struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+/* near_step() with channel A only, unrolled over the axles: each output's fields and angles at
+ * fixed offsets. */
+static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
+                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
     const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
     uint32_t n = 0u;
-    const int64_t *a0 = e->angle, *a1 = angle;
-    struct tooth_output *out = e->out;
-    for (uint32_t o = 0u; leave != 0u; o += 2u, leave >>= 2, a0++, a1++, out += 2) {
-        if ((leave & 1u) != 0u) {
+    UNROLL_AXLES
+    for (uint32_t a = 0u; a < TOOTH_MAX_AXLES; a++) {
+        if ((leave & (1u << (2u * a))) != 0u) {
+            struct tooth_output *out = &e->out[2u * a];
             if (out->near == NEAR_PLAIN) {
-                n = near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n, false);
+                n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, false);
             } else if (out->near == NEAR_GAPS) {
-                n = near_output(out, o, *a0, *a1, t0, dt, dtf, edges, n, true);
+                n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, true);
             } else {
-                n = near_faulted(e, o, *a1, dt, edges, n);
+                n = near_faulted(e, 2u * a, angle[a], dt, edges, n);
             }
         }
     }
     return (int)n;
 }
 
-/* near_step_a() when every output in `leave` is NEAR_PLAIN, unrolled over the axles: each
- * output's fields and angles at fixed offsets, and the first output's edge stored in place. */
-static inline int near_step_plain(struct tooth_engine *e, const int64_t *angle,
-                                  struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+/* near_step_a() when every output in `leave` is NEAR_PLAIN, without asking each its way (and
+ * the first output's edge stored in place). */
+static NOINLINE int near_step_plain(struct tooth_engine *e, const int64_t *angle,
+                                    struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
     const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
@@ -534,7 +552,7 @@ static uint32_t faulted_edges(struct tooth_output *out, uint32_t o, uint32_t a0,
             }
             *level = lv;
         }
-        const uint64_t t = place(out, t0 + crossing(sp->d0, sp->m + j, k, dt), t0, *next);
+        const uint64_t t = place(out, t0, crossing(sp->d0, sp->m + j, k, dt), *next);
         *next = t + 1u;
         *n = insert(edges, *n, t, o, *level);
         emitted++;
@@ -601,7 +619,7 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
                                     &level, edges, &n);
         }
         if (emitted != 0u) {
-            record(out, flip != 0u, level, emitted, emitted, next);
+            record(out, o, flip != 0u, level, emitted, emitted, next, tick);
         }
     }
     return (int)n;
@@ -663,7 +681,7 @@ static bool advance(struct tooth_output *out, struct sweep *w, uint64_t t0, uint
         }
     }
     w->transition = false;
-    w->tick = place(out, t0 + crossing(w->pl->d0, w->m - 1u, w->k, dt), t0, w->next);
+    w->tick = place(out, t0, crossing(w->pl->d0, w->m - 1u, w->k, dt), w->next);
     return true;
 }
 
@@ -689,7 +707,7 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
             out->changed = false;
             out->open = f->drive == TOOTH_DRIVE_OPEN;
             e->open_mask = out->open ? e->open_mask | (1u << pl->o) : e->open_mask & ~(1u << pl->o);
-            set_plain(out, pl->o);
+            set_plain(out, pl->o, tick);
         }
         set_window(out, angle[pl->o >> 1], pl->frac1);
         w->next = out->next_min > t0 ? out->next_min : t0;
@@ -728,7 +746,7 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         w->turned += w->transition ? 0u : 1u;
         w->next = w->tick + 1u;
         if (!advance(out, w, t0, dt)) {
-            record(out, w->pl->back, w->level, w->edges, w->turned, w->next);
+            record(out, w->pl->o, w->pl->back, w->level, w->edges, w->turned, w->next, tick);
             pend[best] = pend[--np]; /* order in pend[] does not matter */
         }
     }
@@ -762,7 +780,7 @@ int tooth_init(struct tooth_engine *e, const struct tooth_config *cfg, const int
             set_teeth(out, cfg->teeth[o >> 1]);
             out->level = angle_level(&out->fault, locate(a, out->two_n, phase_of(o)),
                                      cfg->teeth[o >> 1]);
-            set_plain(out, o);
+            set_plain(out, o, tick);
             set_window(out, angle[o >> 1], out->two_n * a - phase_of(o));
         }
     }
@@ -793,7 +811,7 @@ int tooth_set_fault(struct tooth_engine *e, uint32_t output, const struct tooth_
     }
     set_teeth(out, n);
     out->changed = true;
-    set_plain(out, output); /* not plain until the change is applied; no reach meanwhile */
+    set_plain(out, output, e->tick); /* not plain until the change is applied; no reach meanwhile */
     /* an empty window: the next step looks at the output (transition, open flag, new N) */
     out->win_len = 0u;
     return 0;
