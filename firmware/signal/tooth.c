@@ -883,15 +883,13 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     }
     int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
     if (leave != 0u) {
-        if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) { /* room for an edge per output */
-            const uint32_t dt = (uint32_t)(tick - e->tick);
-            if (both) {
-                n = near_step(e, angle, edges, leave & LEAVE_OUTPUTS, dt);
-            } else if (leave < LEAVE_SLOW) {
-                n = near_step_plain(e, angle, edges, leave, dt);
-            } else {
-                n = near_step_a(e, angle, edges, leave & LEAVE_OUTPUTS, dt);
-            }
+        const uint32_t dt = (uint32_t)(tick - e->tick);
+        /* the near way when there is room for an edge per output */
+        if (leave < LEAVE_SLOW && !both && capacity >= DIRECT_MAX) {
+            n = near_step_plain(e, angle, edges, leave, dt);
+        } else if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) {
+            n = both ? near_step(e, angle, edges, leave & LEAVE_OUTPUTS, dt)
+                     : near_step_a(e, angle, edges, leave & LEAVE_OUTPUTS, dt);
         } else {
             n = step_general(e, angle, tick, edges, capacity, leave & LEAVE_OUTPUTS);
             if (n < 0) {
