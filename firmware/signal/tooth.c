@@ -65,12 +65,15 @@
 #define NEAR_GAPS 2u    /* near_output() with missing teeth the only fault */
 
 /* The steps with edges run in functions of their own, so that the common step without any
- * keeps its few registers (a code-generation hint only: C11 does not need it). */
+ * keeps its few registers; an output's near step is inline in each of them (GCC's -O2 for the
+ * host would call it) (code-generation hints only: C11 does not need them). */
 #if defined(__GNUC__)
 #define NOINLINE __attribute__((noinline))
+#define INLINE __attribute__((always_inline)) inline
 #define UNROLL_AXLES _Pragma("GCC unroll 4") /* TOOTH_MAX_AXLES */
 #else
 #define NOINLINE
+#define INLINE inline
 #define UNROLL_AXLES
 #endif
 
@@ -428,7 +431,7 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_
  * With missing teeth the level only stays where it is 0: at 1 the output is in the high half
  * of a tooth that is there, and every boundary out of it falls; at 0 the half-tooth the step
  * ends in (the one after the start's, as the step crosses one boundary) gives the level. */
-static inline uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t a0, int64_t a1,
+static INLINE uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t a0, int64_t a1,
                                    uint64_t t0, uint32_t dt, float dtf, struct tooth_edge *edges,
                                    uint32_t n, bool gaps)
 {
