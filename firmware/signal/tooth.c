@@ -78,7 +78,7 @@
 #endif
 
 /* tooth_step's channel-A scan and kept angles are switches over 1..4 axles, and
- * near_step_plain() is unrolled over 4. */
+ * near_step_a() and near_step_plain() are unrolled over 4. */
 _Static_assert(TOOTH_MAX_AXLES == 4u, "tooth_step: the axle switches and the unroll list 4 axles");
 
 /* An output outside its window in a step that takes the merged way. */

@@ -66,26 +66,23 @@
  *
  * Cost per step on a Cortex-M4F, in instructions (QEMU -icount, the cross builds' -O3
  * -fno-schedule-insns): no library calls and no 64-bit division. With 4 axles of N = 100,
- * channel A only, tooth_step itself (its path in objdump of the QEMU build): a step in which no
- * output leaves its window of angles that cross none of its boundaries (72 % of the steps of a
- * 1.3 m/s^2 stop from 100 km/h at 10 kHz) costs 95 (a 64-bit subtraction and comparison per
- * output, the axles without a loop), one in which one healthy output crosses a boundary 200,
- * each further one about 105 (one float division per such output, a few float operations per
- * edge, edges sorted by insertion; the near way unrolled over the axles when every output
- * leaving its window is healthy; 02c below). Programme 02c, recovery on (tools/bench_fw.py,
- * make bench-profile BENCH_PROFILE=02c_low_006_200_service): its worst step, all four axles
- * crossing, 2966 -> 2915 with the step's other parts as they were, the tooth engine 574 -> 523.
- * With channel B too (measured before the channel A way was unrolled): ~150 without an exit,
- * mean 263, worst 644. An output with a fault in force (missing teeth, jitter, a drive fault)
- * takes the same near way, its one boundary filtered or moved there: a faulted step costs about
- * what a healthy one does (before the channel A way was unrolled, make bench-profile: 637 for
- * four edges with jitter on one output, 633 for four healthy ones in scenario (c); ~820 for
- * three when a faulted output took the direct way; programme 08b, 5 missing teeth on one
- * output: 672 for four edges when missing teeth took the faulted near way, 609 on the healthy
- * one, against 579 for four healthy edges in 02c; now programme 08c, jitter on 3a: its worst
- * step (the faulted near way) 3008 -> 3005, the tooth engine 645 -> 642). A step in which an
- * output ends more than about a half-tooth away takes the direct way, inserting each edge; one
- * applying a fault change, or with more than 8 edges, merges them one at a time. */
+ * channel A only, tooth_step itself: a step in which no output leaves its window of angles that
+ * cross none of its boundaries (72 % of the steps of a 1.3 m/s^2 stop from 100 km/h at 10 kHz)
+ * costs 74 (a 64-bit subtraction and comparison per output, the axles without a loop), one in
+ * which one healthy output crosses a boundary 183, four 442 (one float division per such
+ * output, a few float operations and no 64-bit comparison per edge, edges sorted by insertion
+ * on their ticks' low words; the near way apart from tooth_step, unrolled over the axles).
+ * Measured with TIM2 (one count per instruction under -icount) read around 200000 calls, the
+ * axles at about 55 m/s and 10 kHz, a call's own cost taken out, the mean by outputs with an
+ * edge (86, 196 and 495 on cb8d278). An output with a fault in force (missing teeth, jitter, a
+ * drive fault) takes the same near way, its one boundary filtered or moved there: jitter on one
+ * output 206 for one edge and 545 for four (226 and 622), missing teeth on one 190 and 485 (207
+ * and 560); with channel B too, 120 without an edge (135). In the programme, recovery on (make
+ * bench-profile): 02c's worst step (BENCH_PROFILE=02c_low_006_200_service, step 22657, all four
+ * axles crossing) 2813 -> 2760, the tooth engine 523 -> 470; 08c's (the default, jitter on 3a,
+ * step 2883) 2905 -> 2827, the tooth engine on the faulted near way 652 -> 574. A step in which
+ * an output ends more than about a half-tooth away takes the direct way, inserting each edge;
+ * one applying a fault change, or with more than 8 edges, merges them one at a time. */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
@@ -165,7 +162,8 @@ struct tooth_output {
     uint8_t near;        /* how a step takes the output (tooth.c: NEAR_*): plain (no drive
                             fault, missing teeth or jitter in force and no change waiting:
                             every boundary an edge), with missing teeth the only fault in
-                            force, or the faulted way */
+                            force, or the faulted way (also while next_min lies past the last
+                            step's end + 1: after jitter, or boundaries under a tick apart) */
     bool changed;        /* fault set since the last step: the next one applies it */
     bool open;           /* open circuit applied by the last step: the HAL tri-states the pin */
 };
