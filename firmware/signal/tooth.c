@@ -41,8 +41,8 @@
  * (near_output(): only a rising edge can be swallowed); one with jitter or a drive fault has its
  * one boundary filtered and moved there (near_faulted(): jitter moves it, a drive fault has none),
  * so a faulted step costs about what a healthy one does; so does an output whose previous edge
- * lies past the step's end (set_plain(): late). Each of these runs apart from tooth_step(),
- * whose step without an edge then keeps its few registers. Else the direct way, when no fault change
+ * lies past the step's end (set_plain(): late). Each of these runs apart from tooth_step(), whose
+ * step without an edge then keeps its few registers. Else the direct way, when no fault change
  * waits on those outputs and they cross up to DIRECT_MAX boundaries in all: run_direct() checks
  * that first, changing nothing, then does the same with an output's edges in turn. Else (a fault
  * change to apply, or many edges, where insertion would cost the square of their number) plan()
@@ -337,8 +337,9 @@ static void record(struct tooth_output *out, uint32_t o, bool back, uint8_t leve
 
 /* Edge (t, o, level) into the n sorted edges[], after those not later (stable: ties stay in
  * output order, as the outputs come in order); the new number of edges. A step's edges lie
- * within 2^31 ticks of each other (from its start to at most a step and the jitter past its
- * end, each under 2^24 ticks), so the sign of their low words' difference orders them. */
+ * within 2^31 ticks of each other (from its start to at most its length, the jitter and the
+ * previous edges' + 1 past it: 2^24, 2^24 and a few thousand ticks), so the sign of their low
+ * words' difference orders them. */
 static uint32_t insert(struct tooth_edge *edges, uint32_t n, uint64_t t, uint32_t o,
                        uint8_t level)
 {
@@ -469,7 +470,7 @@ static INLINE uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
  * windows bit o of `leave` (all healthy, within reach, room for one edge each): its edges in
  * edges[] and their number. */
 static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
-                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+                              struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
     const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
