@@ -162,8 +162,9 @@ static void set_window(struct tooth_output *out, int64_t angle, uint32_t frac)
  * near), and with it the reach of its windows. `end` is the tick the output's state is at (the
  * end of the last step, or of the one being taken): an output whose next edge may not come
  * before end + 2 (next_min > end + 1: jitter just cleared, or boundaries less than a tick
- * apart) takes the faulted way until it may again, so that the healthy way's edges are at or
- * after next_min with no 64-bit comparison (near_output()). The reach:
+ * apart) is late and takes the faulted way until its next edge there finds it on time
+ * (near_faulted()), so that the healthy way's edges are at or after next_min with no 64-bit
+ * comparison (near_output()). The reach:
  * the angles at most r below win_lo or less than 2r - 1 above it. From the angle a window was
  * made for (win_lo .. win_lo + r - 1, in half-tooth k) a step to one of them moves less than
  * 2r (< TOOTH_MAX_STEP_ANGLE once 2N >= 4) and stays in half-teeth k-1 .. k+1 (r is less than
@@ -332,7 +333,9 @@ static void record(struct tooth_output *out, uint32_t o, bool back, uint8_t leve
     out->up += edges - turned;
     out->down += edges - turned;
     out->next_min = next;
-    set_plain(out, o, end); /* the way for next_min */
+    if (next > end + 1u) { /* late (set_plain()): its edges were pushed past the step's end */
+        set_plain(out, o, end);
+    }
 }
 
 /* Edge (t, o, level) into the n sorted edges[], after those not later (stable: ties stay in
