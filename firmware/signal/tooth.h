@@ -80,9 +80,11 @@
  * and 560); with channel B too, 120 without an edge (135). In the programme, recovery on (make
  * bench-profile): 02c's worst step (BENCH_PROFILE=02c_low_006_200_service, step 22657, all four
  * axles crossing) 2813 -> 2760, the tooth engine 523 -> 470; 08c's (the default, jitter on 3a,
- * step 2883) 2905 -> 2827, the tooth engine on the faulted near way 652 -> 574. A step in which
- * an output ends more than about a half-tooth away takes the direct way, inserting each edge;
- * one applying a fault change, or with more than 8 edges, merges them one at a time. */
+ * step 2883) 2905 -> 2827, the tooth engine on the faulted near way 652 -> 574; 08a's and 08b's
+ * first 10 s (tools/bench_fw.py --set sim.t_end=10) 2820 -> 2770 and 2862 -> 2842. A step in
+ * which an output ends more than about a half-tooth away takes the direct way, inserting each
+ * edge; one applying a fault change, or with more than 8 edges, merges them one at a time
+ * (about 1300 for four outputs when one fault is set). */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
