@@ -7,6 +7,8 @@
  *     speed bounds against the floats' comparisons are test_limits' cases;
  *   - the valves' statistics kept from the venting valves' mask (stats_valves, stats_update)
  *     against the states counted valve by valve, step by step, over scripted valve changes;
+ *   - the decoder's states taken into the valves' inputs, the FAULT steps and the venting mask
+ *     (sim.c's valves_take) over drive-line edges on every line;
  *   - the run's end: with sim.stop_at_rest in the step the car comes to rest (sim_step moves
  *     the end step there), without it at sim.t_end;
  *   - the telemetry's due steps (sim_stream_due, counted down by sim_step): the multiples of
@@ -136,6 +138,49 @@ static int valve_cases(int n_cyl)
     return bad;
 }
 
+/* Drive-line edges into a running sim (sim_drive_edge, line levels of a fixed pseudo-random
+ * walk over every line, a vent without hold among them), stepped: after each step every
+ * valve's input is its decoder state, or where that is FAULT the last legal one, the valves
+ * past n_cyl FILL, fault_steps counts the FAULT valves of every step and the statistics'
+ * venting mask is the inputs' VENT valves. Returns the steps that differed. */
+static int take_cases(int n_cyl)
+{
+    struct sim v;
+    sim_init(&v);
+    const char *why = "";
+    CHECK(param_set(&v.cfg, "brake.per_axle", n_cyl == 4 ? "1" : "0", 0, &why) == 0);
+    CHECK(sim_start(&v, &why) == 0 && v.consts.n_cyl == n_cyl);
+    enum valve_state want[BRAKE_MAX_CYL] = {VALVE_FILL, VALVE_FILL, VALVE_FILL, VALVE_FILL};
+    uint32_t rnd = 777u, faults = 0u, vents = 0u;
+    int bad = 0, seen[4] = {0};
+    for (int step = 0; step < 20000 && v.running; step++) {
+        rnd = rnd * 1103515245u + 12345u;
+        if ((rnd >> 16) % 50u == 0u) {
+            const uint32_t line = (rnd >> 8) % (2u * (uint32_t)n_cyl);
+            sim_drive_edge(&v, line, sim_tick(&v) + 1u + (rnd >> 4) % v.ticks_per_step,
+                           (uint8_t)((rnd >> 28) & 1u));
+        }
+        bad += sim_step(&v) != 0;
+        uint32_t mask = 0u;
+        for (uint32_t k = 0; k < BRAKE_MAX_CYL; k++) {
+            const enum vdec_state st = vdec_state_of(&v.dec, k);
+            seen[st]++;
+            if (st == VDEC_FAULT) {
+                faults++;
+            } else {
+                want[k] = (enum valve_state)st;
+            }
+            bad += v.in.valve[k] != want[k] || (k >= (uint32_t)n_cyl && want[k] != VALVE_FILL);
+            mask |= (want[k] == VALVE_VENT ? 1u : 0u) << k;
+        }
+        vents += mask != 0u;
+        bad += v.stats.vent_now != mask || v.fault_steps != faults;
+    }
+    printf("take (%d cylinders): valve-steps FILL %d HOLD %d VENT %d FAULT %d, %u with a valve"
+           " venting; %d steps differed\n", n_cyl, seen[0], seen[1], seen[2], seen[3], vents, bad);
+    return bad + (seen[VDEC_HOLD] == 0 || seen[VDEC_VENT] == 0 || seen[VDEC_FAULT] == 0);
+}
+
 /* The programme's physics (its scenarios' lines: Polach wet, the own contact, a contaminated
  * stretch with recovery, the multi-rate step) on the default car at 200 km/h. */
 static void programme_physics(struct wsp_config *cfg, int slow_div)
@@ -215,6 +260,8 @@ int main(void)
     CHECK(inject_cases(100) == 0); /* the seed's car: Kalker, no track, every group a step */
     CHECK(valve_cases(2) == 0);
     CHECK(valve_cases(4) == 0);
+    CHECK(take_cases(2) == 0);
+    CHECK(take_cases(4) == 0);
     CHECK(end_cases(&def) == 0);
     CHECK(stream_cases(&def) == 0);
     return check_report("test_sim");

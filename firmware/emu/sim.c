@@ -154,7 +154,7 @@ int sim_start(struct sim *s, const char **why)
     vdec_init(&s->dec, &dc, 0);
     s->ticks_per_step = ticks;
     s->tick = 0;
-    s->end_step = sim_steps_of(s->cfg.t_end, p.dt);
+    s->end_tick = sim_steps_of(s->cfg.t_end, p.dt) * ticks;
     s->v_stop = s->cfg.v_stop_kmh / 3.6f;
     s->guard_dv = SIM_GUARD_ACCEL * p.dt;
     s->guard_v_max = SIM_GUARD_V_OVER * v0 + SIM_GUARD_V_NEG;
@@ -290,9 +290,10 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
     return NULL;
 }
 
-/* The guard on a state plant_step left, in the step: the heave and pitch positions summed,
- * the speeds' ranges and the centre of mass's change; anything out of the ordinary goes to
- * guard_full for the verdict. plant_step integrates each of those positions from its rate as
+/* The guard on a state plant_step left, in the step: the speeds' ranges, then the heave and
+ * pitch positions summed and the centre of mass's change in one comparison (a finite sum less
+ * itself is +0, and +0 + |dv| is |dv|; a sum that is not finite makes it NaN, which fails it);
+ * anything out of the ordinary goes to guard_full for the verdict. plant_step integrates each of those positions from its rate as
  * the step left it (z_body += h vz_body, th_body += h om_body, the bogies' alike; h > 0), so a
  * rate that is not finite makes its position not finite in the same step; the rims are r w_ws,
  * so a spin that is not finite fails their range test. The longitudinal deflections change
@@ -303,13 +304,13 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
 static inline const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
 {
     const struct plant_state *st = &s->state;
-    const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +
-                      (st->z_bogie[1] + st->th_bogie[1]);
-    if (!(sum - sum == 0.0f) || !speeds_in(s)) {
+    if (!speeds_in(s)) {
         return guard_full(s, v_cm_prev, v_cm);
     }
+    const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +
+                      (st->z_bogie[1] + st->th_bogie[1]);
     *v_cm = momentum_speed(s);
-    if (fm_absf(*v_cm - v_cm_prev) > s->guard_dv) {
+    if (!((sum - sum) + fm_absf(*v_cm - v_cm_prev) <= s->guard_dv)) {
         return guard_full(s, v_cm_prev, v_cm);
     }
     return NULL;
@@ -320,6 +321,49 @@ const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm)
     return guard(s, v_cm_prev, v_cm);
 }
 
+
+/* valves_take with a valve in FAULT: the others take their states, and the statistics
+ * their mask. Not inlined: a drive-line fault only. */
+__attribute__((noinline)) static void valves_take_fault(struct sim *s)
+{
+    int fault = 0;
+    for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
+        enum vdec_state st = vdec_state_of(&s->dec, v);
+        if (st == VDEC_FAULT) {
+            /* Vent without hold: reported by the decoder; the pneumatics keep the last
+             * legal state rather than guess what the valve does. */
+            s->fault_steps++;
+            fault = 1;
+            continue;
+        }
+        s->in.valve[v] = (enum valve_state)st;
+    }
+    s->valve_fault = fault;
+    stats_valves(&s->stats, s->in.valve, s->consts.n_cyl);
+}
+
+/* The decoder's valve states into the next steps' inputs and the statistics' venting mask,
+ * from the line levels the states show (vdec_reported: hold bit 2v, vent bit 2v+1). Without
+ * a FAULT (vent without hold) every valve takes its state: the valves past n_cyl have no
+ * lines and stay FILL, as their inputs are; the venting ones have both lines. */
+static inline void valves_take(struct sim *s)
+{
+    _Static_assert(BRAKE_MAX_CYL <= VDEC_MAX_VALVES, "a cylinder's valve is a decoder's");
+    const uint32_t lines = vdec_reported(&s->dec);
+    const uint32_t hold = lines & 0x55u, vent = (lines >> 1) & 0x55u;
+    if ((vent & ~hold) != 0u) {
+        valves_take_fault(s);
+        return;
+    }
+    for (uint32_t v = 0; v < BRAKE_MAX_CYL; v++) {
+        s->in.valve[v] = (enum valve_state)vdec_state_of(&s->dec, v);
+    }
+    s->valve_fault = 0;
+    uint32_t mask = hold & vent;        /* bit 2v: valve v vents */
+    mask = (mask | (mask >> 1)) & 0x33u;
+    mask = (mask | (mask >> 2)) & 0x0fu; /* bit v */
+    stats_vent_mask(&s->stats, mask);
+}
 
 int sim_step(struct sim *s)
 {
@@ -347,7 +391,7 @@ int sim_step(struct sim *s)
     /* 0 when state.step is a multiple of stream_every (with stream_every 0 it wraps, unread) */
     s->stream_left = s->stream_left ? s->stream_left - 1u : s->stream_every - 1u;
     if (stats_update(&s->stats, &s->consts, &s->state, s->v_stop) && s->cfg.stop_at_rest) {
-        s->end_step = s->state.step; /* the run ends with this step */
+        s->end_tick = s->tick; /* the run ends with this step */
     }
     uint64_t now = sim_tick(s);
     int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);
@@ -360,23 +404,11 @@ int sim_step(struct sim *s)
     s->n_edges = n;
     /* The decoder's states change rarely: copied when they did, and while one is FAULT
      * (counted every step). */
-    if (vdec_update(&s->dec, now) || s->valve_fault) {
-        int fault = 0;
-        for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
-            enum vdec_state st = vdec_state_of(&s->dec, v);
-            if (st == VDEC_FAULT) {
-                /* Vent without hold: reported by the decoder; the pneumatics keep the last
-                 * legal state rather than guess what the valve does. */
-                s->fault_steps++;
-                fault = 1;
-                continue;
-            }
-            s->in.valve[v] = (enum valve_state)st;
-        }
-        s->valve_fault = fault;
-        stats_valves(&s->stats, s->in.valve, s->consts.n_cyl);
+    if (vdec_update_later(&s->dec, now) || s->valve_fault) {
+        valves_take(s);
     }
-    if (s->state.step >= s->end_step) {
+    /* tick is state.step x ticks_per_step */
+    if (now >= s->end_tick) {
         s->running = 0;
         s->finished = 1;
     }

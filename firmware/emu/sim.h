@@ -59,8 +59,9 @@ struct sim {
     /* What every step reads and writes, first: within the loads' short offsets. */
     uint64_t ticks_per_step;
     uint64_t tick;        /* state.step * ticks_per_step, added up by sim_step */
-    uint64_t end_step;    /* the step that ends the run: sim.t_end in steps, or with
-                             sim.stop_at_rest (not live) the step the car came to rest */
+    uint64_t end_tick;    /* the tick that ends the run: sim.t_end in steps times
+                             ticks_per_step, or with sim.stop_at_rest (not live) the tick of
+                             the step the car came to rest */
     float v_stop;         /* sim.v_stop in m/s (not live: fixed for the run) */
     float guard_dv;       /* the step guard's largest speed change per step, m/s */
     float guard_v_max;    /* ... and its top speed, m/s */

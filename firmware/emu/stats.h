@@ -39,6 +39,12 @@ static inline void stats_valves(struct run_stats *st, const enum valve_state *va
     st->vent_now = vent;
 }
 
+/* stats_valves' mask given whole: bit k set for a valve k in VENT. */
+static inline void stats_vent_mask(struct run_stats *st, uint32_t vent)
+{
+    st->vent_now = vent;
+}
+
 /* After a plant step, its valve states as stats_valves last had them; v_stop in m/s, > 0. Returns
  * 1 in the step the car came to rest (st->stopped set), else 0. Every
  * step (inline: one caller, sim_step): the plant's outputs are read into locals first (a float
@@ -49,9 +55,10 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
     const float v_body = s->v_body;
     int stopped_now = 0;
     st->steps++;
-    /* v_body < v_stop on the bits as signed (below): v_stop > 0 (sim.v_stop's range) */
-    if (!st->stopped &&
-        (int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop)) {
+    /* v_body < v_stop on the bits as signed (below): v_stop > 0 (sim.v_stop's range); tested
+     * first, as it is false in every step before the car comes to rest */
+    if ((int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop) &&
+        !st->stopped) {
         st->stopped = 1;
         st->stop_time_s = plant_time_s(c, s);
         st->stop_distance_m = plant_position_m(s);

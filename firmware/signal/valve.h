@@ -234,12 +234,29 @@ static inline bool vdec_update(struct vdec *d, uint64_t now)
     return vdec_evaluate(d, now);
 }
 
+/* vdec_update() at a `now` later than every earlier update's (the model step's end tick, which
+ * grows by a step each step from the init tick): `updated` is `now` without a comparison. */
+static inline bool vdec_update_later(struct vdec *d, uint64_t now)
+{
+    d->updated = now;
+    if (now < d->next_due) {
+        return false;
+    }
+    return vdec_evaluate(d, now);
+}
+
 /* Valve readings as of the last vdec_update(); a line's filter as of its last edge or update.
  * Out-of-range indices read FILL / false / 0. vdec_state_of is inline: the step reads it per
  * valve. */
 static inline enum vdec_state vdec_state_of(const struct vdec *d, uint32_t valve)
 {
     return (d != NULL && valve < VDEC_MAX_VALVES) ? d->valve[valve].state : VDEC_FILL;
+}
+/* The lines' filtered levels as the valve states of the last vdec_update() show them, bit
+ * per line (hold 2v, vent 2v+1): valve v's state is their pair's (the table above). */
+static inline uint32_t vdec_reported(const struct vdec *d)
+{
+    return d->reported;
 }
 uint64_t vdec_changed_at(const struct vdec *d, uint32_t valve);
 uint32_t vdec_change_count(const struct vdec *d, uint32_t valve);
