@@ -66,6 +66,12 @@ test_pins_SRCS := firmware/emu/pins.c firmware/emu/sim.c firmware/emu/config.c \
                   model/hanvit200.c hal/common/format.c firmware/vascu/bench.c \
                   firmware/vascu/vascu.c hal/common/vpin.c
 
+# The step guard's speed ranges on the target (natively and under QEMU: the M4's halfword test).
+UNIT_TESTS += test_guard
+test_guard_SRCS := firmware/emu/sim.c firmware/emu/config.c firmware/emu/stats.c \
+                   firmware/signal/tooth.c firmware/signal/valve.c model/plant.c model/adhesion.c \
+                   model/brake.c model/contact.c model/fmath.c model/hanvit200.c hal/common/format.c
+
 # Every parameter at its limits (tests/test_limits.c): native only (about 10^6 model steps, too
 # many for QEMU), with UBSan's float-cast-overflow on top of the sanitizers (GCC's
 # -fsanitize=undefined leaves it out): a float-to-int overflow anywhere fails the run.

@@ -1,7 +1,13 @@
 #include "firmware/emu/sim.h"
 
+#include <string.h>
+
 #include "hal/hal_time.h"
 #include "model/fmath.h"
+
+#if defined(__ARM_FEATURE_SIMD32)
+#include <arm_acle.h>
+#endif
 
 /* The rail's cells: 20 KB, once per program (sim.h). */
 static struct adh_track track_cells;
@@ -158,6 +164,7 @@ int sim_start(struct sim *s, const char **why)
     s->v_stop = s->cfg.v_stop_kmh / 3.6f;
     s->guard_dv = SIM_GUARD_ACCEL * p.dt;
     s->guard_v_max = SIM_GUARD_V_OVER * v0 + SIM_GUARD_V_NEG;
+    s->guard_hi2 = ((fm_float_to_bits(s->guard_v_max) >> 16) - 1u) * 0x10001u;
     s->error_why = NULL;
     s->fault_steps = 0;
     s->valve_fault = 0;
@@ -263,6 +270,51 @@ static inline int speeds_in(const struct sim *s)
     return ok;
 }
 
+/* speeds_in on the Cortex-M4's halfword saturating arithmetic (its SIMD instructions; on other
+ * targets speeds_in itself), two speeds a word: their top halves (sign, exponent and the
+ * mantissa's first 7 bits) packed, each compared with the top half of its bounds' bits less 1.
+ * A speed passes when its top half is at most that: as signed for the top speed (UQSUB16 of a
+ * negative speed's half saturates to 0... QSUB16 of it to a positive difference), as unsigned
+ * for the negative bound (a positive speed's half is below every negative one's), so it is then
+ * below the bound's bits, and inside speeds_in's range. A NaN or inf fails (its exponent is all
+ * ones), and so does a speed out of range or within a top half (1/128) of a bound, which
+ * guard_full decides exactly: conservative, never wrong. */
+#if defined(__ARM_FEATURE_SIMD32) && !defined(__ARM_BIG_ENDIAN)
+static inline uint32_t top_half(const float *f)
+{
+    uint16_t h;
+    memcpy(&h, (const char *)f + 2, sizeof h);
+    return h;
+}
+#endif
+
+static inline int speeds_in_fast(const struct sim *s)
+{
+#if defined(__ARM_FEATURE_SIMD32) && !defined(__ARM_BIG_ENDIAN)
+    const struct plant_state *st = &s->state;
+    const uint32_t hi = s->guard_hi2;
+    const uint32_t lo = ((fm_float_to_bits(-SIM_GUARD_V_NEG) >> 16) - 1u) * 0x10001u;
+    const uint32_t rim_lo = ((fm_float_to_bits(-SIM_GUARD_RIM_NEG) >> 16) - 1u) * 0x10001u;
+    /* the top halves read as they are (LDRH: the M4 is little-endian), two to a word */
+#define SIM_PAIR(a, b) (top_half(&(a)) | top_half(&(b)) << 16)
+    const uint32_t pair[6] = {SIM_PAIR(st->v_body, st->v_bogie[0]),
+                              SIM_PAIR(st->v_bogie[1], st->v_ws[0]),
+                              SIM_PAIR(st->v_ws[1], st->v_ws[2]),
+                              SIM_PAIR(st->v_ws[3], st->v_ws[3]),
+                              SIM_PAIR(st->out[0].v_wheel, st->out[1].v_wheel),
+                              SIM_PAIR(st->out[2].v_wheel, st->out[3].v_wheel)};
+#undef SIM_PAIR
+    uint32_t over = 0u, under = 0u; /* a half's sign bit set / a half non-zero: it failed */
+    for (int k = 0; k < 6; k++) {
+        over |= (uint32_t)__qsub16((int16x2_t)hi, (int16x2_t)pair[k]);
+        under |= __uqsub16(pair[k], k < 4 ? lo : rim_lo);
+    }
+    return ((over & 0x80008000u) | under) == 0u;
+#else
+    return speeds_in(s);
+#endif
+}
+
 /* The guard as sim.h defines it, every value of the state summed: the step's slow way, taken
  * when the fast way (guard below) finds anything out of the ordinary, so that the verdict and
  * its text are this one's. */
@@ -304,7 +356,7 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
 static inline const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
 {
     const struct plant_state *st = &s->state;
-    if (!speeds_in(s)) {
+    if (!speeds_in_fast(s)) {
         return guard_full(s, v_cm_prev, v_cm);
     }
     const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +

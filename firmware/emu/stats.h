@@ -71,7 +71,10 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
      * guard, and max_creep starts at 0; v_wheel passed the guard's range test; v_lock > 0
      * while the train is above STATS_LOCK_MIN_V (v_body > 1 compared so too: v_body passed the
      * guard's range test), and below it no bits are below lock_bits. */
-    const int32_t slide_bits = (int32_t)fm_float_to_bits(STATS_SLIDE_CREEP);
+    int32_t slide_bits = (int32_t)fm_float_to_bits(STATS_SLIDE_CREEP);
+#if defined(__GNUC__)
+    __asm__("" : "+r"(slide_bits)); /* held in a register, not reloaded for every axle */
+#endif
     const int32_t lock_bits = (int32_t)fm_float_to_bits(v_body) >
                                       (int32_t)fm_float_to_bits(STATS_LOCK_MIN_V)
                                   ? (int32_t)fm_float_to_bits(STATS_LOCK_RATIO * v_body)
