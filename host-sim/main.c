@@ -167,7 +167,7 @@ static void print_summary(const struct sim *s, const struct bench *b, const char
     printf("capture_dropped=%lu\n", (unsigned long)cs.dropped);
     printf("events_ahead=%lu\n", (unsigned long)b->counts.capture_ahead);
     printf("sim_dt_s=%g\n", dt);
-    printf("sim_steps=%lu\n", r->steps);
+    printf("sim_steps=%lu\n", (unsigned long)sim_steps_done(s));
     printf("wall_time_s=%.3f\n", wall);
     printf("realtime_factor=%.1f\n", wall > 0.0 ? (double)sim_time_s(s) / wall : 0.0);
 }

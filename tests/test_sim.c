@@ -10,7 +10,8 @@
  *   - the decoder's states taken into the valves' inputs, the FAULT steps and the venting mask
  *     (sim.c's valves_take) over drive-line edges on every line;
  *   - the run's end: with sim.stop_at_rest in the step the car comes to rest (sim_step moves
- *     the end step there), without it at sim.t_end;
+ *     the end tick there), without it at sim.t_end; the steps counted (sim_steps_done) there,
+ *     and after a step the guard ended the ones before it;
  *   - the telemetry's due steps (sim_stream_due, counted down by sim_step): the multiples of
  *     the rate's step count, the rate changed mid-run at a step that is none and turned off.
  * The state is finite before each injection (the guard keeps it so), as in a run. */
@@ -76,8 +77,10 @@ static int inject_cases(int steps)
                 taken++;
             }
             n++;
+            /* the steps counted are those before the one the guard ended */
             if (rc != SIM_ERR_DIVERGED || s.error_why == NULL ||
-                strstr(s.error_why, "not finite") == NULL || s.running || !s.finished) {
+                strstr(s.error_why, "not finite") == NULL || s.running || !s.finished ||
+                sim_steps_done(&s) != s.state.step - 1u) {
                 printf("guard: %s (value %d) = %g after %d steps: rc %d, %s\n", name, k,
                        (double)bad[b], steps, rc, s.error_why ? s.error_why : "no error");
                 missed++;
@@ -219,7 +222,8 @@ static int end_cases(const struct wsp_config *def)
         const uint64_t want = at_rest ? stop_step : 100000u;
         printf("end (stop_at_rest %d): at rest in step %llu, the run ended in step %llu\n",
                at_rest, (unsigned long long)stop_step, (unsigned long long)end);
-        bad += !(stop_step > 0 && stop_step < 100000u && s.finished && end == want);
+        bad += !(stop_step > 0 && stop_step < 100000u && s.finished && end == want &&
+                 sim_steps_done(&s) == end);
     }
     return bad;
 }

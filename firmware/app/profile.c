@@ -216,11 +216,12 @@ int __wrap_sim_step(struct sim *s)
 {
     uint32_t tp = hal_cycles();
     stats_pre = s->stats;
+    const uint64_t tick_pre = s->tick; /* sim_step moves it in a step that ran stats_update */
     prof_pause_end(tp);
     PROF_BEGIN();
     int r = __real_sim_step(s);
     PROF_END(P_SIM);
-    if (s->stats.steps != stats_pre.steps) {
+    if (s->tick != tick_pre) {
         tp = hal_cycles();
         stats_replay(s);
         prof_pause_end(tp);

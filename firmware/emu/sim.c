@@ -198,6 +198,11 @@ uint64_t sim_steps_of(float t, float dt)
 
 float sim_time_s(const struct sim *s) { return plant_time_s(&s->consts, &s->state); }
 
+uint64_t sim_steps_done(const struct sim *s)
+{
+    return s->ticks_per_step ? s->tick / s->ticks_per_step : 0u;
+}
+
 int sim_set_fault(struct sim *s, uint32_t output, const struct tooth_fault *f)
 {
     if (output >= TOOTH_MAX_OUTPUTS) return ERR_BAD_VALUE;
@@ -456,7 +461,8 @@ int sim_step(struct sim *s)
     s->n_edges = n;
     /* The decoder's states change rarely: copied when they did, and while one is FAULT
      * (counted every step). */
-    if (vdec_update_later(&s->dec, now) || s->valve_fault) {
+    const bool changed = vdec_update_later(&s->dec, now);
+    if (__builtin_expect(changed || s->valve_fault, 0)) {
         valves_take(s);
     }
     /* tick is state.step x ticks_per_step */

@@ -133,6 +133,9 @@ uint64_t sim_steps_of(float t, float dt);
 /* Model tick at the end of the last step (inline: the step reads it several times). */
 static inline uint64_t sim_tick(const struct sim *s) { return s->tick; }
 float sim_time_s(const struct sim *s);
+/* The steps of the run that passed the step guard (and were counted in s->stats): the tick
+ * over ticks_per_step, as sim_step adds one to the other in each of them. */
+uint64_t sim_steps_done(const struct sim *s);
 /* Set the telemetry rate (0 = off); returns 0 or ERR_RANGE. */
 int sim_set_stream(struct sim *s, float hz);
 /* Inject (or with an all-zero fault, clear) a fault on pulse output `output` (2k = axle k+1

@@ -23,7 +23,6 @@ struct run_stats {
     unsigned long vent_cycles[BRAKE_MAX_CYL]; /* changes into VENT */
     uint32_t vent_now;   /* bit k: valve k in VENT in the next step's inputs (stats_valves) */
     uint32_t vent_last;  /* ... and in the last step's (the valves start in FILL) */
-    unsigned long steps;
 };
 
 void stats_reset(struct run_stats *st, float v0);
@@ -54,7 +53,6 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
 {
     const float v_body = s->v_body;
     int stopped_now = 0;
-    st->steps++;
     /* v_body < v_stop on the bits as signed (below): v_stop > 0 (sim.v_stop's range); tested
      * first, as it is false in every step before the car comes to rest */
     if ((int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop) &&
