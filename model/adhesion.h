@@ -174,7 +174,7 @@ static inline int adhesion_step(const struct adh_consts *c, struct adh_track *t,
             a->acc[i] += fm_absf(s->out[i].f_creep * (v_body - s->out[i].v_wheel) * c->dt);
         }
     }
-    if (x < a->hi_min && x >= a->lo_max) {
+    if (__builtin_expect(x < a->hi_min && x >= a->lo_max, 1)) {
         return -1;
     }
     return adhesion_enter(c, t, a, x);

@@ -77,9 +77,11 @@ int main(void)
             float *x = speed(&s.state, f, &lo);
             *x = probe[k];
             const int in = probe[k] >= lo && probe[k] <= hi; /* false for a NaN */
-            float cm0 = 0.0f, cm = 0.0f;
-            (void)sim_guard_of(&s, 0.0f, &cm0); /* the probed state's own speed */
-            const char *got = sim_guard_of(&s, cm0, &cm);
+            s.v_cm = 0.0f;
+            (void)sim_guard_of(&s, 0.0f); /* the probed state's own speed, once finite */
+            const float cm0 = s.v_cm;
+            const char *got = sim_guard_of(&s, cm0);
+            const float cm = s.v_cm;
             n++;
             passed += got == NULL;
             if ((got == NULL) != in || (got == NULL && to_bits(cm) != to_bits(cm0))) {

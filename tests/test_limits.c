@@ -247,6 +247,7 @@ static int guard_cases(void)
                            1e-45f, -1e-45f, 1.0f, -1.0f, FLT_MAX, -FLT_MAX, INFINITY,
                            -INFINITY, NAN, -NAN, 2.0f * hi, -hi};
     const struct plant_state keep = s.state;
+    const float v_cm_keep = s.v_cm; /* sim_guard_of sets s.v_cm */
     int bad = 0, n = 0;
     /* each range-tested speed in turn: v_body, v_bogie[2], v_ws[4], the rims out[4] */
     for (int f = 0; f < 11; f++) {
@@ -259,7 +260,9 @@ static int guard_cases(void)
             float cm_ref = -1.0f, cm = -1.0f, cm0 = 0.0f;
             (void)guard_ref(&s, 0.0f, &cm0); /* the probed state's own speed: no accel */
             const char *want = guard_ref(&s, cm0, &cm_ref);
-            const char *got = guard_word(sim_guard_of(&s, cm0, &cm));
+            s.v_cm = -1.0f;
+            const char *got = guard_word(sim_guard_of(&s, cm0));
+            cm = s.v_cm;
             n++;
             if (want != got || (want == NULL && memcmp(&cm, &cm_ref, sizeof cm) != 0)) {
                 printf("guard: speed %d = %a: %s, the floats' guard %s\n", f, (double)probe[k],
@@ -285,9 +288,9 @@ static int guard_cases(void)
         prevs[7] = side ? cm0 + 10.0f * d : cm0 - 10.0f * d;
         prevs[8] = cm0;
         for (int k = 0; k < 9; k++) {
-            float cm_ref = 0.0f, cm = 0.0f;
+            float cm_ref = 0.0f;
             const char *want = guard_ref(&s, prevs[k], &cm_ref);
-            const char *got = guard_word(sim_guard_of(&s, prevs[k], &cm));
+            const char *got = guard_word(sim_guard_of(&s, prevs[k]));
             n++;
             if (want != got) {
                 printf("guard: change %a: %s, the floats' guard %s\n", (double)(cm0 - prevs[k]),
@@ -297,6 +300,7 @@ static int guard_cases(void)
         }
     }
     s.state = keep;
+    s.v_cm = v_cm_keep;
     printf("guard: %d cases as the floats' comparisons give, %d differ\n", n, bad);
     return bad;
 }

@@ -323,8 +323,7 @@ static inline int speeds_in_fast(const struct sim *s)
 /* The guard as sim.h defines it, every value of the state summed: the step's slow way, taken
  * when the fast way (guard below) finds anything out of the ordinary, so that the verdict and
  * its text are this one's. */
-__attribute__((noinline)) static const char *guard_full(const struct sim *s, float v_cm_prev,
-                                                        float *v_cm)
+__attribute__((noinline)) static const char *guard_full(struct sim *s, float v_cm_prev)
 {
     const struct plant_state *st = &s->state;
     float sum = st->v_body + st->vz_body + st->om_body + st->z_body + st->th_body;
@@ -334,9 +333,9 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
     }
     for (int i = 0; i < PLANT_AXLES; i++) sum += st->v_ws[i] + st->w_ws[i] + st->dx_ws[i];
     if (!(sum - sum == 0.0f)) return "the model's state is not finite (NaN or inf)";
-    *v_cm = momentum_speed(s);
+    s->v_cm = momentum_speed(s);
     /* |dv| > guard_dv: dv > guard_dv or -dv > guard_dv (the state is finite here) */
-    if (fm_absf(*v_cm - v_cm_prev) > s->guard_dv) {
+    if (fm_absf(s->v_cm - v_cm_prev) > s->guard_dv) {
         return "the car's acceleration beyond 50 m/s^2 (5 g; the rail's friction brakes at most"
                " 1 g)";
     }
@@ -357,25 +356,26 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
  * only by h times a difference of two range-tested speeds (dx_bogie[j] += h (v_bogie[j] -
  * v_body), dx_ws[i] += h (v_ws[i] - v_body)): from their finite start they stay finite while
  * the speeds pass, so they are not summed. A NaN or inf that a step puts anywhere in the state
- * thus reaches guard_full in that step (tests/test_sim.c injects one into each value). */
-static inline const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
+ * thus reaches guard_full in that step (tests/test_sim.c injects one into each value).
+ * v_cm_prev: the centre of mass's speed before the step; s->v_cm after it, once the state is
+ * finite. */
+static inline const char *guard(struct sim *s, float v_cm_prev)
 {
     const struct plant_state *st = &s->state;
-    if (!speeds_in_fast(s)) {
-        return guard_full(s, v_cm_prev, v_cm);
+    if (speeds_in_fast(s)) {
+        const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +
+                          (st->z_bogie[1] + st->th_bogie[1]);
+        s->v_cm = momentum_speed(s);
+        if ((sum - sum) + fm_absf(s->v_cm - v_cm_prev) <= s->guard_dv) {
+            return NULL;
+        }
     }
-    const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +
-                      (st->z_bogie[1] + st->th_bogie[1]);
-    *v_cm = momentum_speed(s);
-    if (!((sum - sum) + fm_absf(*v_cm - v_cm_prev) <= s->guard_dv)) {
-        return guard_full(s, v_cm_prev, v_cm);
-    }
-    return NULL;
+    return guard_full(s, v_cm_prev); /* one call: its arguments are set up there only */
 }
 
-const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm)
+const char *sim_guard_of(struct sim *s, float v_cm_prev)
 {
-    return guard(s, v_cm_prev, v_cm);
+    return guard(s, v_cm_prev);
 }
 
 
@@ -435,7 +435,7 @@ int sim_step(struct sim *s)
     }
     /* s->v_cm: the state's momentum speed, as the last step (or sim_start) left both */
     plant_step(&s->consts, &s->state, &s->in);
-    const char *bad = guard(s, s->v_cm, &s->v_cm);
+    const char *bad = guard(s, s->v_cm);
     if (bad) {
         /* ended as an error, never as a stop: the statistics keep the last sane step */
         s->error_why = bad;

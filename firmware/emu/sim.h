@@ -124,9 +124,9 @@ static inline void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, u
     (void)vdec_edge_in(&s->dec, line, tick, level);
 }
 /* The step guard on s->state as a step left it: NULL, or what left physics (the text
- * s->error_why takes). v_cm_prev: the centre of mass's speed before the step; *v_cm: after it
- * (set once the state is finite). sim_step runs it inline; this is for its tests. */
-const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm);
+ * s->error_why takes). v_cm_prev: the centre of mass's speed before the step; s->v_cm: after
+ * it (set once the state is finite). sim_step runs it inline; this is for its tests. */
+const char *sim_guard_of(struct sim *s, float v_cm_prev);
 /* Time t (s) as a step count at step dt: t / dt rounded to the nearest step (0 for dt <= 0).
  * In doubles: for run setup and timed events' loading, not for every step. */
 uint64_t sim_steps_of(float t, float dt);

@@ -52,16 +52,6 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
                                const struct plant_state *s, float v_stop)
 {
     const float v_body = s->v_body;
-    int stopped_now = 0;
-    /* v_body < v_stop on the bits as signed (below): v_stop > 0 (sim.v_stop's range); tested
-     * first, as it is false in every step before the car comes to rest */
-    if ((int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop) &&
-        !st->stopped) {
-        st->stopped = 1;
-        st->stop_time_s = plant_time_s(c, s);
-        st->stop_distance_m = plant_position_m(s);
-        stopped_now = 1;
-    }
     /* The comparisons on the floats' bits as signed integers (CMP, not VCMP and VMRS): for
      * floats a, b, not NaN, with b >= +0, a > b exactly when bits(a) > bits(b) as signed
      * (the negative floats are the negative integers). No NaN: the creep is the last state's
@@ -103,7 +93,17 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
     for (uint32_t m = vent; m != 0u; m &= m - 1u) {
         st->vent_steps[__builtin_ctz(m)]++; /* the venting valves only */
     }
-    return stopped_now;
+    /* v_body < v_stop on the bits as signed (above): v_stop > 0 (sim.v_stop's range); tested
+     * first, as it is false in every step before the car comes to rest. Last: the caller's
+     * test of the result follows it at once. */
+    if ((int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop) &&
+        !st->stopped) {
+        st->stopped = 1;
+        st->stop_time_s = plant_time_s(c, s);
+        st->stop_distance_m = plant_position_m(s);
+        return 1;
+    }
+    return 0;
 }
 
 #endif
