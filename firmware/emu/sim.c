@@ -141,6 +141,7 @@ int sim_start(struct sim *s, const char **why)
         return ERR_INVALID;
     }
     s->consts = c;
+    s->guard_mass = c.mass_total;
     s->adh_c = ac;
     s->adh_on = s->cfg.adh.n_stretch > 0;
     if (s->adh_on) {
@@ -240,7 +241,7 @@ static float momentum_speed(const struct sim *s)
     const struct plant_params *p = &s->consts.p;
     float m = p->m_body * st->v_body + p->m_bogie * (st->v_bogie[0] + st->v_bogie[1]) +
               p->m_ws * ((st->v_ws[0] + st->v_ws[1]) + (st->v_ws[2] + st->v_ws[3]));
-    return m / s->consts.mass_total;
+    return m / s->guard_mass;
 }
 
 /* lo <= x <= hi for lo < 0 < hi, from x's bits (lo_bits, hi_bits: the bounds' bits), in
@@ -300,12 +301,13 @@ static inline int speeds_in_fast(const struct sim *s)
     const uint32_t hi = s->guard_hi2;
     const uint32_t lo = ((fm_float_to_bits(-SIM_GUARD_V_NEG) >> 16) - 1u) * 0x10001u;
     const uint32_t rim_lo = ((fm_float_to_bits(-SIM_GUARD_RIM_NEG) >> 16) - 1u) * 0x10001u;
-    /* the top halves read as they are (LDRH: the M4 is little-endian), two to a word */
+    /* the top halves read as they are (LDRH: the M4 is little-endian), two to a word (the
+     * eleventh with a 0) */
 #define SIM_PAIR(a, b) (top_half(&(a)) | top_half(&(b)) << 16)
     const uint32_t pair[6] = {SIM_PAIR(st->v_body, st->v_bogie[0]),
                               SIM_PAIR(st->v_bogie[1], st->v_ws[0]),
                               SIM_PAIR(st->v_ws[1], st->v_ws[2]),
-                              SIM_PAIR(st->v_ws[3], st->v_ws[3]),
+                              top_half(&st->v_ws[3]), /* with a 0: it passes both */
                               SIM_PAIR(st->out[0].v_wheel, st->out[1].v_wheel),
                               SIM_PAIR(st->out[2].v_wheel, st->out[3].v_wheel)};
 #undef SIM_PAIR

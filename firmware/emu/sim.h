@@ -66,6 +66,7 @@ struct sim {
     float guard_dv;       /* the step guard's largest speed change per step, m/s */
     float guard_v_max;    /* ... and its top speed, m/s */
     uint32_t guard_hi2;   /* the top half of guard_v_max's bits less 1, in both halves (sim.c) */
+    float guard_mass;     /* consts.mass_total, kg: the centre of mass's speed, within reach */
     float v_cm;           /* the centre of mass's speed after the last step (the guard's), m/s:
                              the next step's starting figure, the state being the same */
     uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
