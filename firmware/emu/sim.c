@@ -276,15 +276,16 @@ static inline int speeds_in(const struct sim *s)
     return ok;
 }
 
-/* speeds_in on the Cortex-M4's halfword saturating arithmetic (its SIMD instructions; on other
- * targets speeds_in itself), two speeds a word: their top halves (sign, exponent and the
- * mantissa's first 7 bits) packed, each compared with the top half of its bounds' bits less 1.
- * A speed passes when its top half is at most that: as signed for the top speed (UQSUB16 of a
- * negative speed's half saturates to 0... QSUB16 of it to a positive difference), as unsigned
- * for the negative bound (a positive speed's half is below every negative one's), so it is then
- * below the bound's bits, and inside speeds_in's range. A NaN or inf fails (its exponent is all
- * ones), and so does a speed out of range or within a top half (1/128) of a bound, which
- * guard_full decides exactly: conservative, never wrong. */
+/* speeds_in on the Cortex-M4's halfword saturating arithmetic (on other targets speeds_in
+ * itself), two speeds a word: their top halves (sign, exponent and the mantissa's first 7 bits)
+ * side by side, each compared with the top half of a bound's bits less 1. A speed passes the top
+ * speed's test when its half as signed is at most that (QSUB16: the bound less it is not
+ * negative; a negative speed's half is below every positive one), and the negative bound's when
+ * its half as unsigned is at most that (UQSUB16: it less the bound saturates to 0; a positive
+ * speed's half is below every negative one's); its bits are then below the bound's, inside
+ * speeds_in's range. A NaN or inf fails (its exponent is all ones), and so does a speed out of
+ * range or with a bound's top half (within 1/128 of it), which guard_full decides exactly: a
+ * conservative test, never a wrong pass (tests/test_guard.c, under QEMU). */
 #if defined(__ARM_FEATURE_SIMD32) && !defined(__ARM_BIG_ENDIAN)
 static inline uint32_t top_half(const float *f)
 {
