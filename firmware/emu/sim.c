@@ -1,7 +1,13 @@
 #include "firmware/emu/sim.h"
 
+#include <string.h>
+
 #include "hal/hal_time.h"
 #include "model/fmath.h"
+
+#if defined(__ARM_FEATURE_SIMD32)
+#include <arm_acle.h>
+#endif
 
 /* The rail's cells: 20 KB, once per program (sim.h). */
 static struct adh_track track_cells;
@@ -135,6 +141,7 @@ int sim_start(struct sim *s, const char **why)
         return ERR_INVALID;
     }
     s->consts = c;
+    s->guard_mass = c.mass_total;
     s->adh_c = ac;
     s->adh_on = s->cfg.adh.n_stretch > 0;
     if (s->adh_on) {
@@ -154,10 +161,11 @@ int sim_start(struct sim *s, const char **why)
     vdec_init(&s->dec, &dc, 0);
     s->ticks_per_step = ticks;
     s->tick = 0;
-    s->end_step = sim_steps_of(s->cfg.t_end, p.dt);
+    s->end_tick = sim_steps_of(s->cfg.t_end, p.dt) * ticks;
     s->v_stop = s->cfg.v_stop_kmh / 3.6f;
     s->guard_dv = SIM_GUARD_ACCEL * p.dt;
     s->guard_v_max = SIM_GUARD_V_OVER * v0 + SIM_GUARD_V_NEG;
+    s->guard_hi2 = ((fm_float_to_bits(s->guard_v_max) >> 16) - 1u) * 0x10001u;
     s->error_why = NULL;
     s->fault_steps = 0;
     s->valve_fault = 0;
@@ -190,6 +198,11 @@ uint64_t sim_steps_of(float t, float dt)
 }
 
 float sim_time_s(const struct sim *s) { return plant_time_s(&s->consts, &s->state); }
+
+uint64_t sim_steps_done(const struct sim *s)
+{
+    return s->ticks_per_step ? s->tick / s->ticks_per_step : 0u;
+}
 
 int sim_set_fault(struct sim *s, uint32_t output, const struct tooth_fault *f)
 {
@@ -228,7 +241,7 @@ static float momentum_speed(const struct sim *s)
     const struct plant_params *p = &s->consts.p;
     float m = p->m_body * st->v_body + p->m_bogie * (st->v_bogie[0] + st->v_bogie[1]) +
               p->m_ws * ((st->v_ws[0] + st->v_ws[1]) + (st->v_ws[2] + st->v_ws[3]));
-    return m / s->consts.mass_total;
+    return m / s->guard_mass;
 }
 
 /* lo <= x <= hi for lo < 0 < hi, from x's bits (lo_bits, hi_bits: the bounds' bits), in
@@ -263,11 +276,57 @@ static inline int speeds_in(const struct sim *s)
     return ok;
 }
 
+/* speeds_in on the Cortex-M4's halfword saturating arithmetic (on other targets speeds_in
+ * itself), two speeds a word: their top halves (sign, exponent and the mantissa's first 7 bits)
+ * side by side, each compared with the top half of a bound's bits less 1. A speed passes the top
+ * speed's test when its half as signed is at most that (QSUB16: the bound less it is not
+ * negative; a negative speed's half is below every positive one), and the negative bound's when
+ * its half as unsigned is at most that (UQSUB16: it less the bound saturates to 0; a positive
+ * speed's half is below every negative one's); its bits are then below the bound's, inside
+ * speeds_in's range. A NaN or inf fails (its exponent is all ones), and so does a speed out of
+ * range or with a bound's top half (within 1/128 of it), which guard_full decides exactly: a
+ * conservative test, never a wrong pass (tests/test_guard.c, under QEMU). */
+#if defined(__ARM_FEATURE_SIMD32) && !defined(__ARM_BIG_ENDIAN)
+static inline uint32_t top_half(const float *f)
+{
+    uint16_t h;
+    memcpy(&h, (const char *)f + 2, sizeof h);
+    return h;
+}
+#endif
+
+static inline int speeds_in_fast(const struct sim *s)
+{
+#if defined(__ARM_FEATURE_SIMD32) && !defined(__ARM_BIG_ENDIAN)
+    const struct plant_state *st = &s->state;
+    const uint32_t hi = s->guard_hi2;
+    const uint32_t lo = ((fm_float_to_bits(-SIM_GUARD_V_NEG) >> 16) - 1u) * 0x10001u;
+    const uint32_t rim_lo = ((fm_float_to_bits(-SIM_GUARD_RIM_NEG) >> 16) - 1u) * 0x10001u;
+    /* the top halves read as they are (LDRH: the M4 is little-endian), two to a word (the
+     * eleventh with a 0) */
+#define SIM_PAIR(a, b) (top_half(&(a)) | top_half(&(b)) << 16)
+    const uint32_t pair[6] = {SIM_PAIR(st->v_body, st->v_bogie[0]),
+                              SIM_PAIR(st->v_bogie[1], st->v_ws[0]),
+                              SIM_PAIR(st->v_ws[1], st->v_ws[2]),
+                              top_half(&st->v_ws[3]), /* with a 0: it passes both */
+                              SIM_PAIR(st->out[0].v_wheel, st->out[1].v_wheel),
+                              SIM_PAIR(st->out[2].v_wheel, st->out[3].v_wheel)};
+#undef SIM_PAIR
+    uint32_t over = 0u, under = 0u; /* a half's sign bit set / a half non-zero: it failed */
+    for (int k = 0; k < 6; k++) {
+        over |= (uint32_t)__qsub16((int16x2_t)hi, (int16x2_t)pair[k]);
+        under |= __uqsub16(pair[k], k < 4 ? lo : rim_lo);
+    }
+    return ((over & 0x80008000u) | under) == 0u;
+#else
+    return speeds_in(s);
+#endif
+}
+
 /* The guard as sim.h defines it, every value of the state summed: the step's slow way, taken
  * when the fast way (guard below) finds anything out of the ordinary, so that the verdict and
  * its text are this one's. */
-__attribute__((noinline)) static const char *guard_full(const struct sim *s, float v_cm_prev,
-                                                        float *v_cm)
+__attribute__((noinline)) static const char *guard_full(struct sim *s, float v_cm_prev)
 {
     const struct plant_state *st = &s->state;
     float sum = st->v_body + st->vz_body + st->om_body + st->z_body + st->th_body;
@@ -277,9 +336,9 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
     }
     for (int i = 0; i < PLANT_AXLES; i++) sum += st->v_ws[i] + st->w_ws[i] + st->dx_ws[i];
     if (!(sum - sum == 0.0f)) return "the model's state is not finite (NaN or inf)";
-    *v_cm = momentum_speed(s);
+    s->v_cm = momentum_speed(s);
     /* |dv| > guard_dv: dv > guard_dv or -dv > guard_dv (the state is finite here) */
-    if (fm_absf(*v_cm - v_cm_prev) > s->guard_dv) {
+    if (fm_absf(s->v_cm - v_cm_prev) > s->guard_dv) {
         return "the car's acceleration beyond 50 m/s^2 (5 g; the rail's friction brakes at most"
                " 1 g)";
     }
@@ -290,36 +349,81 @@ __attribute__((noinline)) static const char *guard_full(const struct sim *s, flo
     return NULL;
 }
 
-/* The guard on a state plant_step left, in the step: the heave and pitch positions summed,
- * the speeds' ranges and the centre of mass's change; anything out of the ordinary goes to
- * guard_full for the verdict. plant_step integrates each of those positions from its rate as
+/* The guard on a state plant_step left, in the step: the speeds' ranges, then the heave and
+ * pitch positions summed and the centre of mass's change in one comparison (a finite sum less
+ * itself is +0, and +0 + |dv| is |dv|; a sum that is not finite makes it NaN, which fails it);
+ * anything out of the ordinary goes to guard_full for the verdict. plant_step integrates each of those positions from its rate as
  * the step left it (z_body += h vz_body, th_body += h om_body, the bogies' alike; h > 0), so a
  * rate that is not finite makes its position not finite in the same step; the rims are r w_ws,
  * so a spin that is not finite fails their range test. The longitudinal deflections change
  * only by h times a difference of two range-tested speeds (dx_bogie[j] += h (v_bogie[j] -
  * v_body), dx_ws[i] += h (v_ws[i] - v_body)): from their finite start they stay finite while
  * the speeds pass, so they are not summed. A NaN or inf that a step puts anywhere in the state
- * thus reaches guard_full in that step (tests/test_sim.c injects one into each value). */
-static inline const char *guard(const struct sim *s, float v_cm_prev, float *v_cm)
+ * thus reaches guard_full in that step (tests/test_sim.c injects one into each value).
+ * v_cm_prev: the centre of mass's speed before the step; s->v_cm after it, once the state is
+ * finite. */
+static inline const char *guard(struct sim *s, float v_cm_prev)
 {
     const struct plant_state *st = &s->state;
-    const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +
-                      (st->z_bogie[1] + st->th_bogie[1]);
-    if (!(sum - sum == 0.0f) || !speeds_in(s)) {
-        return guard_full(s, v_cm_prev, v_cm);
+    if (speeds_in_fast(s)) {
+        const float sum = (st->z_body + st->th_body) + (st->z_bogie[0] + st->th_bogie[0]) +
+                          (st->z_bogie[1] + st->th_bogie[1]);
+        s->v_cm = momentum_speed(s);
+        if ((sum - sum) + fm_absf(s->v_cm - v_cm_prev) <= s->guard_dv) {
+            return NULL;
+        }
     }
-    *v_cm = momentum_speed(s);
-    if (fm_absf(*v_cm - v_cm_prev) > s->guard_dv) {
-        return guard_full(s, v_cm_prev, v_cm);
-    }
-    return NULL;
+    return guard_full(s, v_cm_prev); /* one call: its arguments are set up there only */
 }
 
-const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm)
+const char *sim_guard_of(struct sim *s, float v_cm_prev)
 {
-    return guard(s, v_cm_prev, v_cm);
+    return guard(s, v_cm_prev);
 }
 
+
+/* valves_take with a valve in FAULT: the others take their states, and the statistics
+ * their mask. Not inlined: a drive-line fault only. */
+__attribute__((noinline)) static void valves_take_fault(struct sim *s)
+{
+    int fault = 0;
+    for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
+        enum vdec_state st = vdec_state_of(&s->dec, v);
+        if (st == VDEC_FAULT) {
+            /* Vent without hold: reported by the decoder; the pneumatics keep the last
+             * legal state rather than guess what the valve does. */
+            s->fault_steps++;
+            fault = 1;
+            continue;
+        }
+        s->in.valve[v] = (enum valve_state)st;
+    }
+    s->valve_fault = fault;
+    stats_valves(&s->stats, s->in.valve, s->consts.n_cyl);
+}
+
+/* The decoder's valve states into the next steps' inputs and the statistics' venting mask,
+ * from the line levels the states show (vdec_reported: hold bit 2v, vent bit 2v+1). Without
+ * a FAULT (vent without hold) every valve takes its state: the valves past n_cyl have no
+ * lines and stay FILL, as their inputs are; the venting ones have both lines. */
+static inline void valves_take(struct sim *s)
+{
+    _Static_assert(BRAKE_MAX_CYL <= VDEC_MAX_VALVES, "a cylinder's valve is a decoder's");
+    const uint32_t lines = vdec_reported(&s->dec);
+    const uint32_t hold = lines & 0x55u, vent = (lines >> 1) & 0x55u;
+    if ((vent & ~hold) != 0u) {
+        valves_take_fault(s);
+        return;
+    }
+    for (uint32_t v = 0; v < BRAKE_MAX_CYL; v++) {
+        s->in.valve[v] = (enum valve_state)vdec_state_of(&s->dec, v);
+    }
+    s->valve_fault = 0;
+    uint32_t mask = hold & vent;        /* bit 2v: valve v vents */
+    mask = (mask | (mask >> 1)) & 0x33u;
+    mask = (mask | (mask >> 2)) & 0x0fu; /* bit v */
+    stats_vent_mask(&s->stats, mask);
+}
 
 int sim_step(struct sim *s)
 {
@@ -334,7 +438,7 @@ int sim_step(struct sim *s)
     }
     /* s->v_cm: the state's momentum speed, as the last step (or sim_start) left both */
     plant_step(&s->consts, &s->state, &s->in);
-    const char *bad = guard(s, s->v_cm, &s->v_cm);
+    const char *bad = guard(s, s->v_cm);
     if (bad) {
         /* ended as an error, never as a stop: the statistics keep the last sane step */
         s->error_why = bad;
@@ -347,7 +451,7 @@ int sim_step(struct sim *s)
     /* 0 when state.step is a multiple of stream_every (with stream_every 0 it wraps, unread) */
     s->stream_left = s->stream_left ? s->stream_left - 1u : s->stream_every - 1u;
     if (stats_update(&s->stats, &s->consts, &s->state, s->v_stop) && s->cfg.stop_at_rest) {
-        s->end_step = s->state.step; /* the run ends with this step */
+        s->end_tick = s->tick; /* the run ends with this step */
     }
     uint64_t now = sim_tick(s);
     int n = tooth_step(&s->tooth, s->state.angle, now, s->edges, SIM_EDGE_CAP);
@@ -360,23 +464,12 @@ int sim_step(struct sim *s)
     s->n_edges = n;
     /* The decoder's states change rarely: copied when they did, and while one is FAULT
      * (counted every step). */
-    if (vdec_update(&s->dec, now) || s->valve_fault) {
-        int fault = 0;
-        for (uint32_t v = 0; v < (uint32_t)s->consts.n_cyl; v++) {
-            enum vdec_state st = vdec_state_of(&s->dec, v);
-            if (st == VDEC_FAULT) {
-                /* Vent without hold: reported by the decoder; the pneumatics keep the last
-                 * legal state rather than guess what the valve does. */
-                s->fault_steps++;
-                fault = 1;
-                continue;
-            }
-            s->in.valve[v] = (enum valve_state)st;
-        }
-        s->valve_fault = fault;
-        stats_valves(&s->stats, s->in.valve, s->consts.n_cyl);
+    const bool changed = vdec_update_later(&s->dec, now);
+    if (__builtin_expect(changed || s->valve_fault, 0)) {
+        valves_take(s);
     }
-    if (s->state.step >= s->end_step) {
+    /* tick is state.step x ticks_per_step */
+    if (now >= s->end_tick) {
         s->running = 0;
         s->finished = 1;
     }

@@ -59,11 +59,14 @@ struct sim {
     /* What every step reads and writes, first: within the loads' short offsets. */
     uint64_t ticks_per_step;
     uint64_t tick;        /* state.step * ticks_per_step, added up by sim_step */
-    uint64_t end_step;    /* the step that ends the run: sim.t_end in steps, or with
-                             sim.stop_at_rest (not live) the step the car came to rest */
+    uint64_t end_tick;    /* the tick that ends the run: sim.t_end in steps times
+                             ticks_per_step, or with sim.stop_at_rest (not live) the tick of
+                             the step the car came to rest */
     float v_stop;         /* sim.v_stop in m/s (not live: fixed for the run) */
     float guard_dv;       /* the step guard's largest speed change per step, m/s */
     float guard_v_max;    /* ... and its top speed, m/s */
+    uint32_t guard_hi2;   /* the top half of guard_v_max's bits less 1, in both halves (sim.c) */
+    float guard_mass;     /* consts.mass_total, kg: the centre of mass's speed, within reach */
     float v_cm;           /* the centre of mass's speed after the last step (the guard's), m/s:
                              the next step's starting figure, the state being the same */
     uint32_t fault_steps; /* steps with a valve in drive-line FAULT (last legal state kept) */
@@ -122,15 +125,18 @@ static inline void sim_drive_edge(struct sim *s, uint32_t line, uint64_t tick, u
     (void)vdec_edge_in(&s->dec, line, tick, level);
 }
 /* The step guard on s->state as a step left it: NULL, or what left physics (the text
- * s->error_why takes). v_cm_prev: the centre of mass's speed before the step; *v_cm: after it
- * (set once the state is finite). sim_step runs it inline; this is for its tests. */
-const char *sim_guard_of(const struct sim *s, float v_cm_prev, float *v_cm);
+ * s->error_why takes). v_cm_prev: the centre of mass's speed before the step; s->v_cm: after
+ * it (set once the state is finite). sim_step runs it inline; this is for its tests. */
+const char *sim_guard_of(struct sim *s, float v_cm_prev);
 /* Time t (s) as a step count at step dt: t / dt rounded to the nearest step (0 for dt <= 0).
  * In doubles: for run setup and timed events' loading, not for every step. */
 uint64_t sim_steps_of(float t, float dt);
 /* Model tick at the end of the last step (inline: the step reads it several times). */
 static inline uint64_t sim_tick(const struct sim *s) { return s->tick; }
 float sim_time_s(const struct sim *s);
+/* The steps of the run that passed the step guard (and were counted in s->stats): the tick
+ * over ticks_per_step, as sim_step adds one to the other in each of them. */
+uint64_t sim_steps_done(const struct sim *s);
 /* Set the telemetry rate (0 = off); returns 0 or ERR_RANGE. */
 int sim_set_stream(struct sim *s, float hz);
 /* Inject (or with an all-zero fault, clear) a fault on pulse output `output` (2k = axle k+1

@@ -23,7 +23,6 @@ struct run_stats {
     unsigned long vent_cycles[BRAKE_MAX_CYL]; /* changes into VENT */
     uint32_t vent_now;   /* bit k: valve k in VENT in the next step's inputs (stats_valves) */
     uint32_t vent_last;  /* ... and in the last step's (the valves start in FILL) */
-    unsigned long steps;
 };
 
 void stats_reset(struct run_stats *st, float v0);
@@ -39,6 +38,12 @@ static inline void stats_valves(struct run_stats *st, const enum valve_state *va
     st->vent_now = vent;
 }
 
+/* stats_valves' mask given whole: bit k set for a valve k in VENT. */
+static inline void stats_vent_mask(struct run_stats *st, uint32_t vent)
+{
+    st->vent_now = vent;
+}
+
 /* After a plant step, its valve states as stats_valves last had them; v_stop in m/s, > 0. Returns
  * 1 in the step the car came to rest (st->stopped set), else 0. Every
  * step (inline: one caller, sim_step): the plant's outputs are read into locals first (a float
@@ -47,16 +52,6 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
                                const struct plant_state *s, float v_stop)
 {
     const float v_body = s->v_body;
-    int stopped_now = 0;
-    st->steps++;
-    /* v_body < v_stop on the bits as signed (below): v_stop > 0 (sim.v_stop's range) */
-    if (!st->stopped &&
-        (int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop)) {
-        st->stopped = 1;
-        st->stop_time_s = plant_time_s(c, s);
-        st->stop_distance_m = plant_position_m(s);
-        stopped_now = 1;
-    }
     /* The comparisons on the floats' bits as signed integers (CMP, not VCMP and VMRS): for
      * floats a, b, not NaN, with b >= +0, a > b exactly when bits(a) > bits(b) as signed
      * (the negative floats are the negative integers). No NaN: the creep is the last state's
@@ -64,7 +59,10 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
      * guard, and max_creep starts at 0; v_wheel passed the guard's range test; v_lock > 0
      * while the train is above STATS_LOCK_MIN_V (v_body > 1 compared so too: v_body passed the
      * guard's range test), and below it no bits are below lock_bits. */
-    const int32_t slide_bits = (int32_t)fm_float_to_bits(STATS_SLIDE_CREEP);
+    int32_t slide_bits = (int32_t)fm_float_to_bits(STATS_SLIDE_CREEP);
+#if defined(__GNUC__)
+    __asm__("" : "+r"(slide_bits)); /* held in a register, not reloaded for every axle */
+#endif
     const int32_t lock_bits = (int32_t)fm_float_to_bits(v_body) >
                                       (int32_t)fm_float_to_bits(STATS_LOCK_MIN_V)
                                   ? (int32_t)fm_float_to_bits(STATS_LOCK_RATIO * v_body)
@@ -95,7 +93,17 @@ static inline int stats_update(struct run_stats *st, const struct plant_consts *
     for (uint32_t m = vent; m != 0u; m &= m - 1u) {
         st->vent_steps[__builtin_ctz(m)]++; /* the venting valves only */
     }
-    return stopped_now;
+    /* v_body < v_stop on the bits as signed (above): v_stop > 0 (sim.v_stop's range); tested
+     * first, as it is false in every step before the car comes to rest. Last: the caller's
+     * test of the result follows it at once. */
+    if ((int32_t)fm_float_to_bits(v_body) < (int32_t)fm_float_to_bits(v_stop) &&
+        !st->stopped) {
+        st->stopped = 1;
+        st->stop_time_s = plant_time_s(c, s);
+        st->stop_distance_m = plant_position_m(s);
+        return 1;
+    }
+    return 0;
 }
 
 #endif
