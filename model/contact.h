@@ -159,18 +159,13 @@ static inline struct contact_result contact_force_polach(const struct contact_pa
     return contact_force_polach_k(&k, f_lin, s, w_slip, n, mu);
 }
 
-/* Creep force at creepage s, slip velocity w_slip (m/s), wheel load n (N), friction mu, with
- * f_lin the Kalker coefficient G ab C11 for this load (kalker_k * n^(2/3)). Inline: the plant
- * calls it per wheelset per step and Kalker's law is a handful of operations. */
-static inline struct contact_result contact_force(const struct contact_params *p, float f_lin,
-                                                  float s, float w_slip, float n, float mu)
+/* Kalker's law (contact_force with p->model CONTACT_KALKER): f_lin s saturated at mu n, its
+ * slope f_lin below the saturation; 0 for n <= 0 or mu <= 0. */
+static inline struct contact_result contact_force_kalker(float f_lin, float s, float n, float mu)
 {
     struct contact_result r = {0.0f, 0.0f};
     if (!(n > 0.0f) || !(mu > 0.0f)) {
         return r; /* wheel lifted or no friction: no tangential force */
-    }
-    if (p->model != CONTACT_KALKER) {
-        return contact_force_polach(p, f_lin, s, w_slip, n, mu);
     }
     float f = f_lin * s;
     float lim = mu * n;
@@ -183,6 +178,19 @@ static inline struct contact_result contact_force(const struct contact_params *p
         r.dfds = f_lin;
     }
     return r;
+}
+
+/* Creep force at creepage s, slip velocity w_slip (m/s), wheel load n (N), friction mu, with
+ * f_lin the Kalker coefficient G ab C11 for this load (kalker_k * n^(2/3)); no force for
+ * n <= 0 or mu <= 0 (wheel lifted or no friction). Inline: the plant calls it per wheelset
+ * per step and Kalker's law is a handful of operations. */
+static inline struct contact_result contact_force(const struct contact_params *p, float f_lin,
+                                                  float s, float w_slip, float n, float mu)
+{
+    if (p->model != CONTACT_KALKER && n > 0.0f && mu > 0.0f) {
+        return contact_force_polach(p, f_lin, s, w_slip, n, mu);
+    }
+    return contact_force_kalker(f_lin, s, n, mu);
 }
 
 #endif

@@ -92,6 +92,10 @@
 
 enum { BODY_CAR = 0, BODY_BOGIE0 = 1, BODY_WS0 = 3 };
 
+/* plant_step's copies of its body (step_body): any parameter set, and two in which the tests
+ * of a run-constant parameter set are constants (plant_prepare: c->fast, c->plain). */
+enum { PLANT_PATH_GENERAL = 0, PLANT_PATH_FAST = 1, PLANT_PATH_PLAIN = 2 };
+
 
 /* Add one longitudinal element (stiffness k, damping c) at heights az_a / az_b below the
  * CGs of bodies a and b to a connector group: the group keeps the sums and first and second
@@ -246,6 +250,7 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     c->extra = p->contact.own || p->brake.ideal || p->contact.model != CONTACT_KALKER;
     c->fast = p->contact.own && !p->brake.ideal && p->contact.model != CONTACT_KALKER &&
               !p->brake.per_axle && p->slow_div == PLANT_SLOW_DIV_MAX;
+    c->plain = !c->extra && !p->brake.per_axle && p->slow_div == 1;
     {
         const float PI = 3.14159265f;
         float g_shear = p->contact.e_young / (2.0f * (1.0f + p->contact.poisson));
@@ -420,8 +425,9 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
                float fext, float n, const int loaded, float mu, float vz, float om, float cap,
-               float a_car, uint32_t avail_mask, const int fast)
+               float a_car, uint32_t avail_mask, const int path)
 {
+    const int fast = path == PLANT_PATH_FAST, plain = path == PLANT_PATH_PLAIN;
     const struct plant_params *p = &c->p;
     const float h = p->dt;
     const float r = p->r_wheel[i];
@@ -452,7 +458,7 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     const float f_lin = c->kalker_k[i] * n13 * n13;
     /* The blend depends only on mu and lam_own[i]: recomputed when the rail's mu changes
      * (a cell entry) and by own_update when lam_own[i] does, kept in out[i].mu_own between. */
-    if (fast || (c->extra && p->contact.own)) {
+    if (fast || (!plain && c->extra && p->contact.own)) {
         if (mu != s->own_mu_in[i]) {
             s->own_mu_in[i] = mu;
             s->out[i].mu_own = own_mu(c, s, i, mu);
@@ -465,20 +471,20 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
      * contact_force on them (its model test after the guard) costs 12 instructions a step
      * more on 02c (bench_fw, QEMU -icount) for the same bits. */
     struct contact_result cr;
-    if (fast || (c->extra && p->contact.model != CONTACT_KALKER)) {
+    if (fast || (!plain && c->extra && p->contact.model != CONTACT_KALKER)) {
         if ((loaded || n > 0.0f) && mu > 0.0f) {
             cr = contact_force_polach_k(&c->polach, f_lin, creep, slip, n, mu);
         } else {
             cr = (struct contact_result){0.0f, 0.0f};
         }
     } else {
-        cr = contact_force(&p->contact, f_lin, creep, slip, n, mu);
+        cr = contact_force_kalker(f_lin, creep, n, mu); /* off extra: the Kalker law */
     }
     /* The Kalker law's peak is its saturation: no call on the plain path. Otherwise as
      * avail_mask (plant_step: bit i set when this wheel's mu_avail is updated) says: each
      * wheel each step for the ideal brake (its limit) and over the first 4 steps, else one
      * wheel a step, an output (CSV at log.rate, telemetry) at most 3 steps old. */
-    if (!fast && !c->extra) {
+    if (plain || (!fast && !c->extra)) {
         s->out[i].mu_avail = n > 0.0f ? mu : 0.0f;
     } else if ((avail_mask >> i) & 1u) {
         s->out[i].mu_avail = contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu);
@@ -509,7 +515,7 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     l.g0 = -sgn * r_disk * (w + l.dw0) - vz + sgn * c->cal_arm * om;
     l.w_pad = -sgn * r_disk * l.dw_p;
     l.cap = cap;
-    if (!fast && c->extra && p->brake.ideal) {
+    if (!fast && !plain && c->extra && p->brake.ideal) {
         /* The ideal controller: the pad force whose torque the peak's creep force balances
          * while the wheel decelerates with the car, I w' = I a / r = 2 r F - r_disk P. */
         float f_peak = (1.0f - BRAKE_IDEAL_MARGIN) * s->out[i].mu_avail * n;
@@ -528,16 +534,16 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
              float fext, float fz, float mu, float vz, float om, float cap, float a_car,
-             uint32_t avail_mask, const int fast)
+             uint32_t avail_mask, const int path)
 {
     float n = c->n_static[i] + 0.5f * fz;
-    if (fast && n > 0.0f) {
-        return wheelset_lin_n(c, s, i, fext, n, 1, mu, vz, om, cap, a_car, avail_mask, fast);
+    if (path == PLANT_PATH_FAST && n > 0.0f) {
+        return wheelset_lin_n(c, s, i, fext, n, 1, mu, vz, om, cap, a_car, avail_mask, path);
     }
     if (n < 0.0f) {
         n = 0.0f;
     }
-    return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, om, cap, a_car, avail_mask, fast);
+    return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, om, cap, a_car, avail_mask, path);
 }
 
 /* The secondaries' forces on the carbody (both bogies' groups). */
@@ -565,19 +571,22 @@ static inline struct plant_body_force bogie_sum(const struct plant_consts *restr
     return f;
 }
 
-/* The step, for any parameter set (fast 0) or for the one c->fast names (fast 1: Polach's law,
- * the own contact, no ideal brake, a cylinder per bogie, slow_div 4: the programme's), where
- * those run-constant tests are compiled out; the same float operations in the same order
- * either way (tests/test_plant.c compares the two paths' states bit for bit). */
+/* The step, for any parameter set (path PLANT_PATH_GENERAL) or for the one c->fast names
+ * (PLANT_PATH_FAST: Polach's law, the own contact, no ideal brake, a cylinder per bogie,
+ * slow_div 4: the programme's) or c->plain (PLANT_PATH_PLAIN: the Kalker law, no own contact,
+ * no ideal brake, a cylinder per bogie, slow_div 1: the seed's), where those run-constant
+ * tests are compiled out; the same float operations in the same order on every path
+ * (tests/test_plant.c compares each copy's states with the general one's bit for bit). */
 static inline __attribute__((always_inline)) void
 step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
-          const struct plant_inputs *restrict in, const int fast)
+          const struct plant_inputs *restrict in, const int path)
 {
+    const int fast = path == PLANT_PATH_FAST, plain = path == PLANT_PATH_PLAIN;
     const struct plant_params *p = &c->p;
     const float h = p->dt;
 
     /* 1. Pneumatics (the fast path's two cylinders inline). */
-    if (fast) {
+    if (fast || plain) {
         brake_step_body(&c->brake, &s->brake, PLANT_BOGIES, s->step, in->p_demand, in->valve);
     } else {
         brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
@@ -590,16 +599,19 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     struct plant_body_force f_now[1 + PLANT_BOGIES];
     const struct plant_conn_force *pri;
     struct plant_conn_force pri_now[PLANT_AXLES];
-    if (!fast && p->slow_div == 1) {
+    if (plain || (!fast && p->slow_div == 1)) {
         struct plant_conn_force sec[PLANT_BOGIES];
+#pragma GCC unroll 2
         for (int j = 0; j < PLANT_BOGIES; j++) {
             sec[j] = secondary(&c->conn[j], s, j);
         }
+#pragma GCC unroll 4
         for (int i = 0; i < PLANT_AXLES; i++) {
             pri_now[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
         }
         pri = pri_now;
         f_now[0] = body_sum(c, sec);
+#pragma GCC unroll 2
         for (int j = 0; j < PLANT_BOGIES; j++) {
             f_now[1 + j] = bogie_sum(c, &sec[j], pri_now, j);
         }
@@ -668,7 +680,7 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     /* The car's deceleration for the ideal brake: the rail's forces of the last step are the
      * only longitudinal forces on the car. */
     float a_car = 0.0f;
-    if (!fast && c->extra && p->brake.ideal) {
+    if (!fast && !plain && c->extra && p->brake.ideal) {
         float f_sum = (s->out[0].f_creep + s->out[1].f_creep) +
                       (s->out[2].f_creep + s->out[3].f_creep);
         a_car = -2.0f * f_sum * c->inv_mass_total;
@@ -679,11 +691,12 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     const uint32_t slow = (uint32_t)s->step & 3u;
     if (fast) {
         own_update_body(c, s, (int)slow);
-    } else if (c->extra && p->contact.own) {
+    } else if (!plain && c->extra && p->contact.own) {
         own_update(c, s, (int)slow);
     }
     const uint32_t avail_mask =
         fast ? (s->step < 4u ? 0xFu : 1u << slow)
+             : plain ? 0u
              : ((c->extra && (p->brake.ideal || s->step < 4u)) ? 0xFu : 1u << slow);
 
     /* 3. Per bogie: both wheelsets' contact linearised, each solved for its pad force P,
@@ -698,9 +711,9 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         const float vz_free = s->vz_bogie[j] + dvz0, om_free = s->om_bogie[j] + dom0;
         /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
         float cap[2];
-        const int cyl0 = fast ? j : plant_cylinder_of_axle(c, 2 * j);
+        const int cyl0 = fast || plain ? j : plant_cylinder_of_axle(c, 2 * j);
         cap[0] = c->n_disk_f * brake_disk_force(&c->brake, s->brake.p_cyl[cyl0]);
-        cap[1] = !fast && c->n_cyl == PLANT_AXLES
+        cap[1] = !fast && !plain && c->n_cyl == PLANT_AXLES
                      ? c->n_disk_f * brake_disk_force(
                                          &c->brake,
                                          s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j + 1)])
@@ -710,7 +723,7 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
             ws[k] = wheelset_lin(c, s, i, -pri[i].fx, s->pad_fz[i] - pri[i].fz, in->mu[i],
-                                 vz_free, om_free, cap[k], a_car, avail_mask, fast);
+                                 vz_free, om_free, cap[k], a_car, avail_mask, path);
         }
         struct pad_result pr = pad_solve(c->w_same + ws[0].w_pad, c->w_cross,
                                          c->w_same + ws[1].w_pad, ws[0].g0, ws[1].g0,
@@ -774,9 +787,11 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
                 const struct plant_inputs *restrict in)
 {
     if (c->fast) {
-        step_body(c, s, in, 1);
+        step_body(c, s, in, PLANT_PATH_FAST);
+    } else if (c->plain) {
+        step_body(c, s, in, PLANT_PATH_PLAIN);
     } else {
-        step_body(c, s, in, 0);
+        step_body(c, s, in, PLANT_PATH_GENERAL);
     }
 }
 

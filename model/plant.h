@@ -106,6 +106,9 @@ struct plant_consts {
     int fast;                     /* the programme's path, plant_step's specialised copy:
                                      Polach's law, the own contact, no ideal brake, a
                                      cylinder per bogie, slow_div 4 */
+    int plain;                    /* the seed's path, plant_step's second specialised copy:
+                                     the Kalker law without extra, a cylinder per bogie,
+                                     slow_div 1 */
     float own_area_k;             /* G C11 / pi: 1 / A = own_area_k / f (Hertz area from f) */
     float own_k4;                 /* 1 - (1 - h / t_own)^4: W_f's lag over the 4 steps
                                      between one wheel's updates */

@@ -788,15 +788,18 @@ static void test_pad_keeps_sliding(void)
     CHECK(wrong == 0);
 }
 
-/* The two copies of plant_step on p from one start: the first step whose states differ (-1:
- * none over n steps), the steps with wheel 1 sliding above 20 % in *slid. demand_every > 0:
- * the brake demand steps through 400, 250, 350 and 150 kPa, one each demand_every steps. */
-static long fast_path_differ(const struct plant_params *p, long n, long demand_every, long *slid)
+/* A specialised copy of plant_step (plain 0: c.fast's, 1: c.plain's) against the general one
+ * on p from one start: the first step whose states differ (-1: none over n steps), the steps
+ * with wheel 1 sliding above 20 % in *slid. demand_every > 0: the brake demand steps through
+ * 400, 250, 350 and 150 kPa, one each demand_every steps. */
+static long fast_path_differ(const struct plant_params *p, long n, long demand_every, long *slid,
+                             int plain)
 {
     CHECK(plant_prepare(p, &c) == 0);
-    CHECK(c.fast == 1);
+    CHECK(plain ? (c.plain == 1 && c.fast == 0) : (c.fast == 1 && c.plain == 0));
     struct plant_consts c_any = c;
     c_any.fast = 0;
+    c_any.plain = 0;
     static struct plant_state s_any;
     memset(&s, 0, sizeof s);
     memset(&s_any, 0, sizeof s_any);
@@ -832,7 +835,7 @@ static void test_fast_path(void)
     p.contact.own = 1;
     p.slow_div = PLANT_SLOW_DIV_MAX;
     long slid;
-    long differ_at = fast_path_differ(&p, 60000, 0, &slid);
+    long differ_at = fast_path_differ(&p, 60000, 0, &slid, 0);
     printf("fast path against the general one: %s (%ld steps of wheel 1 sliding above 20 %%)\n",
            differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
     CHECK(differ_at == -1);
@@ -847,7 +850,7 @@ static void test_fast_path(void)
     ps.brake.p_charge = 500e3f;
     ps.brake.q_feed = 0.002f;
     ps.brake.v_cyl = 0.006f;
-    differ_at = fast_path_differ(&ps, 20000, 1000, &slid);
+    differ_at = fast_path_differ(&ps, 20000, 1000, &slid, 0);
     printf("fast path, supply and changing demand: %s; reservoir %.1f kPa, cylinders %.1f / %.1f "
            "kPa\n", differ_at < 0 ? "bit for bit over 20000 steps" : "differ",
            (double)s.brake.p_res / 1e3, (double)s.brake.p_cyl[0] / 1e3,
@@ -874,6 +877,48 @@ static void test_fast_path(void)
     }
 }
 
+/* The seed's copy (c.plain: the Kalker law, no own contact, no ideal brake, a cylinder per
+ * bogie, slow_div 1) against the general path, as the programme's above, on the default car;
+ * and only that parameter set takes it. */
+static void test_plain_path(void)
+{
+    struct plant_params p = base(1e-4f);
+    long slid;
+    long differ_at = fast_path_differ(&p, 60000, 0, &slid, 1);
+    printf("seed's path against the general one: %s (%ld steps of wheel 1 sliding above 20 %%)\n",
+           differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
+    CHECK(differ_at == -1);
+    CHECK(slid > 1000);
+    struct plant_params ps = p;
+    ps.brake.supply = 1;
+    ps.brake.v_res = 0.010f;
+    ps.brake.p_charge = 500e3f;
+    ps.brake.q_feed = 0.002f;
+    ps.brake.v_cyl = 0.006f;
+    differ_at = fast_path_differ(&ps, 20000, 1000, &slid, 1);
+    printf("seed's path, supply and changing demand: %s; reservoir %.1f kPa\n",
+           differ_at < 0 ? "bit for bit over 20000 steps" : "differ", (double)s.brake.p_res / 1e3);
+    CHECK(differ_at == -1);
+    CHECK(s.brake.p_res < 0.9f * ps.brake.p_charge);
+    struct plant_params q = p;
+    q.contact.model = CONTACT_POLACH;
+    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
+    q = p;
+    q.contact.own = 1;
+    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
+    q = p;
+    q.brake.ideal = 1;
+    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
+    q = p;
+    q.brake.per_axle = 1;
+    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
+    for (int d = 2; d <= PLANT_SLOW_DIV_MAX; d++) {
+        q = p;
+        q.slow_div = d;
+        CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
+    }
+}
+
 int main(void)
 {
     test_coasting();
@@ -890,6 +935,7 @@ int main(void)
     test_locked_polach(1);
     test_pad_keeps_sliding();
     test_fast_path();
+    test_plain_path();
     CHECK(test_mu_avail_turns(1) == 0.0);
     /* 3 steps (0.3 ms) of a locking wheel's load, speed and own friction: 1.5e-3 measured */
     CHECK(test_mu_avail_turns(0) < 3e-3);
