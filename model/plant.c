@@ -156,6 +156,14 @@ primary(const struct plant_conn *g, const struct plant_state *s,
     return r;
 }
 
+/* A primary's forces into its held slot: mb, always 0, stays as plant_reset left it. */
+static inline void primary_set(struct plant_conn_force *dst, struct plant_conn_force f)
+{
+    dst->fx = f.fx;
+    dst->fz = f.fz;
+    dst->ma = f.ma;
+}
+
 /* x += dx with the rounding error carried in *err (Kahan): speeds of 100 m/s change by
  * 1e-5 m/s per 10 us step, below a float ulp, so plain float sums drift by per cent. */
 static void add_compensated(float *x, float *err, float dx)
@@ -164,6 +172,20 @@ static void add_compensated(float *x, float *err, float dx)
     float t = *x + y;
     *err = (t - *x) - y;
     *x = t;
+}
+
+/* A 64-bit fixed-point accumulator advanced by `turn` = the step's increment in its units
+ * plus the carried fraction: the whole units (floor) added, the fraction carried in [0, 1).
+ * |turn| < 2^31: a 32-bit conversion (one instruction on the M4F, a library call for 64
+ * bits) is exact. */
+static inline void advance_fixed(int64_t *acc, float *frac, float turn)
+{
+    int32_t units = (int32_t)turn;
+    if ((float)units > turn) {
+        units--; /* floor */
+    }
+    *frac = turn - (float)units;
+    *acc += units;
 }
 
 static int bogie_of_axle(int i) { return i / 2; }
@@ -621,31 +643,29 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         /* slow_div 4: the groups of c->slow_due's row for 4 (plant_prepare), a phase a case,
          * and the sums they enter, as below. */
         pri = &s->conn_f[PLANT_BOGIES];
-        switch (s->slow_phase) {
-        case 0:
-            s->conn_f[0] = secondary(&c->conn[0], s, 0);
-            s->f_body = body_sum(c, s->conn_f);
-            s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
-            s->slow_phase = 1u;
-            break;
-        case 1:
-            s->conn_f[1] = secondary(&c->conn[1], s, 1);
-            s->f_body = body_sum(c, s->conn_f);
-            s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
-            s->slow_phase = 2u;
-            break;
-        case 2:
-            s->conn_f[PLANT_BOGIES + 0] = primary(&c->conn[PLANT_BOGIES + 0], s, 0);
-            s->conn_f[PLANT_BOGIES + 1] = primary(&c->conn[PLANT_BOGIES + 1], s, 1);
+        const uint32_t phase = s->slow_phase; /* two tests a step, each phase alike */
+        if (phase < 2u) {
+            if (phase == 0u) {
+                s->conn_f[0] = secondary(&c->conn[0], s, 0);
+                s->f_body = body_sum(c, s->conn_f);
+                s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
+                s->slow_phase = 1u;
+            } else {
+                s->conn_f[1] = secondary(&c->conn[1], s, 1);
+                s->f_body = body_sum(c, s->conn_f);
+                s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
+                s->slow_phase = 2u;
+            }
+        } else if (phase == 2u) {
+            primary_set(&s->conn_f[PLANT_BOGIES + 0], primary(&c->conn[PLANT_BOGIES + 0], s, 0));
+            primary_set(&s->conn_f[PLANT_BOGIES + 1], primary(&c->conn[PLANT_BOGIES + 1], s, 1));
             s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
             s->slow_phase = 3u;
-            break;
-        default:
-            s->conn_f[PLANT_BOGIES + 2] = primary(&c->conn[PLANT_BOGIES + 2], s, 2);
-            s->conn_f[PLANT_BOGIES + 3] = primary(&c->conn[PLANT_BOGIES + 3], s, 3);
+        } else {
+            primary_set(&s->conn_f[PLANT_BOGIES + 2], primary(&c->conn[PLANT_BOGIES + 2], s, 2));
+            primary_set(&s->conn_f[PLANT_BOGIES + 3], primary(&c->conn[PLANT_BOGIES + 3], s, 3));
             s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
             s->slow_phase = 0u;
-            break;
         }
         f_body = &s->f_body;
         f_bogie = s->f_bogie;
@@ -660,7 +680,7 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         }
         for (int i = 0; i < PLANT_AXLES; i++) {
             if ((due >> (PLANT_BOGIES + i)) & 1u) {
-                s->conn_f[PLANT_BOGIES + i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+                primary_set(&s->conn_f[PLANT_BOGIES + i], primary(&c->conn[PLANT_BOGIES + i], s, i));
             }
         }
         pri = &s->conn_f[PLANT_BOGIES];
@@ -699,10 +719,18 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
              : plain ? 0u
              : ((c->extra && (p->brake.ideal || s->step < 4u)) ? 0xFu : 1u << slow);
 
+    /* 4 (first, for the carbody: its forces are all known). Symplectic Euler. */
+    add_compensated(&s->v_body, &s->err_v_body, f_body->fx * c->h_m_body);
+    s->vz_body += f_body->fz * c->h_m_body;
+    s->om_body += f_body->my * c->h_i_body;
+    s->z_body += h * s->vz_body;
+    s->th_body += h * s->om_body;
+
     /* 3. Per bogie: both wheelsets' contact linearised, each solved for its pad force P,
-     * then the pads together (the frame couples them), then frame and wheelsets. Unrolled
-     * (GCC leaves these loops rolled at -O3): each axle's offsets, bogie and sign are then
-     * constants on the M4F. */
+     * then the pads together (the frame couples them), then frame and wheelsets, and (4)
+     * their positions from the new velocities, while those are at hand. Unrolled (GCC leaves
+     * these loops rolled at -O3): each axle's offsets, bogie and sign are then constants on
+     * the M4F. */
 #pragma GCC unroll 2
     for (int j = 0; j < PLANT_BOGIES; j++) {
         const float dvz0 = f_bogie[j].fz * c->h_m_bogie;
@@ -730,6 +758,10 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
                                          ws[0].cap, ws[1].cap);
         s->vz_bogie[j] += dvz0 - c->h_m_bogie * (pr.p[0] + pr.p[1]);
         s->om_bogie[j] += dom0 + c->h_i_cal_arm * (pr.p[0] - pr.p[1]);
+        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
+        s->z_bogie[j] += h * s->vz_bogie[j];
+        s->th_bogie[j] += h * s->om_bogie[j];
+        s->dx_bogie[j] += h * (s->v_bogie[j] - s->v_body);
 #pragma GCC unroll 2
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
@@ -743,43 +775,15 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
             /* The force actually transmitted over the step, from the linearised solution. */
             s->out[i].f_creep = 0.5f * (ws[k].f2 + ws[k].fv * dv + ws[k].fw * dw);
             s->out[i].v_wheel = p->r_wheel[i] * s->w_ws[i];
+            s->dx_ws[i] += h * (s->v_ws[i] - s->v_body);
+            /* |w h| stays below half a revolution per step for any physical spin (1570 rad/s
+             * at the largest step) */
+            advance_fixed(&s->angle[i], &s->angle_frac[i],
+                          s->w_ws[i] * h * c->angle_per_rad + s->angle_frac[i]);
         }
     }
-
-    /* 4. Carbody and bogies: symplectic Euler. */
-    add_compensated(&s->v_body, &s->err_v_body, f_body->fx * c->h_m_body);
-    s->vz_body += f_body->fz * c->h_m_body;
-    s->om_body += f_body->my * c->h_i_body;
-    s->z_body += h * s->vz_body;
-    s->th_body += h * s->om_body;
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
-        s->z_bogie[j] += h * s->vz_bogie[j];
-        s->th_bogie[j] += h * s->om_bogie[j];
-    }
-    for (int j = 0; j < PLANT_BOGIES; j++) {
-        s->dx_bogie[j] += h * (s->v_bogie[j] - s->v_body);
-    }
-    for (int i = 0; i < PLANT_AXLES; i++) {
-        s->dx_ws[i] += h * (s->v_ws[i] - s->v_body);
-        /* |w h| stays below half a revolution per step for any physical spin (1570 rad/s at
-         * the largest step), so a 32-bit conversion (one instruction on the M4F, a library
-         * call for 64 bits) is exact here; the fraction it drops is carried. */
-        float turn = s->w_ws[i] * h * c->angle_per_rad + s->angle_frac[i];
-        int32_t units = (int32_t)turn;
-        if ((float)units > turn) {
-            units--; /* floor: the carried fraction stays in [0, 1) */
-        }
-        s->angle_frac[i] = turn - (float)units;
-        s->angle[i] += units;
-    }
-    float move = s->v_body * h * c->pos_per_m + s->x_frac; /* < 0.5 m per step: fits */
-    int32_t units = (int32_t)move;
-    if ((float)units > move) {
-        units--;
-    }
-    s->x_frac = move - (float)units;
-    s->x_pos += units;
+    /* < 0.5 m per step */
+    advance_fixed(&s->x_pos, &s->x_frac, s->v_body * h * c->pos_per_m + s->x_frac);
     s->step++;
 }
 

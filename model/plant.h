@@ -192,13 +192,15 @@ int plant_cylinder_of_axle(const struct plant_consts *c, int axle);
 /* The pad solve's test that a pad keeps sliding the way it slides (model/plant.c, pad_solve):
  * its sliding velocity g nonzero and the new one n nonzero on the same side,
  * g != 0 && (n > 0) == (g > 0) && n != 0 for every g and n (NaN too; tests/test_plant.c),
- * with one branch on g's side instead of both comparisons' values. */
+ * with one branch on g's side instead of both comparisons' values, and one comparison for
+ * each of g and n on the other: g != 0 && !(g > 0) is !(g >= 0) (g < 0 or NaN), and
+ * !(n > 0) && n != 0 is !(n >= 0). */
 static inline int plant_pad_keeps_sliding(float g, float n)
 {
     if (g > 0.0f) {
         return n > 0.0f;
     }
-    return g != 0.0f && !(n > 0.0f) && n != 0.0f;
+    return !(g >= 0.0f) && !(n >= 0.0f);
 }
 
 #endif
