@@ -719,18 +719,10 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
              : plain ? 0u
              : ((c->extra && (p->brake.ideal || s->step < 4u)) ? 0xFu : 1u << slow);
 
-    /* 4 (first, for the carbody: its forces are all known). Symplectic Euler. */
-    add_compensated(&s->v_body, &s->err_v_body, f_body->fx * c->h_m_body);
-    s->vz_body += f_body->fz * c->h_m_body;
-    s->om_body += f_body->my * c->h_i_body;
-    s->z_body += h * s->vz_body;
-    s->th_body += h * s->om_body;
-
     /* 3. Per bogie: both wheelsets' contact linearised, each solved for its pad force P,
-     * then the pads together (the frame couples them), then frame and wheelsets, and (4)
-     * their positions from the new velocities, while those are at hand. Unrolled (GCC leaves
-     * these loops rolled at -O3): each axle's offsets, bogie and sign are then constants on
-     * the M4F. */
+     * then the pads together (the frame couples them), then frame and wheelsets. Unrolled
+     * (GCC leaves these loops rolled at -O3): each axle's offsets, bogie and sign are then
+     * constants on the M4F. */
 #pragma GCC unroll 2
     for (int j = 0; j < PLANT_BOGIES; j++) {
         const float dvz0 = f_bogie[j].fz * c->h_m_bogie;
@@ -758,10 +750,6 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
                                          ws[0].cap, ws[1].cap);
         s->vz_bogie[j] += dvz0 - c->h_m_bogie * (pr.p[0] + pr.p[1]);
         s->om_bogie[j] += dom0 + c->h_i_cal_arm * (pr.p[0] - pr.p[1]);
-        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
-        s->z_bogie[j] += h * s->vz_bogie[j];
-        s->th_bogie[j] += h * s->om_bogie[j];
-        s->dx_bogie[j] += h * (s->v_bogie[j] - s->v_body);
 #pragma GCC unroll 2
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
@@ -775,12 +763,29 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
             /* The force actually transmitted over the step, from the linearised solution. */
             s->out[i].f_creep = 0.5f * (ws[k].f2 + ws[k].fv * dv + ws[k].fw * dw);
             s->out[i].v_wheel = p->r_wheel[i] * s->w_ws[i];
-            s->dx_ws[i] += h * (s->v_ws[i] - s->v_body);
-            /* |w h| stays below half a revolution per step for any physical spin (1570 rad/s
-             * at the largest step) */
-            advance_fixed(&s->angle[i], &s->angle_frac[i],
-                          s->w_ws[i] * h * c->angle_per_rad + s->angle_frac[i]);
         }
+    }
+
+    /* 4. Carbody and bogies: symplectic Euler. */
+    add_compensated(&s->v_body, &s->err_v_body, f_body->fx * c->h_m_body);
+    s->vz_body += f_body->fz * c->h_m_body;
+    s->om_body += f_body->my * c->h_i_body;
+    s->z_body += h * s->vz_body;
+    s->th_body += h * s->om_body;
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
+        s->z_bogie[j] += h * s->vz_bogie[j];
+        s->th_bogie[j] += h * s->om_bogie[j];
+    }
+    for (int j = 0; j < PLANT_BOGIES; j++) {
+        s->dx_bogie[j] += h * (s->v_bogie[j] - s->v_body);
+    }
+    for (int i = 0; i < PLANT_AXLES; i++) {
+        s->dx_ws[i] += h * (s->v_ws[i] - s->v_body);
+        /* |w h| stays below half a revolution per step for any physical spin (1570 rad/s at
+         * the largest step) */
+        advance_fixed(&s->angle[i], &s->angle_frac[i],
+                      s->w_ws[i] * h * c->angle_per_rad + s->angle_frac[i]);
     }
     /* < 0.5 m per step */
     advance_fixed(&s->x_pos, &s->x_frac, s->v_body * h * c->pos_per_m + s->x_frac);
