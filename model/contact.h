@@ -64,18 +64,10 @@ void contact_peak_prepare(const struct contact_params *p, struct contact_peak *t
 /* Phi(c) for Polach's law at c = pi f / (4 N mu0 B D) (contact_peak_prepare's table). */
 float contact_peak_phi(const struct contact_params *p, float c);
 
-/* The available adhesion: the largest creep force over N the wheel could transmit at its
- * load n, friction mu and creepage speed d = max(|V|, v_reg), with f_lin as in contact_force:
- * mu for the Kalker law (its saturation), mu Phi(c) for Polach. 0 for n <= 0 or mu <= 0. */
-static inline float contact_mu_avail(const struct contact_params *p, const struct contact_peak *t,
-                                     float f_lin, float n, float d, float mu)
+/* contact_mu_avail's Polach part, for n > 0 and mu > 0: mu Phi(c) from the table. */
+static inline float contact_mu_avail_polach(const struct contact_peak *t, float f_lin, float n,
+                                            float d, float mu)
 {
-    if (!(n > 0.0f) || !(mu > 0.0f)) {
-        return 0.0f;
-    }
-    if (p->model == CONTACT_KALKER) {
-        return mu;
-    }
     const int32_t last = CONTACT_PEAK_N - 1;
     float c = t->c_num * f_lin / (n * d * mu);
     uint32_t bits = fm_float_to_bits(c);
@@ -88,6 +80,21 @@ static inline float contact_mu_avail(const struct contact_params *p, const struc
     }
     float frac = (float)(bits & 0xFFFFFu) * (1.0f / 1048576.0f);
     return mu * (t->phi[k] + frac * (t->phi[k + 1] - t->phi[k]));
+}
+
+/* The available adhesion: the largest creep force over N the wheel could transmit at its
+ * load n, friction mu and creepage speed d = max(|V|, v_reg), with f_lin as in contact_force:
+ * mu for the Kalker law (its saturation), mu Phi(c) for Polach. 0 for n <= 0 or mu <= 0. */
+static inline float contact_mu_avail(const struct contact_params *p, const struct contact_peak *t,
+                                     float f_lin, float n, float d, float mu)
+{
+    if (!(n > 0.0f) || !(mu > 0.0f)) {
+        return 0.0f;
+    }
+    if (p->model == CONTACT_KALKER) {
+        return mu;
+    }
+    return contact_mu_avail_polach(t, f_lin, n, d, mu);
 }
 
 /* Published Polach parameter sets (Polach 2005, table 2). */

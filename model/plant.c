@@ -442,11 +442,12 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
 
 /* Wheelset i's contact linearised and its pad-free step, with the pads' coefficients: fext
  * the primary's longitudinal force on it, n its wheel load (>= 0 or NaN; loaded 1: n > 0),
- * vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap its
+ * vz its frame's vertical velocity after the frame's pad-free step and cal_om its pitch
+ * velocity's at the leading caliper (cal_arm om: the pads of both axles meet it), cap its
  * pads' capacity n_disk F_brk. */
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
-               float fext, float n, const int loaded, float mu, float vz, float om, float cap,
+               float fext, float n, const int loaded, float mu, float vz, float cal_om, float cap,
                float a_car, uint32_t avail_mask, const int path)
 {
     const int fast = path == PLANT_PATH_FAST, plain = path == PLANT_PATH_PLAIN;
@@ -509,7 +510,10 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     if (plain || (!fast && !c->extra)) {
         s->out[i].mu_avail = n > 0.0f ? mu : 0.0f;
     } else if ((avail_mask >> i) & 1u) {
-        s->out[i].mu_avail = contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu);
+        s->out[i].mu_avail =
+            !fast                             ? contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu)
+            : (loaded || n > 0.0f) && mu > 0.0f ? contact_mu_avail_polach(&c->peak, f_lin, n, d, mu)
+                                              : 0.0f; /* the fast path's law is Polach's */
     } /* else: as it was */
     float ds_dw = -r * inv_d;
     struct ws_lin l;
@@ -534,7 +538,8 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     l.dw_p = a11 * t_p * inv_det;
     /* Sliding velocity of disk past pads after the pad-free step, and its sensitivity to
      * this pad's force through the wheel. */
-    l.g0 = -sgn * r_disk * (w + l.dw0) - vz + sgn * c->cal_arm * om;
+    /* sgn cal_arm om: -(cal_arm om) exactly for the trailing axle */
+    l.g0 = -sgn * r_disk * (w + l.dw0) - vz + (sgn > 0.0f ? cal_om : -cal_om);
     l.w_pad = -sgn * r_disk * l.dw_p;
     l.cap = cap;
     if (!fast && !plain && c->extra && p->brake.ideal) {
@@ -555,17 +560,17 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
  * (loaded 1: its contact guard reduced to mu > 0) and not. */
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
-             float fext, float fz, float mu, float vz, float om, float cap, float a_car,
+             float fext, float fz, float mu, float vz, float cal_om, float cap, float a_car,
              uint32_t avail_mask, const int path)
 {
     float n = c->n_static[i] + 0.5f * fz;
     if (path == PLANT_PATH_FAST && n > 0.0f) {
-        return wheelset_lin_n(c, s, i, fext, n, 1, mu, vz, om, cap, a_car, avail_mask, path);
+        return wheelset_lin_n(c, s, i, fext, n, 1, mu, vz, cal_om, cap, a_car, avail_mask, path);
     }
     if (n < 0.0f) {
         n = 0.0f;
     }
-    return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, om, cap, a_car, avail_mask, path);
+    return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, cal_om, cap, a_car, avail_mask, path);
 }
 
 /* The secondaries' forces on the carbody (both bogies' groups). */
@@ -729,6 +734,7 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         const float dom0 = f_bogie[j].my * c->h_i_bogie;
         /* the frame's velocities after its pad-free step, which both wheelsets' pads meet */
         const float vz_free = s->vz_bogie[j] + dvz0, om_free = s->om_bogie[j] + dom0;
+        const float cal_om = c->cal_arm * om_free;
         /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
         float cap[2];
         const int cyl0 = fast || plain ? j : plant_cylinder_of_axle(c, 2 * j);
@@ -743,7 +749,7 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
             ws[k] = wheelset_lin(c, s, i, -pri[i].fx, s->pad_fz[i] - pri[i].fz, in->mu[i],
-                                 vz_free, om_free, cap[k], a_car, avail_mask, path);
+                                 vz_free, cal_om, cap[k], a_car, avail_mask, path);
         }
         struct pad_result pr = pad_solve(c->w_same + ws[0].w_pad, c->w_cross,
                                          c->w_same + ws[1].w_pad, ws[0].g0, ws[1].g0,
