@@ -128,22 +128,21 @@ brake_step_body(const struct brake_consts *c, struct brake_state *s, int n_cyl, 
         }
         s->p_demand_last = p_demand;
     }
-    int arrived = 0;
-    while (s->count > 0 && s->due[s->head] <= step) {
-        s->p_target = s->value[s->head];
-        s->head = (uint8_t)((s->head + 1) % BRAKE_QUEUE);
-        s->count--;
-        arrived = 1;
-    }
-    if (arrived) {
+    if (s->count > 0 && s->due[s->head] <= step) {
+        do {
+            s->p_target = s->value[s->head];
+            s->head = (uint8_t)((s->head + 1) % BRAKE_QUEUE);
+            s->count--;
+        } while (s->count > 0 && s->due[s->head] <= step);
         for (int i = 0; i < n_cyl; i++) {
             s->p_err[i] = s->p_cyl[i] - s->p_target; /* same pressure, new target */
         }
     }
+    const int32_t draw = c->draw; /* one load for every cylinder */
     for (int i = 0; i < n_cyl; i++) {
         switch (valve[i]) {
         case VALVE_FILL:
-            if (c->draw) {
+            if (draw) {
                 /* from the supply reservoir: at most its pressure, its air drawn */
                 float before = s->p_cyl[i];
                 float err = s->p_err[i] - s->p_err[i] * c->k_fill;

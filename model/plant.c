@@ -756,6 +756,9 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
                                          ws[0].cap, ws[1].cap);
         s->vz_bogie[j] += dvz0 - c->h_m_bogie * (pr.p[0] + pr.p[1]);
         s->om_bogie[j] += dom0 + c->h_i_cal_arm * (pr.p[0] - pr.p[1]);
+        /* 4. for the frame's bounce and pitch (below for the rest): from the new velocities */
+        s->z_bogie[j] += h * s->vz_bogie[j];
+        s->th_bogie[j] += h * s->om_bogie[j];
 #pragma GCC unroll 2
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
@@ -780,8 +783,6 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     s->th_body += h * s->om_body;
     for (int j = 0; j < PLANT_BOGIES; j++) {
         add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
-        s->z_bogie[j] += h * s->vz_bogie[j];
-        s->th_bogie[j] += h * s->om_bogie[j];
     }
     for (int j = 0; j < PLANT_BOGIES; j++) {
         s->dx_bogie[j] += h * (s->v_bogie[j] - s->v_body);
