@@ -573,29 +573,30 @@ wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict
     return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, cal_om, cap, a_car, avail_mask, path);
 }
 
-/* The secondaries' forces on the carbody (both bogies' groups). */
-static inline struct plant_body_force body_sum(const struct plant_consts *restrict c,
-                                               const struct plant_conn_force *sec)
+/* The secondaries' forces on the carbody (both bogies' groups), as its velocity increments. */
+static inline struct plant_body_dv body_sum(const struct plant_consts *restrict c,
+                                            const struct plant_conn_force *sec)
 {
-    struct plant_body_force f;
-    f.fx = sec[0].fx + sec[1].fx;
-    f.fz = sec[0].fz + sec[1].fz;
-    f.my = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) + (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
-    return f;
+    float fx = sec[0].fx + sec[1].fx;
+    float fz = sec[0].fz + sec[1].fz;
+    float my = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) + (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
+    struct plant_body_dv d = {fx * c->h_m_body, fz * c->h_m_body, my * c->h_i_body};
+    return d;
 }
 
-/* The forces on bogie j: its secondary's (opposite) and its two wheelsets' primaries. */
-static inline struct plant_body_force bogie_sum(const struct plant_consts *restrict c,
-                                                const struct plant_conn_force *sec,
-                                                const struct plant_conn_force *pri, int j)
+/* The forces on bogie j (its secondary's, opposite, and its two wheelsets' primaries), as its
+ * velocity increments. */
+static inline struct plant_body_dv bogie_sum(const struct plant_consts *restrict c,
+                                             const struct plant_conn_force *sec,
+                                             const struct plant_conn_force *pri, int j)
 {
     const struct plant_conn_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
     const struct plant_conn *g0 = &c->conn[PLANT_BOGIES + 2 * j], *g1 = g0 + 1;
-    struct plant_body_force f;
-    f.fx = (p0->fx - sec->fx) + p1->fx;
-    f.fz = (p0->fz - sec->fz) + p1->fz;
-    f.my = (sec->mb + (p0->ma - g0->ax_a * p0->fz)) + (p1->ma - g1->ax_a * p1->fz);
-    return f;
+    float fx = (p0->fx - sec->fx) + p1->fx;
+    float fz = (p0->fz - sec->fz) + p1->fz;
+    float my = (sec->mb + (p0->ma - g0->ax_a * p0->fz)) + (p1->ma - g1->ax_a * p1->fz);
+    struct plant_body_dv d = {fx * c->h_m_bogie, fz * c->h_m_bogie, my * c->h_i_bogie};
+    return d;
 }
 
 /* The step, for any parameter set (path PLANT_PATH_GENERAL) or for the one c->fast names
@@ -622,8 +623,8 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
      * in this phase of the multi-rate cycle from the current positions and velocities, the
      * others as last refreshed (every group every step at slow_div 1). */
-    const struct plant_body_force *f_body, *f_bogie; /* the sums: this step's or the held ones */
-    struct plant_body_force f_now[1 + PLANT_BOGIES];
+    const struct plant_body_dv *f_body, *f_bogie; /* the sums: this step's or the held ones */
+    struct plant_body_dv f_now[1 + PLANT_BOGIES];
     const struct plant_conn_force *pri;
     struct plant_conn_force pri_now[PLANT_AXLES];
     if (plain || (!fast && p->slow_div == 1)) {
@@ -652,28 +653,28 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         if (phase < 2u) {
             if (phase == 0u) {
                 s->conn_f[0] = secondary(&c->conn[0], s, 0);
-                s->f_body = body_sum(c, s->conn_f);
-                s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
+                s->dv_body = body_sum(c, s->conn_f);
+                s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
                 s->slow_phase = 1u;
             } else {
                 s->conn_f[1] = secondary(&c->conn[1], s, 1);
-                s->f_body = body_sum(c, s->conn_f);
-                s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
+                s->dv_body = body_sum(c, s->conn_f);
+                s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
                 s->slow_phase = 2u;
             }
         } else if (phase == 2u) {
             primary_set(&s->conn_f[PLANT_BOGIES + 0], primary(&c->conn[PLANT_BOGIES + 0], s, 0));
             primary_set(&s->conn_f[PLANT_BOGIES + 1], primary(&c->conn[PLANT_BOGIES + 1], s, 1));
-            s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
+            s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
             s->slow_phase = 3u;
         } else {
             primary_set(&s->conn_f[PLANT_BOGIES + 2], primary(&c->conn[PLANT_BOGIES + 2], s, 2));
             primary_set(&s->conn_f[PLANT_BOGIES + 3], primary(&c->conn[PLANT_BOGIES + 3], s, 3));
-            s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
+            s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
             s->slow_phase = 0u;
         }
-        f_body = &s->f_body;
-        f_bogie = s->f_bogie;
+        f_body = &s->dv_body;
+        f_bogie = s->dv_bogie;
     } else {
         /* The groups due, and the sums they enter (secondary j: the carbody's and bogie j's;
          * a primary: its bogie's), from the held forces; the other sums as held. */
@@ -690,15 +691,15 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         }
         pri = &s->conn_f[PLANT_BOGIES];
         if ((due & 3u) != 0u) {
-            s->f_body = body_sum(c, s->conn_f);
+            s->dv_body = body_sum(c, s->conn_f);
         }
         for (int j = 0; j < PLANT_BOGIES; j++) {
             if (((due >> j) & 1u) != 0u || ((due >> (PLANT_BOGIES + 2 * j)) & 3u) != 0u) {
-                s->f_bogie[j] = bogie_sum(c, &s->conn_f[j], pri, j);
+                s->dv_bogie[j] = bogie_sum(c, &s->conn_f[j], pri, j);
             }
         }
-        f_body = &s->f_body;
-        f_bogie = s->f_bogie;
+        f_body = &s->dv_body;
+        f_bogie = s->dv_bogie;
         s->slow_phase = s->slow_phase + 1u < (uint32_t)p->slow_div ? s->slow_phase + 1u : 0u;
     }
 
@@ -730,8 +731,8 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
      * constants on the M4F. */
 #pragma GCC unroll 2
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        const float dvz0 = f_bogie[j].fz * c->h_m_bogie;
-        const float dom0 = f_bogie[j].my * c->h_i_bogie;
+        const float dvz0 = f_bogie[j].dvz;
+        const float dom0 = f_bogie[j].dom;
         /* the frame's velocities after its pad-free step, which both wheelsets' pads meet */
         const float vz_free = s->vz_bogie[j] + dvz0, om_free = s->om_bogie[j] + dom0;
         const float cal_om = c->cal_arm * om_free;
@@ -776,13 +777,13 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     }
 
     /* 4. Carbody and bogies: symplectic Euler. */
-    add_compensated(&s->v_body, &s->err_v_body, f_body->fx * c->h_m_body);
-    s->vz_body += f_body->fz * c->h_m_body;
-    s->om_body += f_body->my * c->h_i_body;
+    add_compensated(&s->v_body, &s->err_v_body, f_body->dv);
+    s->vz_body += f_body->dvz;
+    s->om_body += f_body->dom;
     s->z_body += h * s->vz_body;
     s->th_body += h * s->om_body;
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
+        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].dv);
     }
     for (int j = 0; j < PLANT_BOGIES; j++) {
         s->dx_bogie[j] += h * (s->v_bogie[j] - s->v_body);

@@ -73,9 +73,10 @@ struct plant_conn_force {
     float fx, fz, ma, mb;
 };
 
-/* The connector forces on one body: x, z and the pitch moment. */
-struct plant_body_force {
-    float fx, fz, my;
+/* The connector forces on one body (x, z and the pitch moment) as the step's increments of
+ * its velocities: each times h over its mass or pitch inertia. */
+struct plant_body_dv {
+    float dv, dvz, dom;
 };
 
 /* Constants derived once from the parameters: a plant_step never recomputes them. */
@@ -159,9 +160,9 @@ struct plant_state {
     struct plant_axle_out out[PLANT_AXLES];
     struct plant_conn_force conn_f[PLANT_CONNS]; /* connector forces, held between refreshes */
     uint32_t slow_phase;                         /* phase of the multi-rate cycle, < slow_div */
-    /* Their sums per body, held with them (slow_div > 1): recomputed when a group they add up
-     * is refreshed. */
-    struct plant_body_force f_body, f_bogie[PLANT_BOGIES];
+    /* Their sums per body as velocity increments, held with them (slow_div > 1): recomputed
+     * when a group they add up is refreshed. */
+    struct plant_body_dv dv_body, dv_bogie[PLANT_BOGIES];
 };
 
 struct plant_inputs {
