@@ -188,6 +188,13 @@ static inline void advance_fixed(int64_t *acc, float *frac, float turn)
     *acc += units;
 }
 
+/* The recovered curve's friction for the rail's mu. */
+static inline float own_mu_rec(const struct plant_consts *restrict c, float mu)
+{
+    const struct contact_params *cp = &c->p.contact;
+    return fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
+}
+
 static int bogie_of_axle(int i) { return i / 2; }
 /* +1 for the leading wheelset of a bogie (1, 3), -1 for the trailing one (2, 4). */
 static float lead_sign(int i) { return (i % 2 == 0) ? 1.0f : -1.0f; }
@@ -312,6 +319,7 @@ void plant_reset(const struct plant_consts *c, struct plant_state *s, float v0, 
         s->out[i].v_wheel = v0;
         s->lam_own[i] = 1.0f;
         s->own_mu_in[i] = -1.0f; /* no rail mu is negative: the first step blends */
+        s->own_mu_r[i] = own_mu_rec(c, s->own_mu_in[i]);
     }
     brake_reset(&s->brake, p_start, c->p.brake.p_charge);
 }
@@ -403,13 +411,11 @@ static inline struct pad_result pad_solve(float w00, float w01, float w11, float
     return pad_solve_general(w00, w01, w11, g0, g1, cap0, cap1);
 }
 
-/* The friction the contact law is evaluated with: the rail's mu blended with the recovered
- * curve's by the wheel's lambda. */
-static inline float own_mu(const struct plant_consts *restrict c,
-                           const struct plant_state *restrict s, int i, float mu)
+/* The friction the contact law is evaluated with: the rail's mu (own_mu_in[i]) blended with
+ * the recovered curve's (own_mu_r[i]) by the wheel's lambda. */
+static inline float own_mu(const struct plant_state *restrict s, int i)
 {
-    const struct contact_params *cp = &c->p.contact;
-    float mu_r = fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
+    const float mu = s->own_mu_in[i], mu_r = s->own_mu_r[i];
     return mu_r + s->lam_own[i] * (mu - mu_r);
 }
 
@@ -431,7 +437,7 @@ own_update_body(const struct plant_consts *restrict c, struct plant_state *restr
     float w_spec = fm_absf(s->out[i].f_creep * s->out[i].creep) * c->own_area_k / f_lin;
     s->w_own[i] += (w_spec - s->w_own[i]) * c->own_k4;
     s->lam_own[i] = fm_expf_neg(-c->p.contact.tau_own * s->w_own[i]);
-    s->out[i].mu_own = own_mu(c, s, i, s->own_mu_in[i]);
+    s->out[i].mu_own = own_mu(s, i);
 }
 
 __attribute__((noinline)) static void own_update(const struct plant_consts *restrict c,
@@ -484,7 +490,8 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     if (fast || (!plain && c->extra && p->contact.own)) {
         if (mu != s->own_mu_in[i]) {
             s->own_mu_in[i] = mu;
-            s->out[i].mu_own = own_mu(c, s, i, mu);
+            s->own_mu_r[i] = own_mu_rec(c, mu);
+            s->out[i].mu_own = own_mu(s, i);
         }
         mu = s->out[i].mu_own;
     } else {

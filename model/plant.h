@@ -156,6 +156,7 @@ struct plant_state {
     float w_own[PLANT_AXLES];      /* own contact: specific energy through its lag, N/m^2 */
     float lam_own[PLANT_AXLES];    /* own contact: weight of the degraded curve, 1 at reset */
     float own_mu_in[PLANT_AXLES];  /* own contact: the rail mu out[].mu_own was blended from */
+    float own_mu_r[PLANT_AXLES];   /* own contact: the recovered curve's mu for own_mu_in */
     struct brake_state brake;
     struct plant_axle_out out[PLANT_AXLES];
     struct plant_conn_force conn_f[PLANT_CONNS]; /* connector forces, held between refreshes */
