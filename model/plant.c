@@ -517,10 +517,13 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     if (plain || (!fast && !c->extra)) {
         s->out[i].mu_avail = n > 0.0f ? mu : 0.0f;
     } else if ((avail_mask >> i) & 1u) {
-        s->out[i].mu_avail =
-            !fast                             ? contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu)
-            : (loaded || n > 0.0f) && mu > 0.0f ? contact_mu_avail_polach(&c->peak, f_lin, n, d, mu)
-                                              : 0.0f; /* the fast path's law is Polach's */
+        if (!fast) {
+            s->out[i].mu_avail = contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu);
+        } else { /* the fast path's law is Polach's */
+            s->out[i].mu_avail = (loaded || n > 0.0f) && mu > 0.0f
+                                     ? contact_mu_avail_polach(&c->peak, f_lin, n, d, mu)
+                                     : 0.0f;
+        }
     } /* else: as it was */
     float ds_dw = -r * inv_d;
     struct ws_lin l;
@@ -586,7 +589,8 @@ static inline struct plant_body_dv body_sum(const struct plant_consts *restrict 
 {
     float fx = sec[0].fx + sec[1].fx;
     float fz = sec[0].fz + sec[1].fz;
-    float my = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) + (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
+    float my =
+        (sec[0].ma - c->conn[0].ax_a * sec[0].fz) + (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
     struct plant_body_dv d = {fx * c->h_m_body, fz * c->h_m_body, my * c->h_i_body};
     return d;
 }
@@ -693,7 +697,8 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         }
         for (int i = 0; i < PLANT_AXLES; i++) {
             if ((due >> (PLANT_BOGIES + i)) & 1u) {
-                primary_set(&s->conn_f[PLANT_BOGIES + i], primary(&c->conn[PLANT_BOGIES + i], s, i));
+                primary_set(&s->conn_f[PLANT_BOGIES + i],
+                            primary(&c->conn[PLANT_BOGIES + i], s, i));
             }
         }
         pri = &s->conn_f[PLANT_BOGIES];
@@ -764,7 +769,7 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
                                          ws[0].cap, ws[1].cap);
         s->vz_bogie[j] += dvz0 - c->h_m_bogie * (pr.p[0] + pr.p[1]);
         s->om_bogie[j] += dom0 + c->h_i_cal_arm * (pr.p[0] - pr.p[1]);
-        /* 4. for the frame's bounce and pitch (below for the rest): from the new velocities */
+        /* 4. (symplectic Euler) for the frame's bounce and pitch, from their new velocities */
         s->z_bogie[j] += h * s->vz_bogie[j];
         s->th_bogie[j] += h * s->om_bogie[j];
 #pragma GCC unroll 2
@@ -783,7 +788,7 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         }
     }
 
-    /* 4. Carbody and bogies: symplectic Euler. */
+    /* 4. Carbody, the bogies' longitudinal motion and the wheelsets: symplectic Euler. */
     add_compensated(&s->v_body, &s->err_v_body, f_body->dv);
     s->vz_body += f_body->dvz;
     s->om_body += f_body->dom;
