@@ -728,7 +728,18 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
      * over the first 4 steps. */
     const uint32_t slow = (uint32_t)s->step & 3u;
     if (fast) {
-        own_update_body(c, s, (int)slow);
+        /* a copy a wheel: its offsets constants */
+        if (slow < 2u) {
+            if (slow == 0u) {
+                own_update_body(c, s, 0);
+            } else {
+                own_update_body(c, s, 1);
+            }
+        } else if (slow == 2u) {
+            own_update_body(c, s, 2);
+        } else {
+            own_update_body(c, s, 3);
+        }
     } else if (!plain && c->extra && p->contact.own) {
         own_update(c, s, (int)slow);
     }
