@@ -92,6 +92,10 @@
 
 enum { BODY_CAR = 0, BODY_BOGIE0 = 1, BODY_WS0 = 3 };
 
+/* plant_step's copies of its body (step_body): any parameter set, and two in which the tests
+ * of a run-constant parameter set are constants (plant_prepare: c->fast, c->plain). */
+enum { PLANT_PATH_GENERAL = 0, PLANT_PATH_FAST = 1, PLANT_PATH_PLAIN = 2 };
+
 
 /* Add one longitudinal element (stiffness k, damping c) at heights az_a / az_b below the
  * CGs of bodies a and b to a connector group: the group keeps the sums and first and second
@@ -152,6 +156,14 @@ primary(const struct plant_conn *g, const struct plant_state *s,
     return r;
 }
 
+/* A primary's forces into its held slot: mb, always 0, stays as plant_reset left it. */
+static inline void primary_set(struct plant_conn_force *dst, struct plant_conn_force f)
+{
+    dst->fx = f.fx;
+    dst->fz = f.fz;
+    dst->ma = f.ma;
+}
+
 /* x += dx with the rounding error carried in *err (Kahan): speeds of 100 m/s change by
  * 1e-5 m/s per 10 us step, below a float ulp, so plain float sums drift by per cent. */
 static void add_compensated(float *x, float *err, float dx)
@@ -160,6 +172,27 @@ static void add_compensated(float *x, float *err, float dx)
     float t = *x + y;
     *err = (t - *x) - y;
     *x = t;
+}
+
+/* A 64-bit fixed-point accumulator advanced by `turn` = the step's increment in its units
+ * plus the carried fraction: the whole units (floor) added, the fraction carried in [0, 1).
+ * |turn| < 2^31: a 32-bit conversion (one instruction on the M4F, a library call for 64
+ * bits) is exact. */
+static inline void advance_fixed(int64_t *acc, float *frac, float turn)
+{
+    int32_t units = (int32_t)turn;
+    if ((float)units > turn) {
+        units--; /* floor */
+    }
+    *frac = turn - (float)units;
+    *acc += units;
+}
+
+/* The recovered curve's friction for the rail's mu. */
+static inline float own_mu_rec(const struct plant_consts *restrict c, float mu)
+{
+    const struct contact_params *cp = &c->p.contact;
+    return fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
 }
 
 static int bogie_of_axle(int i) { return i / 2; }
@@ -246,6 +279,7 @@ int plant_prepare(const struct plant_params *p, struct plant_consts *c)
     c->extra = p->contact.own || p->brake.ideal || p->contact.model != CONTACT_KALKER;
     c->fast = p->contact.own && !p->brake.ideal && p->contact.model != CONTACT_KALKER &&
               !p->brake.per_axle && p->slow_div == PLANT_SLOW_DIV_MAX;
+    c->plain = !c->extra && !p->brake.per_axle && p->slow_div == 1;
     {
         const float PI = 3.14159265f;
         float g_shear = p->contact.e_young / (2.0f * (1.0f + p->contact.poisson));
@@ -285,6 +319,7 @@ void plant_reset(const struct plant_consts *c, struct plant_state *s, float v0, 
         s->out[i].v_wheel = v0;
         s->lam_own[i] = 1.0f;
         s->own_mu_in[i] = -1.0f; /* no rail mu is negative: the first step blends */
+        s->own_mu_r[i] = own_mu_rec(c, s->own_mu_in[i]);
     }
     brake_reset(&s->brake, p_start, c->p.brake.p_charge);
 }
@@ -376,13 +411,11 @@ static inline struct pad_result pad_solve(float w00, float w01, float w11, float
     return pad_solve_general(w00, w01, w11, g0, g1, cap0, cap1);
 }
 
-/* The friction the contact law is evaluated with: the rail's mu blended with the recovered
- * curve's by the wheel's lambda. */
-static inline float own_mu(const struct plant_consts *restrict c,
-                           const struct plant_state *restrict s, int i, float mu)
+/* The friction the contact law is evaluated with: the rail's mu (own_mu_in[i]) blended with
+ * the recovered curve's (own_mu_r[i]) by the wheel's lambda. */
+static inline float own_mu(const struct plant_state *restrict s, int i)
 {
-    const struct contact_params *cp = &c->p.contact;
-    float mu_r = fm_maxf(fm_minf(cp->r_own * mu, cp->mu_clean), mu);
+    const float mu = s->own_mu_in[i], mu_r = s->own_mu_r[i];
     return mu_r + s->lam_own[i] * (mu - mu_r);
 }
 
@@ -404,7 +437,7 @@ own_update_body(const struct plant_consts *restrict c, struct plant_state *restr
     float w_spec = fm_absf(s->out[i].f_creep * s->out[i].creep) * c->own_area_k / f_lin;
     s->w_own[i] += (w_spec - s->w_own[i]) * c->own_k4;
     s->lam_own[i] = fm_expf_neg(-c->p.contact.tau_own * s->w_own[i]);
-    s->out[i].mu_own = own_mu(c, s, i, s->own_mu_in[i]);
+    s->out[i].mu_own = own_mu(s, i);
 }
 
 __attribute__((noinline)) static void own_update(const struct plant_consts *restrict c,
@@ -415,13 +448,15 @@ __attribute__((noinline)) static void own_update(const struct plant_consts *rest
 
 /* Wheelset i's contact linearised and its pad-free step, with the pads' coefficients: fext
  * the primary's longitudinal force on it, n its wheel load (>= 0 or NaN; loaded 1: n > 0),
- * vz / om its frame's vertical and pitch velocity after the frame's pad-free step, cap its
+ * vz its frame's vertical velocity after the frame's pad-free step and cal_om its pitch
+ * velocity's at the leading caliper (cal_arm om: the pads of both axles meet it), cap its
  * pads' capacity n_disk F_brk. */
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
-               float fext, float n, const int loaded, float mu, float vz, float om, float cap,
-               float a_car, uint32_t avail_mask, const int fast)
+               float fext, float n, const int loaded, float mu, float vz, float cal_om, float cap,
+               float a_car, uint32_t avail_mask, const int path)
 {
+    const int fast = path == PLANT_PATH_FAST, plain = path == PLANT_PATH_PLAIN;
     const struct plant_params *p = &c->p;
     const float h = p->dt;
     const float r = p->r_wheel[i];
@@ -452,10 +487,11 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     const float f_lin = c->kalker_k[i] * n13 * n13;
     /* The blend depends only on mu and lam_own[i]: recomputed when the rail's mu changes
      * (a cell entry) and by own_update when lam_own[i] does, kept in out[i].mu_own between. */
-    if (fast || (c->extra && p->contact.own)) {
+    if (fast || (!plain && c->extra && p->contact.own)) {
         if (mu != s->own_mu_in[i]) {
             s->own_mu_in[i] = mu;
-            s->out[i].mu_own = own_mu(c, s, i, mu);
+            s->own_mu_r[i] = own_mu_rec(c, mu);
+            s->out[i].mu_own = own_mu(s, i);
         }
         mu = s->out[i].mu_own;
     } else {
@@ -465,23 +501,29 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
      * contact_force on them (its model test after the guard) costs 12 instructions a step
      * more on 02c (bench_fw, QEMU -icount) for the same bits. */
     struct contact_result cr;
-    if (fast || (c->extra && p->contact.model != CONTACT_KALKER)) {
+    if (fast || (!plain && c->extra && p->contact.model != CONTACT_KALKER)) {
         if ((loaded || n > 0.0f) && mu > 0.0f) {
             cr = contact_force_polach_k(&c->polach, f_lin, creep, slip, n, mu);
         } else {
             cr = (struct contact_result){0.0f, 0.0f};
         }
     } else {
-        cr = contact_force(&p->contact, f_lin, creep, slip, n, mu);
+        cr = contact_force_kalker(f_lin, creep, n, mu); /* off extra: the Kalker law */
     }
     /* The Kalker law's peak is its saturation: no call on the plain path. Otherwise as
      * avail_mask (plant_step: bit i set when this wheel's mu_avail is updated) says: each
      * wheel each step for the ideal brake (its limit) and over the first 4 steps, else one
      * wheel a step, an output (CSV at log.rate, telemetry) at most 3 steps old. */
-    if (!fast && !c->extra) {
+    if (plain || (!fast && !c->extra)) {
         s->out[i].mu_avail = n > 0.0f ? mu : 0.0f;
     } else if ((avail_mask >> i) & 1u) {
-        s->out[i].mu_avail = contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu);
+        if (!fast) {
+            s->out[i].mu_avail = contact_mu_avail(&p->contact, &c->peak, f_lin, n, d, mu);
+        } else { /* the fast path's law is Polach's */
+            s->out[i].mu_avail = (loaded || n > 0.0f) && mu > 0.0f
+                                     ? contact_mu_avail_polach(&c->peak, f_lin, n, d, mu)
+                                     : 0.0f;
+        }
     } /* else: as it was */
     float ds_dw = -r * inv_d;
     struct ws_lin l;
@@ -506,10 +548,11 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
     l.dw_p = a11 * t_p * inv_det;
     /* Sliding velocity of disk past pads after the pad-free step, and its sensitivity to
      * this pad's force through the wheel. */
-    l.g0 = -sgn * r_disk * (w + l.dw0) - vz + sgn * c->cal_arm * om;
+    /* sgn cal_arm om: -(cal_arm om) exactly for the trailing axle */
+    l.g0 = -sgn * r_disk * (w + l.dw0) - vz + (sgn > 0.0f ? cal_om : -cal_om);
     l.w_pad = -sgn * r_disk * l.dw_p;
     l.cap = cap;
-    if (!fast && c->extra && p->brake.ideal) {
+    if (!fast && !plain && c->extra && p->brake.ideal) {
         /* The ideal controller: the pad force whose torque the peak's creep force balances
          * while the wheel decelerates with the car, I w' = I a / r = 2 r F - r_disk P. */
         float f_peak = (1.0f - BRAKE_IDEAL_MARGIN) * s->out[i].mu_avail * n;
@@ -527,57 +570,62 @@ wheelset_lin_n(const struct plant_consts *restrict c, struct plant_state *restri
  * (loaded 1: its contact guard reduced to mu > 0) and not. */
 static inline __attribute__((always_inline)) struct ws_lin
 wheelset_lin(const struct plant_consts *restrict c, struct plant_state *restrict s, int i,
-             float fext, float fz, float mu, float vz, float om, float cap, float a_car,
-             uint32_t avail_mask, const int fast)
+             float fext, float fz, float mu, float vz, float cal_om, float cap, float a_car,
+             uint32_t avail_mask, const int path)
 {
     float n = c->n_static[i] + 0.5f * fz;
-    if (fast && n > 0.0f) {
-        return wheelset_lin_n(c, s, i, fext, n, 1, mu, vz, om, cap, a_car, avail_mask, fast);
+    if (path == PLANT_PATH_FAST && n > 0.0f) {
+        return wheelset_lin_n(c, s, i, fext, n, 1, mu, vz, cal_om, cap, a_car, avail_mask, path);
     }
     if (n < 0.0f) {
         n = 0.0f;
     }
-    return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, om, cap, a_car, avail_mask, fast);
+    return wheelset_lin_n(c, s, i, fext, n, 0, mu, vz, cal_om, cap, a_car, avail_mask, path);
 }
 
-/* The secondaries' forces on the carbody (both bogies' groups). */
-static inline struct plant_body_force body_sum(const struct plant_consts *restrict c,
-                                               const struct plant_conn_force *sec)
+/* The secondaries' forces on the carbody (both bogies' groups), as its velocity increments. */
+static inline struct plant_body_dv body_sum(const struct plant_consts *restrict c,
+                                            const struct plant_conn_force *sec)
 {
-    struct plant_body_force f;
-    f.fx = sec[0].fx + sec[1].fx;
-    f.fz = sec[0].fz + sec[1].fz;
-    f.my = (sec[0].ma - c->conn[0].ax_a * sec[0].fz) + (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
-    return f;
+    float fx = sec[0].fx + sec[1].fx;
+    float fz = sec[0].fz + sec[1].fz;
+    float my =
+        (sec[0].ma - c->conn[0].ax_a * sec[0].fz) + (sec[1].ma - c->conn[1].ax_a * sec[1].fz);
+    struct plant_body_dv d = {fx * c->h_m_body, fz * c->h_m_body, my * c->h_i_body};
+    return d;
 }
 
-/* The forces on bogie j: its secondary's (opposite) and its two wheelsets' primaries. */
-static inline struct plant_body_force bogie_sum(const struct plant_consts *restrict c,
-                                                const struct plant_conn_force *sec,
-                                                const struct plant_conn_force *pri, int j)
+/* The forces on bogie j (its secondary's, opposite, and its two wheelsets' primaries), as its
+ * velocity increments. */
+static inline struct plant_body_dv bogie_sum(const struct plant_consts *restrict c,
+                                             const struct plant_conn_force *sec,
+                                             const struct plant_conn_force *pri, int j)
 {
     const struct plant_conn_force *p0 = &pri[2 * j], *p1 = &pri[2 * j + 1];
     const struct plant_conn *g0 = &c->conn[PLANT_BOGIES + 2 * j], *g1 = g0 + 1;
-    struct plant_body_force f;
-    f.fx = (p0->fx - sec->fx) + p1->fx;
-    f.fz = (p0->fz - sec->fz) + p1->fz;
-    f.my = (sec->mb + (p0->ma - g0->ax_a * p0->fz)) + (p1->ma - g1->ax_a * p1->fz);
-    return f;
+    float fx = (p0->fx - sec->fx) + p1->fx;
+    float fz = (p0->fz - sec->fz) + p1->fz;
+    float my = (sec->mb + (p0->ma - g0->ax_a * p0->fz)) + (p1->ma - g1->ax_a * p1->fz);
+    struct plant_body_dv d = {fx * c->h_m_bogie, fz * c->h_m_bogie, my * c->h_i_bogie};
+    return d;
 }
 
-/* The step, for any parameter set (fast 0) or for the one c->fast names (fast 1: Polach's law,
- * the own contact, no ideal brake, a cylinder per bogie, slow_div 4: the programme's), where
- * those run-constant tests are compiled out; the same float operations in the same order
- * either way (tests/test_plant.c compares the two paths' states bit for bit). */
+/* The step, for any parameter set (path PLANT_PATH_GENERAL) or for the one c->fast names
+ * (PLANT_PATH_FAST: Polach's law, the own contact, no ideal brake, a cylinder per bogie,
+ * slow_div 4: the programme's) or c->plain (PLANT_PATH_PLAIN: the Kalker law, no own contact,
+ * no ideal brake, a cylinder per bogie, slow_div 1: the seed's), where those run-constant
+ * tests are compiled out; the same float operations in the same order on every path
+ * (tests/test_plant.c compares each copy's states with the general one's bit for bit). */
 static inline __attribute__((always_inline)) void
 step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
-          const struct plant_inputs *restrict in, const int fast)
+          const struct plant_inputs *restrict in, const int path)
 {
+    const int fast = path == PLANT_PATH_FAST, plain = path == PLANT_PATH_PLAIN;
     const struct plant_params *p = &c->p;
     const float h = p->dt;
 
     /* 1. Pneumatics (the fast path's two cylinders inline). */
-    if (fast) {
+    if (fast || plain) {
         brake_step_body(&c->brake, &s->brake, PLANT_BOGIES, s->step, in->p_demand, in->valve);
     } else {
         brake_step(&c->brake, &s->brake, c->n_cyl, s->step, in->p_demand, in->valve);
@@ -586,20 +634,23 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     /* 2. Connector forces, summed per body (x forward, z down, pitch moment): the groups due
      * in this phase of the multi-rate cycle from the current positions and velocities, the
      * others as last refreshed (every group every step at slow_div 1). */
-    const struct plant_body_force *f_body, *f_bogie; /* the sums: this step's or the held ones */
-    struct plant_body_force f_now[1 + PLANT_BOGIES];
+    const struct plant_body_dv *f_body, *f_bogie; /* the sums: this step's or the held ones */
+    struct plant_body_dv f_now[1 + PLANT_BOGIES];
     const struct plant_conn_force *pri;
     struct plant_conn_force pri_now[PLANT_AXLES];
-    if (!fast && p->slow_div == 1) {
+    if (plain || (!fast && p->slow_div == 1)) {
         struct plant_conn_force sec[PLANT_BOGIES];
+#pragma GCC unroll 2
         for (int j = 0; j < PLANT_BOGIES; j++) {
             sec[j] = secondary(&c->conn[j], s, j);
         }
+#pragma GCC unroll 4
         for (int i = 0; i < PLANT_AXLES; i++) {
             pri_now[i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
         }
         pri = pri_now;
         f_now[0] = body_sum(c, sec);
+#pragma GCC unroll 2
         for (int j = 0; j < PLANT_BOGIES; j++) {
             f_now[1 + j] = bogie_sum(c, &sec[j], pri_now, j);
         }
@@ -609,34 +660,32 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         /* slow_div 4: the groups of c->slow_due's row for 4 (plant_prepare), a phase a case,
          * and the sums they enter, as below. */
         pri = &s->conn_f[PLANT_BOGIES];
-        switch (s->slow_phase) {
-        case 0:
-            s->conn_f[0] = secondary(&c->conn[0], s, 0);
-            s->f_body = body_sum(c, s->conn_f);
-            s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
-            s->slow_phase = 1u;
-            break;
-        case 1:
-            s->conn_f[1] = secondary(&c->conn[1], s, 1);
-            s->f_body = body_sum(c, s->conn_f);
-            s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
-            s->slow_phase = 2u;
-            break;
-        case 2:
-            s->conn_f[PLANT_BOGIES + 0] = primary(&c->conn[PLANT_BOGIES + 0], s, 0);
-            s->conn_f[PLANT_BOGIES + 1] = primary(&c->conn[PLANT_BOGIES + 1], s, 1);
-            s->f_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
+        const uint32_t phase = s->slow_phase; /* two tests a step, each phase alike */
+        if (phase < 2u) {
+            if (phase == 0u) {
+                s->conn_f[0] = secondary(&c->conn[0], s, 0);
+                s->dv_body = body_sum(c, s->conn_f);
+                s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
+                s->slow_phase = 1u;
+            } else {
+                s->conn_f[1] = secondary(&c->conn[1], s, 1);
+                s->dv_body = body_sum(c, s->conn_f);
+                s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
+                s->slow_phase = 2u;
+            }
+        } else if (phase == 2u) {
+            primary_set(&s->conn_f[PLANT_BOGIES + 0], primary(&c->conn[PLANT_BOGIES + 0], s, 0));
+            primary_set(&s->conn_f[PLANT_BOGIES + 1], primary(&c->conn[PLANT_BOGIES + 1], s, 1));
+            s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
             s->slow_phase = 3u;
-            break;
-        default:
-            s->conn_f[PLANT_BOGIES + 2] = primary(&c->conn[PLANT_BOGIES + 2], s, 2);
-            s->conn_f[PLANT_BOGIES + 3] = primary(&c->conn[PLANT_BOGIES + 3], s, 3);
-            s->f_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
+        } else {
+            primary_set(&s->conn_f[PLANT_BOGIES + 2], primary(&c->conn[PLANT_BOGIES + 2], s, 2));
+            primary_set(&s->conn_f[PLANT_BOGIES + 3], primary(&c->conn[PLANT_BOGIES + 3], s, 3));
+            s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
             s->slow_phase = 0u;
-            break;
         }
-        f_body = &s->f_body;
-        f_bogie = s->f_bogie;
+        f_body = &s->dv_body;
+        f_bogie = s->dv_bogie;
     } else {
         /* The groups due, and the sums they enter (secondary j: the carbody's and bogie j's;
          * a primary: its bogie's), from the held forces; the other sums as held. */
@@ -648,27 +697,28 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         }
         for (int i = 0; i < PLANT_AXLES; i++) {
             if ((due >> (PLANT_BOGIES + i)) & 1u) {
-                s->conn_f[PLANT_BOGIES + i] = primary(&c->conn[PLANT_BOGIES + i], s, i);
+                primary_set(&s->conn_f[PLANT_BOGIES + i],
+                            primary(&c->conn[PLANT_BOGIES + i], s, i));
             }
         }
         pri = &s->conn_f[PLANT_BOGIES];
         if ((due & 3u) != 0u) {
-            s->f_body = body_sum(c, s->conn_f);
+            s->dv_body = body_sum(c, s->conn_f);
         }
         for (int j = 0; j < PLANT_BOGIES; j++) {
             if (((due >> j) & 1u) != 0u || ((due >> (PLANT_BOGIES + 2 * j)) & 3u) != 0u) {
-                s->f_bogie[j] = bogie_sum(c, &s->conn_f[j], pri, j);
+                s->dv_bogie[j] = bogie_sum(c, &s->conn_f[j], pri, j);
             }
         }
-        f_body = &s->f_body;
-        f_bogie = s->f_bogie;
+        f_body = &s->dv_body;
+        f_bogie = s->dv_bogie;
         s->slow_phase = s->slow_phase + 1u < (uint32_t)p->slow_div ? s->slow_phase + 1u : 0u;
     }
 
     /* The car's deceleration for the ideal brake: the rail's forces of the last step are the
      * only longitudinal forces on the car. */
     float a_car = 0.0f;
-    if (!fast && c->extra && p->brake.ideal) {
+    if (!fast && !plain && c->extra && p->brake.ideal) {
         float f_sum = (s->out[0].f_creep + s->out[1].f_creep) +
                       (s->out[2].f_creep + s->out[3].f_creep);
         a_car = -2.0f * f_sum * c->inv_mass_total;
@@ -678,12 +728,24 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
      * over the first 4 steps. */
     const uint32_t slow = (uint32_t)s->step & 3u;
     if (fast) {
-        own_update_body(c, s, (int)slow);
-    } else if (c->extra && p->contact.own) {
+        /* a copy a wheel: its offsets constants */
+        if (slow < 2u) {
+            if (slow == 0u) {
+                own_update_body(c, s, 0);
+            } else {
+                own_update_body(c, s, 1);
+            }
+        } else if (slow == 2u) {
+            own_update_body(c, s, 2);
+        } else {
+            own_update_body(c, s, 3);
+        }
+    } else if (!plain && c->extra && p->contact.own) {
         own_update(c, s, (int)slow);
     }
     const uint32_t avail_mask =
         fast ? (s->step < 4u ? 0xFu : 1u << slow)
+             : plain ? 0u
              : ((c->extra && (p->brake.ideal || s->step < 4u)) ? 0xFu : 1u << slow);
 
     /* 3. Per bogie: both wheelsets' contact linearised, each solved for its pad force P,
@@ -692,15 +754,16 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
      * constants on the M4F. */
 #pragma GCC unroll 2
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        const float dvz0 = f_bogie[j].fz * c->h_m_bogie;
-        const float dom0 = f_bogie[j].my * c->h_i_bogie;
+        const float dvz0 = f_bogie[j].dvz;
+        const float dom0 = f_bogie[j].dom;
         /* the frame's velocities after its pad-free step, which both wheelsets' pads meet */
         const float vz_free = s->vz_bogie[j] + dvz0, om_free = s->om_bogie[j] + dom0;
+        const float cal_om = c->cal_arm * om_free;
         /* The pads' capacity, n_disk F_brk: once per cylinder (one per bogie unless per axle) */
         float cap[2];
-        const int cyl0 = fast ? j : plant_cylinder_of_axle(c, 2 * j);
+        const int cyl0 = fast || plain ? j : plant_cylinder_of_axle(c, 2 * j);
         cap[0] = c->n_disk_f * brake_disk_force(&c->brake, s->brake.p_cyl[cyl0]);
-        cap[1] = !fast && c->n_cyl == PLANT_AXLES
+        cap[1] = !fast && !plain && c->n_cyl == PLANT_AXLES
                      ? c->n_disk_f * brake_disk_force(
                                          &c->brake,
                                          s->brake.p_cyl[plant_cylinder_of_axle(c, 2 * j + 1)])
@@ -710,13 +773,16 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
             ws[k] = wheelset_lin(c, s, i, -pri[i].fx, s->pad_fz[i] - pri[i].fz, in->mu[i],
-                                 vz_free, om_free, cap[k], a_car, avail_mask, fast);
+                                 vz_free, cal_om, cap[k], a_car, avail_mask, path);
         }
         struct pad_result pr = pad_solve(c->w_same + ws[0].w_pad, c->w_cross,
                                          c->w_same + ws[1].w_pad, ws[0].g0, ws[1].g0,
                                          ws[0].cap, ws[1].cap);
         s->vz_bogie[j] += dvz0 - c->h_m_bogie * (pr.p[0] + pr.p[1]);
         s->om_bogie[j] += dom0 + c->h_i_cal_arm * (pr.p[0] - pr.p[1]);
+        /* 4. (symplectic Euler) for the frame's bounce and pitch, from their new velocities */
+        s->z_bogie[j] += h * s->vz_bogie[j];
+        s->th_bogie[j] += h * s->om_bogie[j];
 #pragma GCC unroll 2
         for (int k = 0; k < 2; k++) {
             const int i = 2 * j + k;
@@ -733,16 +799,14 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         }
     }
 
-    /* 4. Carbody and bogies: symplectic Euler. */
-    add_compensated(&s->v_body, &s->err_v_body, f_body->fx * c->h_m_body);
-    s->vz_body += f_body->fz * c->h_m_body;
-    s->om_body += f_body->my * c->h_i_body;
+    /* 4. Carbody, the bogies' longitudinal motion and the wheelsets: symplectic Euler. */
+    add_compensated(&s->v_body, &s->err_v_body, f_body->dv);
+    s->vz_body += f_body->dvz;
+    s->om_body += f_body->dom;
     s->z_body += h * s->vz_body;
     s->th_body += h * s->om_body;
     for (int j = 0; j < PLANT_BOGIES; j++) {
-        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].fx * c->h_m_bogie);
-        s->z_bogie[j] += h * s->vz_bogie[j];
-        s->th_bogie[j] += h * s->om_bogie[j];
+        add_compensated(&s->v_bogie[j], &s->err_v_bogie[j], f_bogie[j].dv);
     }
     for (int j = 0; j < PLANT_BOGIES; j++) {
         s->dx_bogie[j] += h * (s->v_bogie[j] - s->v_body);
@@ -750,23 +814,12 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
     for (int i = 0; i < PLANT_AXLES; i++) {
         s->dx_ws[i] += h * (s->v_ws[i] - s->v_body);
         /* |w h| stays below half a revolution per step for any physical spin (1570 rad/s at
-         * the largest step), so a 32-bit conversion (one instruction on the M4F, a library
-         * call for 64 bits) is exact here; the fraction it drops is carried. */
-        float turn = s->w_ws[i] * h * c->angle_per_rad + s->angle_frac[i];
-        int32_t units = (int32_t)turn;
-        if ((float)units > turn) {
-            units--; /* floor: the carried fraction stays in [0, 1) */
-        }
-        s->angle_frac[i] = turn - (float)units;
-        s->angle[i] += units;
+         * the largest step) */
+        advance_fixed(&s->angle[i], &s->angle_frac[i],
+                      s->w_ws[i] * h * c->angle_per_rad + s->angle_frac[i]);
     }
-    float move = s->v_body * h * c->pos_per_m + s->x_frac; /* < 0.5 m per step: fits */
-    int32_t units = (int32_t)move;
-    if ((float)units > move) {
-        units--;
-    }
-    s->x_frac = move - (float)units;
-    s->x_pos += units;
+    /* < 0.5 m per step */
+    advance_fixed(&s->x_pos, &s->x_frac, s->v_body * h * c->pos_per_m + s->x_frac);
     s->step++;
 }
 
@@ -774,9 +827,11 @@ void plant_step(const struct plant_consts *restrict c, struct plant_state *restr
                 const struct plant_inputs *restrict in)
 {
     if (c->fast) {
-        step_body(c, s, in, 1);
+        step_body(c, s, in, PLANT_PATH_FAST);
+    } else if (c->plain) {
+        step_body(c, s, in, PLANT_PATH_PLAIN);
     } else {
-        step_body(c, s, in, 0);
+        step_body(c, s, in, PLANT_PATH_GENERAL);
     }
 }
 

@@ -73,9 +73,10 @@ struct plant_conn_force {
     float fx, fz, ma, mb;
 };
 
-/* The connector forces on one body: x, z and the pitch moment. */
-struct plant_body_force {
-    float fx, fz, my;
+/* The connector forces on one body (x, z and the pitch moment) as the step's increments of
+ * its velocities: each times h over its mass or pitch inertia. */
+struct plant_body_dv {
+    float dv, dvz, dom;
 };
 
 /* Constants derived once from the parameters: a plant_step never recomputes them. */
@@ -106,6 +107,9 @@ struct plant_consts {
     int fast;                     /* the programme's path, plant_step's specialised copy:
                                      Polach's law, the own contact, no ideal brake, a
                                      cylinder per bogie, slow_div 4 */
+    int plain;                    /* the seed's path, plant_step's second specialised copy:
+                                     the Kalker law without extra, a cylinder per bogie,
+                                     slow_div 1 */
     float own_area_k;             /* G C11 / pi: 1 / A = own_area_k / f (Hertz area from f) */
     float own_k4;                 /* 1 - (1 - h / t_own)^4: W_f's lag over the 4 steps
                                      between one wheel's updates */
@@ -152,13 +156,14 @@ struct plant_state {
     float w_own[PLANT_AXLES];      /* own contact: specific energy through its lag, N/m^2 */
     float lam_own[PLANT_AXLES];    /* own contact: weight of the degraded curve, 1 at reset */
     float own_mu_in[PLANT_AXLES];  /* own contact: the rail mu out[].mu_own was blended from */
+    float own_mu_r[PLANT_AXLES];   /* own contact: the recovered curve's mu for own_mu_in */
     struct brake_state brake;
     struct plant_axle_out out[PLANT_AXLES];
     struct plant_conn_force conn_f[PLANT_CONNS]; /* connector forces, held between refreshes */
     uint32_t slow_phase;                         /* phase of the multi-rate cycle, < slow_div */
-    /* Their sums per body, held with them (slow_div > 1): recomputed when a group they add up
-     * is refreshed. */
-    struct plant_body_force f_body, f_bogie[PLANT_BOGIES];
+    /* Their sums per body as velocity increments, held with them (slow_div > 1): recomputed
+     * when a group they add up is refreshed. */
+    struct plant_body_dv dv_body, dv_bogie[PLANT_BOGIES];
 };
 
 struct plant_inputs {
@@ -189,13 +194,15 @@ int plant_cylinder_of_axle(const struct plant_consts *c, int axle);
 /* The pad solve's test that a pad keeps sliding the way it slides (model/plant.c, pad_solve):
  * its sliding velocity g nonzero and the new one n nonzero on the same side,
  * g != 0 && (n > 0) == (g > 0) && n != 0 for every g and n (NaN too; tests/test_plant.c),
- * with one branch on g's side instead of both comparisons' values. */
+ * with one branch on g's side instead of both comparisons' values, and one comparison for
+ * each of g and n on the other: g != 0 && !(g > 0) is !(g >= 0) (g < 0 or NaN), and
+ * !(n > 0) && n != 0 is !(n >= 0). */
 static inline int plant_pad_keeps_sliding(float g, float n)
 {
     if (g > 0.0f) {
         return n > 0.0f;
     }
-    return g != 0.0f && !(n > 0.0f) && n != 0.0f;
+    return !(g >= 0.0f) && !(n >= 0.0f);
 }
 
 #endif
