@@ -168,7 +168,7 @@ static void print_summary(const struct sim *s, const struct bench *b, const char
     printf("events_ahead=%lu\n", (unsigned long)b->counts.capture_ahead);
     printf("sim_dt_s=%g\n", dt);
     printf("sim_steps=%lu\n", (unsigned long)sim_steps_done(s));
-    printf("wall_time_s=%.3f\n", wall);
+    printf("wall_time_s=%.6f\n", wall);
     printf("realtime_factor=%.1f\n", wall > 0.0 ? (double)sim_time_s(s) / wall : 0.0);
 }
 

@@ -827,6 +827,46 @@ static long fast_path_differ(const struct plant_params *p, long n, long demand_e
     return differ_at;
 }
 
+/* p with cylinders drawing from a reservoir too small to fill both (10 L at 500 kPa: capped
+ * at its pressure) and its feed refilling it: the brake's supply paths in a copy of the step. */
+static struct plant_params small_supply(struct plant_params p)
+{
+    p.brake.supply = 1;
+    p.brake.v_res = 0.010f;
+    p.brake.p_charge = 500e3f;
+    p.brake.q_feed = 0.002f;
+    p.brake.v_cyl = 0.006f;
+    return p;
+}
+
+/* Whether p's specialised copy of the step (plain 0: the programme's, c.fast; 1: the seed's,
+ * c.plain) is taken for p and for no parameter set that differs from it in one of the things
+ * the copy compiles in: the contact law, the own contact, the ideal brake, a cylinder per
+ * axle, slow_div. */
+static int copy_only_for(const struct plant_params *p, int plain)
+{
+    struct plant_consts k;
+    int ok = plant_prepare(p, &k) == 0 && (plain ? k.plain : k.fast) == 1;
+    for (int change = 0; change < 4 + PLANT_SLOW_DIV_MAX; change++) {
+        struct plant_params q = *p;
+        if (change == 0) {
+            q.contact.model = q.contact.model == CONTACT_KALKER ? CONTACT_POLACH : CONTACT_KALKER;
+        } else if (change == 1) {
+            q.contact.own = !q.contact.own;
+        } else if (change == 2) {
+            q.brake.ideal = 1;
+        } else if (change == 3) {
+            q.brake.per_axle = 1;
+        } else if (change - 3 != p->slow_div) {
+            q.slow_div = change - 3;
+        } else {
+            continue;
+        }
+        ok = ok && plant_prepare(&q, &k) == 0 && (plain ? k.plain : k.fast) == 0;
+    }
+    return ok;
+}
+
 static void test_fast_path(void)
 {
     struct plant_params p = base(1e-4f);
@@ -841,15 +881,9 @@ static void test_fast_path(void)
     CHECK(differ_at == -1);
     CHECK(slid > 1000);
     /* The brake's other paths in the fast copy's inline pneumatics: the demand changing
-     * (several changes inside one dead time, 0.15 s: 1000 steps apart, 1500 steps queued),
-     * cylinders drawing from a reservoir too small to fill both (10 L at 500 kPa: capped at
-     * its pressure) and its feed refilling it. */
-    struct plant_params ps = p;
-    ps.brake.supply = 1;
-    ps.brake.v_res = 0.010f;
-    ps.brake.p_charge = 500e3f;
-    ps.brake.q_feed = 0.002f;
-    ps.brake.v_cyl = 0.006f;
+     * (several changes inside one dead time, 0.15 s: 1000 steps apart, 1500 steps queued)
+     * and the small supply (small_supply). */
+    struct plant_params ps = small_supply(p);
     differ_at = fast_path_differ(&ps, 20000, 1000, &slid, 0);
     printf("fast path, supply and changing demand: %s; reservoir %.1f kPa, cylinders %.1f / %.1f "
            "kPa\n", differ_at < 0 ? "bit for bit over 20000 steps" : "differ",
@@ -857,24 +891,7 @@ static void test_fast_path(void)
            (double)s.brake.p_cyl[1] / 1e3);
     CHECK(differ_at == -1);
     CHECK(s.brake.p_res < 0.9f * ps.brake.p_charge); /* the cylinders drew from it */
-    /* any other parameter set takes the general path */
-    struct plant_params q = p;
-    q.contact.model = CONTACT_KALKER;
-    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
-    q = p;
-    q.contact.own = 0;
-    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
-    q = p;
-    q.brake.ideal = 1;
-    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
-    q = p;
-    q.brake.per_axle = 1;
-    CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
-    for (int d = 1; d < PLANT_SLOW_DIV_MAX; d++) {
-        q = p;
-        q.slow_div = d;
-        CHECK(plant_prepare(&q, &c) == 0 && c.fast == 0);
-    }
+    CHECK(copy_only_for(&p, 0)); /* any other parameter set takes the general path */
 }
 
 /* The seed's copy (c.plain: the Kalker law, no own contact, no ideal brake, a cylinder per
@@ -889,34 +906,13 @@ static void test_plain_path(void)
            differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
     CHECK(differ_at == -1);
     CHECK(slid > 1000);
-    struct plant_params ps = p;
-    ps.brake.supply = 1;
-    ps.brake.v_res = 0.010f;
-    ps.brake.p_charge = 500e3f;
-    ps.brake.q_feed = 0.002f;
-    ps.brake.v_cyl = 0.006f;
+    struct plant_params ps = small_supply(p);
     differ_at = fast_path_differ(&ps, 20000, 1000, &slid, 1);
     printf("seed's path, supply and changing demand: %s; reservoir %.1f kPa\n",
            differ_at < 0 ? "bit for bit over 20000 steps" : "differ", (double)s.brake.p_res / 1e3);
     CHECK(differ_at == -1);
     CHECK(s.brake.p_res < 0.9f * ps.brake.p_charge);
-    struct plant_params q = p;
-    q.contact.model = CONTACT_POLACH;
-    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
-    q = p;
-    q.contact.own = 1;
-    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
-    q = p;
-    q.brake.ideal = 1;
-    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
-    q = p;
-    q.brake.per_axle = 1;
-    CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
-    for (int d = 2; d <= PLANT_SLOW_DIV_MAX; d++) {
-        q = p;
-        q.slow_div = d;
-        CHECK(plant_prepare(&q, &c) == 0 && c.plain == 0);
-    }
+    CHECK(copy_only_for(&p, 1));
 }
 
 int main(void)
