@@ -17,33 +17,30 @@ float fm_cbrtf(float x)
     return y;
 }
 
-/* 2^(j/64), j = 0..63: each the float nearest to exp2(j / 64.0) in double (printed by a
- * throw-away program with %.9e, which round-trips a float; tests/test_fmath.c recomputes
- * every entry and compares the bits). */
-const float fm_exp2_tab[FM_EXP2_N] = {
-    1.000000000e+00f, 1.010889292e+00f, 1.021897197e+00f, 1.033024907e+00f,
-    1.044273734e+00f, 1.055645227e+00f, 1.067140460e+00f, 1.078760743e+00f,
-    1.090507746e+00f, 1.102382541e+00f, 1.114386797e+00f, 1.126521587e+00f,
-    1.138788581e+00f, 1.151189208e+00f, 1.163724899e+00f, 1.176396966e+00f,
-    1.189207077e+00f, 1.202156782e+00f, 1.215247393e+00f, 1.228480577e+00f,
-    1.241857767e+00f, 1.255380750e+00f, 1.269050956e+00f, 1.282870054e+00f,
-    1.296839595e+00f, 1.310961246e+00f, 1.325236678e+00f, 1.339667559e+00f,
-    1.354255557e+00f, 1.369002461e+00f, 1.383909941e+00f, 1.398979664e+00f,
-    1.414213538e+00f, 1.429613352e+00f, 1.445180774e+00f, 1.460917830e+00f,
-    1.476826191e+00f, 1.492907763e+00f, 1.509164453e+00f, 1.525598168e+00f,
-    1.542210817e+00f, 1.559004426e+00f, 1.575980902e+00f, 1.593142152e+00f,
-    1.610490322e+00f, 1.628027439e+00f, 1.645755529e+00f, 1.663676620e+00f,
-    1.681792855e+00f, 1.700106382e+00f, 1.718619347e+00f, 1.737333894e+00f,
-    1.756252170e+00f, 1.775376439e+00f, 1.794709086e+00f, 1.814252138e+00f,
-    1.834008098e+00f, 1.853979111e+00f, 1.874167681e+00f, 1.894575953e+00f,
-    1.915206552e+00f, 1.936061740e+00f, 1.957144141e+00f, 1.978456020e+00f,
+/* 2^(j/64), j = 0..63, as its float's bits less j << 17 (fm_expf_neg adds t's low 15 bits
+ * shifted left by 17: n's j back and n >> 6 in the exponent field): each float the nearest to
+ * exp2(j / 64.0) in double (from a throw-away program; tests/test_fmath.c recomputes every
+ * entry and compares the bits). */
+const uint32_t fm_exp2_bits[FM_EXP2_N] = {
+    0x3f800000u, 0x3f7f64d2u, 0x3f7ecd87u, 0x3f7e3a29u, 0x3f7daac3u, 0x3f7d1f62u,
+    0x3f7c980fu, 0x3f7c14d5u, 0x3f7b95c2u, 0x3f7b1adfu, 0x3f7aa43au, 0x3f7a31dcu,
+    0x3f79c3d3u, 0x3f795a2bu, 0x3f78f4f0u, 0x3f78942du, 0x3f7837f0u, 0x3f77e046u,
+    0x3f778d3au, 0x3f773edau, 0x3f76f532u, 0x3f76b051u, 0x3f767043u, 0x3f763516u,
+    0x3f75fed7u, 0x3f75cd94u, 0x3f75a15bu, 0x3f757a3au, 0x3f75583fu, 0x3f753b79u,
+    0x3f7523f6u, 0x3f7511c4u, 0x3f7504f3u, 0x3f74fd92u, 0x3f74fbafu, 0x3f74ff5bu,
+    0x3f7508a4u, 0x3f75179au, 0x3f752c4du, 0x3f7546cdu, 0x3f75672au, 0x3f758d75u,
+    0x3f75b9beu, 0x3f75ec15u, 0x3f76248cu, 0x3f766334u, 0x3f76a81eu, 0x3f76f35bu,
+    0x3f7744fdu, 0x3f779d16u, 0x3f77fbb8u, 0x3f7860f5u, 0x3f78ccdfu, 0x3f793f89u,
+    0x3f79b907u, 0x3f7a396au, 0x3f7ac0c7u, 0x3f7b4f30u, 0x3f7be4bau, 0x3f7c8177u,
+    0x3f7d257du, 0x3f7dd0dfu, 0x3f7e83b3u, 0x3f7f3e0cu,
 };
 
 /* The quadratic Taylor polynomial of atan at z_k = k/128, k = 0..128, one row {c0, c1, c2}
  * each: atan(z_k), 1/(1 + z_k^2), -z_k/(1 + z_k^2)^2; then the same for pi/2 - atan
- * (pi/2 - c0, -c1, -c2). Each the float nearest to the closed form in double (printed as
- * fm_exp2_tab; tests/test_fmath.c recomputes every entry). */
-const float fm_atan_tab[2 * (FM_ATAN_N + 1)][3] = {
+ * (pi/2 - c0, -c1, -c2); each row's 4th float 0 (fmath.h). Each the float nearest to the
+ * closed form in double (printed with %.9e, which round-trips a float; tests/test_fmath.c
+ * recomputes every entry). */
+const float fm_atan_tab[2 * (FM_ATAN_N + 1)][4] = {
     {0.0f, 1.000000000e+00f, 0.0f},
     {7.812341210e-03f, 9.999389648e-01f, -7.811546326e-03f},
     {1.562372874e-02f, 9.997559190e-01f, -1.561737340e-02f},

@@ -112,10 +112,11 @@ static inline float fm_atanf(float x)
 
 /* Tables for fm_expf_neg and fm_atanf_tab (model/fmath.c; tests/test_fmath.c checks every
  * entry against its closed form in double, rounded to float). */
-#define FM_EXP2_N 64 /* fm_exp2_tab[j] = 2^(j/64) */
-#define FM_ATAN_N 128 /* fm_atan_tab's nodes z_k = k/128, k = 0..128 */
-extern const float fm_exp2_tab[FM_EXP2_N];
-extern const float fm_atan_tab[2 * (FM_ATAN_N + 1)][3];
+#define FM_EXP2_N 64 /* fm_exp2_bits[j] + (j << 17): 2^(j/64)'s float bits */
+#define FM_ATAN_N 128 /* fm_atan_tab's nodes z_k = k/128, k = 0..128; rows of 4 floats, the
+                          * 4th 0: a row's offset 16 k is one shifted add on the M4F */
+extern const uint32_t fm_exp2_bits[FM_EXP2_N];
+extern const float fm_atan_tab[2 * (FM_ATAN_N + 1)][4];
 
 /* e^x for x <= 0, the plant's decays (e^(-B |w|), e^(-tau W_f), the cells' e^(-E/E0)); x > 0
  * is taken as 0 (1), x < -87 gives 0 (NaN: 1 or 0 by its sign bit). Relative error below
@@ -143,7 +144,9 @@ static inline float fm_expf_neg(float x)
     float fn = t - SHIFT;
     uint32_t tb = fm_float_to_bits(t);
     float r = (x - fn * EXP_C_HI) - fn * EXP_C_LO;
-    float s = fm_bits_to_float(fm_float_to_bits(fm_exp2_tab[tb & 63u]) + ((tb >> 6) << 23));
+    /* 2^(j/64) with n >> 6 added to its exponent field: tb << 17 is (n >> 6) << 23 plus
+     * j << 17, which the table's entry has less (one shifted add on the M4F) */
+    float s = fm_bits_to_float(fm_exp2_bits[tb & 63u] + (tb << 17));
     float q = r + r * r * 0.5f;
     return s + s * q;
 }

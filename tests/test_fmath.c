@@ -57,13 +57,14 @@ static double sweep_atanf_tab(int *odd)
     return max;
 }
 
-/* Entries of fm_exp2_tab and fm_atan_tab that differ from their closed forms in double,
+/* Entries of fm_exp2_bits and fm_atan_tab that differ from their closed forms in double,
  * rounded to float (bit for bit). */
 static int table_mismatches(void)
 {
     int bad = 0;
     for (int j = 0; j < FM_EXP2_N; j++) {
-        bad += fm_exp2_tab[j] != (float)exp2((double)j / FM_EXP2_N);
+        bad += fm_exp2_bits[j] + ((uint32_t)j << 17) !=
+               fm_float_to_bits((float)exp2((double)j / FM_EXP2_N));
     }
     for (int inv = 0; inv < 2; inv++) {
         for (int k = 0; k <= FM_ATAN_N; k++) {
