@@ -71,10 +71,13 @@
 #define NOINLINE __attribute__((noinline))
 #define INLINE __attribute__((always_inline)) inline
 #define UNROLL_AXLES _Pragma("GCC unroll 4") /* TOOTH_MAX_AXLES */
+/* an axle count, most likely TOOTH_MAX_AXLES (a car's four): the switches test that first */
+#define AXLES_LIKELY_ALL(n) __builtin_expect((long)(n), (long)TOOTH_MAX_AXLES)
 #else
 #define NOINLINE
 #define INLINE inline
 #define UNROLL_AXLES
+#define AXLES_LIKELY_ALL(n) (n)
 #endif
 
 /* tooth_step's channel-A scan and kept angles are switches over 1..4 axles, and
@@ -567,16 +570,27 @@ static uint32_t faulted_edges(struct tooth_output *out, uint32_t o, uint32_t a0,
     return emitted;
 }
 
+/* Output o's fault change waiting, applied in a step ending at `end`: its open flag and its
+ * way (the window and the transition edge are the caller's). */
+static void apply_change(struct tooth_engine *e, struct tooth_output *out, uint32_t o,
+                         uint64_t end)
+{
+    out->changed = false;
+    out->open = out->fault.drive == TOOTH_DRIVE_OPEN;
+    e->open_mask = out->open ? e->open_mask | (1u << o) : e->open_mask & ~(1u << o);
+    set_plain(out, o, end);
+}
+
 /* A direct step (see above) from e->angle to angle[] ending at `tick`, the outputs outside
  * their windows bit o of `leave`: its edges in edges[] and their number, or INDIRECT with the
  * engine unchanged. */
 static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
                       struct tooth_edge *edges, size_t capacity, uint32_t leave)
 {
-    /* first, changing nothing: no fault change waiting, in range, within room (counting
-     * crossings: missing teeth may swallow some)? */
+    /* first, changing nothing: in range, within room (counting crossings, missing teeth may
+     * swallow some, and the transitions of the fault changes waiting)? */
     const uint32_t room = capacity < DIRECT_MAX ? (uint32_t)capacity : DIRECT_MAX;
-    uint32_t need = 0u;
+    uint32_t need = 0u, due = 0u; /* due: bit o, output o's change flips its level */
     for (uint32_t o = 0u; o < TOOTH_MAX_OUTPUTS; o++) {
         if ((leave & (1u << o)) == 0u) {
             continue;
@@ -584,10 +598,14 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         const struct tooth_output *out = &e->out[o];
         const int64_t a0 = e->angle[o >> 1];
         uint32_t mag, flip;
-        if (out->changed || !motion(a0, angle[o >> 1], &mag, &flip)) {
+        if (!motion(a0, angle[o >> 1], &mag, &flip)) {
             return INDIRECT;
         }
         need += out->fault.drive == TOOTH_DRIVE_NORMAL ? span_of(out, o, a0, mag, flip).cross : 0u;
+        if (transition_due(out, o, (uint32_t)a0)) {
+            due |= 1u << o;
+            need++;
+        }
     }
     if (need > room) {
         return INDIRECT;
@@ -605,13 +623,29 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         uint32_t mag, flip;
         (void)motion(a0, a1, &mag, &flip);
         const struct span sp = span_of(out, o, a0, mag, flip);
-        out->win_lo = window_lo(out, a1, sp.frac1); /* win_len is r - 1: no change waiting */
-        if (sp.cross == 0u || out->fault.drive != TOOTH_DRIVE_NORMAL) {
-            continue; /* a drive fault: no edges */
-        }
-        const float k = (float)dt / (out->two_n_f * (float)mag);
         uint64_t next = out->next_min; /* edges are at or after t0 anyway */
         uint8_t level = out->level;
+        uint32_t turns = 0u; /* the transition edge, if any */
+        if (out->changed) {
+            apply_change(e, out, o, tick);
+            set_window(out, a1, sp.frac1);
+            if ((due & (1u << o)) != 0u) {
+                const uint64_t t = next > t0 ? next : t0; /* before the step's others */
+                next = t + 1u;
+                level ^= 1u;
+                n = insert(edges, n, t, o, level);
+                turns = 1u;
+            }
+        } else {
+            out->win_lo = window_lo(out, a1, sp.frac1); /* win_len is r - 1 already */
+        }
+        if (sp.cross == 0u || out->fault.drive != TOOTH_DRIVE_NORMAL) {
+            if (turns != 0u) {
+                record(out, o, flip != 0u, level, 1u, 0u, next, tick);
+            }
+            continue; /* a drive fault: no edges but the transition */
+        }
+        const float k = (float)dt / (out->two_n_f * (float)mag);
         uint32_t emitted = sp.cross;
         if (out->near == NEAR_PLAIN) {
             for (uint32_t j = 0u; j < sp.cross; j++) {
@@ -625,8 +659,8 @@ static int run_direct(struct tooth_engine *e, const int64_t *angle, uint64_t tic
             emitted = faulted_edges(out, o, (uint32_t)a0, &sp, flip != 0u, k, t0, dt, &next,
                                     &level, edges, &n);
         }
-        if (emitted != 0u) {
-            record(out, o, flip != 0u, level, emitted, emitted, next, tick);
+        if (emitted + turns != 0u) {
+            record(out, o, flip != 0u, level, emitted + turns, emitted, next, tick);
         }
     }
     return (int)n;
@@ -710,11 +744,7 @@ static int run_merged(struct tooth_engine *e, const int64_t *angle, uint64_t tic
         w->pl = pl;
         w->transition = transition_due(out, pl->o, a0);
         if (out->changed) {
-            const struct tooth_fault *f = &out->fault;
-            out->changed = false;
-            out->open = f->drive == TOOTH_DRIVE_OPEN;
-            e->open_mask = out->open ? e->open_mask | (1u << pl->o) : e->open_mask & ~(1u << pl->o);
-            set_plain(out, pl->o, tick);
+            apply_change(e, out, pl->o, tick);
         }
         set_window(out, angle[pl->o >> 1], pl->frac1);
         w->next = out->next_min > t0 ? out->next_min : t0;
@@ -873,7 +903,7 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
             outside(&out[1], angle[a], &leave);
         }
     } else {
-        switch (e->cfg.axles) { /* channel A: the axles from the last, without a loop */
+        switch (AXLES_LIKELY_ALL(e->cfg.axles)) { /* channel A: from the last axle, no loop */
         case 4u:
             outside(&out[6], angle[3], &leave);
             /* fall through */
@@ -904,7 +934,7 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
             }
         }
     }
-    switch (e->cfg.axles) { /* the angles kept, from the last axle, without a loop */
+    switch (AXLES_LIKELY_ALL(e->cfg.axles)) { /* the angles kept, from the last axle */
     case 4u:
         e->angle[3] = angle[3];
         /* fall through */
