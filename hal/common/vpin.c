@@ -9,6 +9,7 @@
 #include "hal/common/capture_take.h"
 #include "hal/common/ring.h"
 
+#include <stddef.h>
 #include <string.h>
 
 /* The pin's timeline: the emission ticks of the last VPIN_HIST level changes (each one flips
@@ -101,9 +102,10 @@ static uint64_t last_tick(const vout_t *o)
 static void change_to(vout_t *o, uint64_t t, uint8_t level)
 {
     const uint32_t edges = o->pin.edges; /* read first: the 64-bit store could alias it */
-    uint64_t *slot = &o->hist[edges % VPIN_RING];
-    OPAQUE(slot);
-    *slot = t;
+    /* the entry's address from its offset in o: one add, the array's offset in the store */
+    char *at = (char *)o + (size_t)(edges % VPIN_RING) * sizeof o->hist[0];
+    OPAQUE(at);
+    *(uint64_t *)(void *)(at + offsetof(vout_t, hist)) = t;
     o->pin.level = level;
     o->pin.edges = edges + 1u;
 }
