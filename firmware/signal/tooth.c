@@ -42,10 +42,12 @@
  * one boundary filtered and moved there (near_faulted(): jitter moves it, a drive fault has none),
  * so a faulted step costs about what a healthy one does; so does an output whose previous edge
  * lies past the step's end (set_plain(): late). Each of these runs apart from tooth_step(), whose
- * step without an edge then keeps its few registers. Else the direct way, when no fault change
- * waits on those outputs and they cross up to DIRECT_MAX boundaries in all: run_direct() checks
- * that first, changing nothing, then does the same with an output's edges in turn. Else (a fault
- * change to apply, or many edges, where insertion would cost the square of their number) plan()
+ * step without an edge then keeps its few registers. Else the direct way, when those outputs
+ * cross up to DIRECT_MAX boundaries in all, counting a transition edge for each fault change
+ * that flips its output's level: run_direct() checks that first, changing nothing, then does
+ * the same with an output's edges in turn (a fault change applied first, its transition edge
+ * the output's first, at the step start or its previous edge + 1). Else (many edges, where
+ * insertion would cost the square of their number) plan()
  * bounds the step's edges against the caller's capacity, then run_merged() lets each output's
  * sweep yield its edges one at a time and takes the earliest pending one next. Both sort by tick,
  * the lower output first on a tie. */

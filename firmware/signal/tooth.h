@@ -82,9 +82,11 @@
  * axles crossing) 2813 -> 2760, the tooth engine 523 -> 470; 08c's (the default, jitter on 3a,
  * step 2883) 2905 -> 2827, the tooth engine on the faulted near way 652 -> 574; 08a's and 08b's
  * first 10 s (tools/bench_fw.py --set sim.t_end=10) 2820 -> 2770 and 2862 -> 2842. A step in
- * which an output ends more than about a half-tooth away takes the direct way, inserting each
- * edge; one applying a fault change, or with more than 8 edges, merges them one at a time
- * (about 1300 for four outputs when one fault is set). */
+ * which an output ends more than about a half-tooth away, or applying a fault change (its
+ * transition edge inserted first), takes the direct way, inserting each edge; one with more
+ * than 8 edges merges them one at a time. 08b's first 10 s (missing teeth set on 1a at step 1,
+ * recovery on): worst step 2768 (step 1, the tooth engine 622 there) -> 2673 (step 48635, the
+ * tooth engine 513; its worst over the run 525), mean 2086.14 -> 2080.64. */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
