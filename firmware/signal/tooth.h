@@ -86,7 +86,9 @@
  * transition edge inserted first), takes the direct way, inserting each edge; one with more
  * than 8 edges merges them one at a time. 08b's first 10 s (missing teeth set on 1a at step 1,
  * recovery on): worst step 2768 (step 1, the tooth engine 622 there) -> 2673 (step 48635, the
- * tooth engine 513; its worst over the run 525), mean 2086.14 -> 2080.64. */
+ * tooth engine 513; its worst over the run 525), mean 2086.14 -> 2080.64; 08a's (open circuit
+ * on 1a at step 50001): 2687 (step 50001, the tooth engine 485) -> 2654 (step 19704), mean
+ * 2090.71 -> 2085.31. */
 #ifndef WSP_FIRMWARE_TOOTH_H
 #define WSP_FIRMWARE_TOOTH_H
 
