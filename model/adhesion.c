@@ -246,6 +246,23 @@ __attribute__((noinline)) static int32_t enter_far(const struct adh_consts *c,
     return k;
 }
 
+/* adhesion_enter in the steps after an entry, no axle having left its cell since: the cells
+ * entries cleaned get their lam[] slots, one per step (the search comes back while hi_min is
+ * INT64_MIN), then the nearest bounds are found. Not inlined: the search's bounds are loaded
+ * here, so the entry's path keeps none of them live. */
+__attribute__((noinline)) static void enter_none(const struct adh_consts *c,
+                                                 struct adh_track *t, struct adh_axles *a)
+{
+    for (int j = 0; j < PLANT_AXLES; j++) {
+        if (a->pend[j] != 0) {
+            lam_fill(c, t, a->pend[j] - 1);
+            a->pend[j] = 0;
+            return;
+        }
+    }
+    nearest_bounds(a);
+}
+
 int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_axles *a,
                    int64_t x)
 {
@@ -254,17 +271,7 @@ int adhesion_enter(const struct adh_consts *c, struct adh_track *t, struct adh_a
         i++; /* the first axle outside its cell, or the end */
     }
     if (i == PLANT_AXLES) {
-        /* the steps after an entry, and no axle left its cell since: the cells entries
-         * cleaned get their lam[] slots, one per step (the search comes back while hi_min
-         * is INT64_MIN), then the nearest bounds are found */
-        for (int j = 0; j < PLANT_AXLES; j++) {
-            if (a->pend[j] != 0) {
-                lam_fill(c, t, a->pend[j] - 1);
-                a->pend[j] = 0;
-                return -1;
-            }
-        }
-        nearest_bounds(a);
+        enter_none(c, t, a);
         return -1;
     }
     const int32_t old = a->cell[i];
