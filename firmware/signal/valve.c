@@ -72,17 +72,22 @@ size_t vdec_edges_in(struct vdec *d, const struct vdec_edge *edges, size_t n)
 bool vdec_evaluate(struct vdec *d, uint64_t now)
 {
     uint64_t next = UINT64_MAX;
+    /* the levels in registers over the lines, stored once */
+    const uint32_t raw = d->raw;
+    const uint64_t t_on = d->cfg.t_on_ticks;
+    uint32_t energised = d->energised;
     for (uint32_t i = 0; i < 2u * d->cfg.valves; i++) {
         struct vdec_line *l = &d->line[i];
         if (l->at <= now) {
-            vdec_line_fire(d, l, i);
+            energised = vdec_fire(d, l, i, raw, energised, t_on);
         }
         next = l->at < next ? l->at : next;
     }
     d->next_due = next;
-    uint32_t diff = d->energised ^ d->reported;
+    d->energised = energised;
+    uint32_t diff = energised ^ d->reported;
     const bool changed = diff != 0u;
-    d->reported = d->energised;
+    d->reported = energised;
     for (uint32_t v = 0; diff != 0u; v++, diff >>= 2) {
         if ((diff & 3u) == 0u) {
             continue; /* neither line changed */
@@ -91,7 +96,7 @@ bool vdec_evaluate(struct vdec *d, uint64_t now)
          * it began at the later of the two lines' last changes */
         struct vdec_valve *out = &d->valve[v];
         uint64_t hold = d->changed_at[VDEC_LINE_HOLD(v)], vent = d->changed_at[VDEC_LINE_VENT(v)];
-        out->state = combine((d->energised >> VDEC_LINE_HOLD(v)) & 3u);
+        out->state = combine((energised >> VDEC_LINE_HOLD(v)) & 3u);
         out->changed_at = hold > vent ? hold : vent;
         out->changes++;
         if (out->state == VDEC_FAULT) {

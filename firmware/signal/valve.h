@@ -109,21 +109,31 @@ void vdec_default_config(struct vdec_config *cfg, uint32_t valves, uint32_t time
 /* All lines low and de-energised since `tick`, every valve FILL. */
 int vdec_init(struct vdec *d, const struct vdec_config *cfg, uint64_t tick);
 
-/* The line's filter reaches l->at with the level of its last edge (the filter: valve.c). */
-static inline void vdec_line_fire(struct vdec *d, struct vdec_line *l, uint32_t line)
+/* The line's filter reaches l->at with the level of its last edge (the filter: valve.c), from
+ * the decoder's raw levels `raw`, filtered levels `energised` and t_on (cfg.t_on_ticks): returns
+ * the filtered levels after it. */
+static inline uint32_t vdec_fire(struct vdec *d, struct vdec_line *l, uint32_t line,
+                                 uint32_t raw, uint32_t energised, uint64_t t_on)
 {
     uint32_t bit = 1u << line;
-    bool high = (d->raw & bit) != 0u;
+    bool high = (raw & bit) != 0u;
     /* high: t_on of high time gathered (`at` is only set while de-energised); low: t_off of
      * quiet, which ends an energised period, if any */
-    if (high || (d->energised & bit) != 0u) {
-        d->energised ^= bit;
+    if (high || (energised & bit) != 0u) {
+        energised ^= bit;
         d->changed_at[line] = l->at;
     }
     if (!high) {
-        l->need = d->cfg.t_on_ticks; /* and forgets a partial accumulation */
+        l->need = t_on; /* and forgets a partial accumulation */
     }
     l->at = UINT64_MAX;
+    return energised;
+}
+
+/* vdec_fire on the decoder's own levels. */
+static inline void vdec_line_fire(struct vdec *d, struct vdec_line *l, uint32_t line)
+{
+    d->energised = vdec_fire(d, l, line, d->raw, d->energised, d->cfg.t_on_ticks);
 }
 
 /* A code-generation hint (GCC, Clang; C11 does not need it): the pointer is taken as it is,
