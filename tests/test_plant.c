@@ -867,6 +867,31 @@ static int copy_only_for(const struct plant_params *p, int plain)
     return ok;
 }
 
+/* A specialised copy of the step (plain 0: the programme's, c.fast; 1: the seed's, c.plain)
+ * against the general path for p, bit for bit: over 60000 steps of wheel 1 sliding, then with
+ * the brake's other paths in the copy's inline pneumatics, the demand changing (several
+ * changes inside one dead time, 0.15 s: 1000 steps apart, 1500 steps queued) and the small
+ * supply (small_supply); and only p's parameter set takes the copy (copy_only_for). */
+static void check_copy(const struct plant_params *p, int plain, const char *name)
+{
+    long slid;
+    long differ_at = fast_path_differ(p, 60000, 0, &slid, plain);
+    printf("%s against the general one: %s (%ld steps of wheel 1 sliding above 20 %%)\n", name,
+           differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
+    CHECK(differ_at == -1);
+    CHECK(slid > 1000);
+    struct plant_params ps = small_supply(*p);
+    differ_at = fast_path_differ(&ps, 20000, 1000, &slid, plain);
+    printf("%s, supply and changing demand: %s; reservoir %.1f kPa, cylinders %.1f / %.1f "
+           "kPa\n", name, differ_at < 0 ? "bit for bit over 20000 steps" : "differ",
+           (double)s.brake.p_res / 1e3, (double)s.brake.p_cyl[0] / 1e3,
+           (double)s.brake.p_cyl[1] / 1e3);
+    CHECK(differ_at == -1);
+    CHECK(s.brake.p_res < 0.9f * ps.brake.p_charge); /* the cylinders drew from it */
+    CHECK(copy_only_for(p, plain)); /* any other parameter set takes the general path */
+}
+
+/* The programme's copy (c.fast: Polach's law, the own contact, slow_div 4). */
 static void test_fast_path(void)
 {
     struct plant_params p = base(1e-4f);
@@ -874,45 +899,15 @@ static void test_fast_path(void)
     contact_polach_wet(&p.contact);
     p.contact.own = 1;
     p.slow_div = PLANT_SLOW_DIV_MAX;
-    long slid;
-    long differ_at = fast_path_differ(&p, 60000, 0, &slid, 0);
-    printf("fast path against the general one: %s (%ld steps of wheel 1 sliding above 20 %%)\n",
-           differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
-    CHECK(differ_at == -1);
-    CHECK(slid > 1000);
-    /* The brake's other paths in the fast copy's inline pneumatics: the demand changing
-     * (several changes inside one dead time, 0.15 s: 1000 steps apart, 1500 steps queued)
-     * and the small supply (small_supply). */
-    struct plant_params ps = small_supply(p);
-    differ_at = fast_path_differ(&ps, 20000, 1000, &slid, 0);
-    printf("fast path, supply and changing demand: %s; reservoir %.1f kPa, cylinders %.1f / %.1f "
-           "kPa\n", differ_at < 0 ? "bit for bit over 20000 steps" : "differ",
-           (double)s.brake.p_res / 1e3, (double)s.brake.p_cyl[0] / 1e3,
-           (double)s.brake.p_cyl[1] / 1e3);
-    CHECK(differ_at == -1);
-    CHECK(s.brake.p_res < 0.9f * ps.brake.p_charge); /* the cylinders drew from it */
-    CHECK(copy_only_for(&p, 0)); /* any other parameter set takes the general path */
+    check_copy(&p, 0, "fast path");
 }
 
 /* The seed's copy (c.plain: the Kalker law, no own contact, no ideal brake, a cylinder per
- * bogie, slow_div 1) against the general path, as the programme's above, on the default car;
- * and only that parameter set takes it. */
+ * bogie, slow_div 1), on the default car. */
 static void test_plain_path(void)
 {
     struct plant_params p = base(1e-4f);
-    long slid;
-    long differ_at = fast_path_differ(&p, 60000, 0, &slid, 1);
-    printf("seed's path against the general one: %s (%ld steps of wheel 1 sliding above 20 %%)\n",
-           differ_at < 0 ? "bit for bit over 60000 steps" : "differ", slid);
-    CHECK(differ_at == -1);
-    CHECK(slid > 1000);
-    struct plant_params ps = small_supply(p);
-    differ_at = fast_path_differ(&ps, 20000, 1000, &slid, 1);
-    printf("seed's path, supply and changing demand: %s; reservoir %.1f kPa\n",
-           differ_at < 0 ? "bit for bit over 20000 steps" : "differ", (double)s.brake.p_res / 1e3);
-    CHECK(differ_at == -1);
-    CHECK(s.brake.p_res < 0.9f * ps.brake.p_charge);
-    CHECK(copy_only_for(&p, 1));
+    check_copy(&p, 1, "seed's path");
 }
 
 int main(void)
