@@ -500,9 +500,11 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
 }
 
 /* near_step() with channel A only, unrolled over the axles: each output's fields and angles at
- * fixed offsets. */
-static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
-                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+ * fixed offsets. plain: every output in `leave` is known NEAR_PLAIN, so none is asked its way
+ * (near_step_plain()); else each takes its own (near_step_a()). */
+static INLINE int near_step_a_body(struct tooth_engine *e, const int64_t *angle,
+                                   struct tooth_edge *edges, uint32_t leave, uint32_t dt,
+                                   const bool plain)
 {
     const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
@@ -511,7 +513,9 @@ static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
     for (uint32_t a = 0u; a < TOOTH_MAX_AXLES; a++) {
         if ((leave & (1u << (2u * a))) != 0u) {
             struct tooth_output *out = &e->out[2u * a];
-            if (out->near == NEAR_PLAIN) {
+            if (plain) {
+                n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, false);
+            } else if (out->near == NEAR_PLAIN) {
                 n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, false);
             } else if (out->near == NEAR_GAPS) {
                 n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, true);
@@ -523,22 +527,16 @@ static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
     return (int)n;
 }
 
-/* near_step_a() when every output in `leave` is NEAR_PLAIN, without asking each its way (and
- * the first output's edge stored in place). */
+static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
+                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+{
+    return near_step_a_body(e, angle, edges, leave, dt, false);
+}
+
 static NOINLINE int near_step_plain(struct tooth_engine *e, const int64_t *angle,
                                     struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
-    const uint64_t t0 = e->tick;
-    const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
-    uint32_t n = 0u;
-    UNROLL_AXLES
-    for (uint32_t a = 0u; a < TOOTH_MAX_AXLES; a++) {
-        if ((leave & (1u << (2u * a))) != 0u) {
-            n = near_output(&e->out[2u * a], 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n,
-                            false);
-        }
-    }
-    return (int)n;
+    return near_step_a_body(e, angle, edges, leave, dt, true);
 }
 
 /* The edges of a direct step's output with missing teeth or jitter in force, drive normal (see

@@ -177,8 +177,11 @@ static inline void vdec_edge_at(struct vdec *d, struct vdec_line *l, uint32_t li
 }
 
 /* vdec_edge_in() of a decoder known to be there, level as a bool; false (nothing changed) for
- * a line out of range. Inline: the step hands each captured edge in through it. */
-static inline bool vdec_edge(struct vdec *d, uint32_t line, uint64_t tick, bool high)
+ * a line out of range. current: the caller knows the edge is at or after the last update (tick
+ * >= d->updated), so only the line's last edge can be later. Inline: the step hands each
+ * captured edge in through vdec_edge() or vdec_edge_current(). */
+static inline bool vdec_edge_body(struct vdec *d, uint32_t line, uint64_t tick, bool high,
+                                  const bool current)
 {
     VDEC_OPAQUE(d);
     if (line >= 2u * d->cfg.valves) {
@@ -188,30 +191,23 @@ static inline bool vdec_edge(struct vdec *d, uint32_t line, uint64_t tick, bool 
     VDEC_OPAQUE(l);
     /* What is evaluated: up to the line's last edge or the last update (a skipped update
      * evaluated nothing, but what it would have found is fixed all the same). */
-    if (tick < l->since || tick < d->updated) {
-        tick = l->since > d->updated ? l->since : d->updated; /* the past already reported */
-        l->late++;                                            /* cannot change: take it as now */
+    if (tick < l->since || (!current && tick < d->updated)) {
+        /* the past already reported cannot change: take it as now */
+        tick = current || l->since > d->updated ? l->since : d->updated;
+        l->late++;
     }
     vdec_edge_at(d, l, line, tick, high);
     return true;
 }
 
-/* vdec_edge() of an edge the caller knows to be at or after the last update (tick >=
- * d->updated): only the line's last edge can be later. */
+static inline bool vdec_edge(struct vdec *d, uint32_t line, uint64_t tick, bool high)
+{
+    return vdec_edge_body(d, line, tick, high, false);
+}
+
 static inline bool vdec_edge_current(struct vdec *d, uint32_t line, uint64_t tick, bool high)
 {
-    VDEC_OPAQUE(d);
-    if (line >= 2u * d->cfg.valves) {
-        return false;
-    }
-    struct vdec_line *l = &d->line[line];
-    VDEC_OPAQUE(l);
-    if (tick < l->since) {
-        tick = l->since; /* taken as now, as vdec_edge() does */
-        l->late++;
-    }
-    vdec_edge_at(d, l, line, tick, high);
-    return true;
+    return vdec_edge_body(d, line, tick, high, true);
 }
 
 /* One captured edge. Returns 0 or VDEC_ERR_ARG (line out of range: ignored). An edge older
