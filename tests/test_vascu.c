@@ -630,6 +630,70 @@ int main(void)
         CHECK(longest >= 0.099 && r.u.watchdog_trips == 0u);
     }
 
+    /* 16. The speed's span, kept from reading to reading, is at every control cycle the walk
+     * back from the newest edge over the ring (the fewest periods that span speed_window_s,
+     * at most the ring's 31): periods drifting from 10k ticks (31 periods in the 20 ms
+     * window, the ring's limit) to 3M (one), jittered in whole 10k ticks (spans of exactly
+     * the window), with sudden steps both ways, gaps, edges at or before the last (ignored),
+     * the edge count past its saturation, and from none to over a ring's worth of edges
+     * between two cycles. */
+    {
+        static struct vascu s;
+        struct vascu_config sc;
+        vascu_default_config(&sc, HZ, TEETH, DIAM, 2);
+        vascu_init(&s, &sc, 30.0f);
+        uint32_t lcg = 12345u, bad = 0u, checked = 0u, exact = 0u, most = 0u, quiet = 0u;
+        uint32_t seen_k[VASCU_RING] = {0}, since[VASCU_AXLES] = {0};
+        uint64_t t[VASCU_AXLES] = {0};
+        double period = 10000.0;
+        for (uint32_t e = 0; e < 40000u; e++) {
+            lcg = lcg * 1664525u + 1013904223u;
+            const uint32_t a = (lcg >> 8) % VASCU_AXLES, roll = (lcg >> 12) % 1000u;
+            period *= roll < 500u ? 1.01 : 0.99;            /* drift */
+            if (roll < 5u) period *= 8.0;                   /* a sudden step down in speed */
+            if (roll >= 995u) period /= 8.0;                /* and up */
+            period = period < 10000.0 ? 10000.0 : (period > 3e6 ? 3e6 : period);
+            /* whole 10k ticks: spans of exactly the window (168 of them) come often */
+            uint64_t dt = 10000u * (uint64_t)(period * (0.9 + 0.2 * ((lcg >> 20) % 256u) / 255.0)
+                                              / 10000.0 + 0.5);
+            if (roll >= 300u && roll < 310u) dt = 0u;      /* at the last edge: ignored */
+            if (roll >= 310u && roll < 312u) dt = 3u * (uint64_t)sc.speed_window_s * HZ; /* gap */
+            if (roll >= 312u && roll < 314u) quiet = 200u; /* no cycle for 200 edges */
+            t[a] += dt;
+            since[a] += s.n_rise[a] >= 2u;
+            vascu_pulse(&s, a, roll >= 314u && roll < 316u && t[a] > 1u ? t[a] - 1u : t[a]);
+            if (quiet > 0u) quiet--;
+            if (quiet > 0u || roll % 8u != 0u) continue;
+            (void)vascu_update(&s, s.next_cycle);         /* one control cycle */
+            for (uint32_t i = 0; i < VASCU_AXLES; i++) {
+                const uint32_t n = s.n_rise[i];
+                if (n < 2u) continue;
+                const uint64_t *ring = s.rise[i];
+                const uint64_t last = ring[(n - 1u) % VASCU_RING];
+                const uint32_t k_max = n - 1u < VASCU_RING - 1u ? n - 1u : VASCU_RING - 1u;
+                uint32_t k = 1u;
+                while (k < k_max && last - ring[(n - 1u - k) % VASCU_RING] < s.window_ticks) k++;
+                bad += s.span_k[i] != k;
+                exact += last - ring[(n - 1u - k) % VASCU_RING] == s.window_ticks;
+                seen_k[k]++;
+                checked++;
+                most = since[i] > most ? since[i] : most;
+                since[i] = 0u;
+            }
+        }
+        uint32_t kinds = 0u;
+        for (uint32_t k = 0; k < VASCU_RING; k++) kinds += seen_k[k] != 0u;
+        printf("speed span kept over %u readings: %u differ from the walk back; spans 1: %u, "
+               "31: %u, %u distinct, %u of exactly the window, up to %u edges between two "
+               "cycles; edge counts %u %u %u %u\n", (unsigned)checked, (unsigned)bad,
+               (unsigned)seen_k[1], (unsigned)seen_k[VASCU_RING - 1u], (unsigned)kinds,
+               (unsigned)exact, (unsigned)most, (unsigned)s.n_rise[0], (unsigned)s.n_rise[1],
+               (unsigned)s.n_rise[2], (unsigned)s.n_rise[3]);
+        CHECK(checked > 12000u && bad == 0u);
+        CHECK(seen_k[1] > 100u && seen_k[VASCU_RING - 1u] > 100u && kinds >= 25u &&
+              exact > 100u && most > VASCU_RING);
+    }
+
     /* 12. The variants' configuration: oversensitive halves every threshold; fixed_slope has
      * the 1.6 m/s^2 slope whatever the learned deceleration. */
     struct vascu_config a, b;

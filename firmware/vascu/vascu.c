@@ -121,6 +121,7 @@ void vascu_pulse(struct vascu *u, uint32_t axle, uint64_t tick)
     uint32_t n = u->n_rise[axle];
     if (n > 0 && tick <= u->rise[axle][(n - 1u) % VASCU_RING]) return; /* not after the last */
     u->rise[axle][n % VASCU_RING] = tick;
+    u->fresh[axle] += u->fresh[axle] < VASCU_RING;
     /* saturate keeping the ring's phase: n counts on modulo a multiple of the ring */
     u->n_rise[axle] = n + 1u < 2u * VASCU_RING ? n + 1u : VASCU_RING + (n + 1u) % VASCU_RING;
 }
@@ -135,16 +136,25 @@ static float span_f(uint64_t ticks)
 static float absf(float x) { return x < 0.0f ? -x : x; }
 
 /* Axle i's speed from its edges up to `now` (vascu.h, 1). */
-static float reading(const struct vascu *u, uint32_t i, uint64_t now)
+static float reading(struct vascu *u, uint32_t i, uint64_t now)
 {
     float v = u->v_ok[i];
     const uint32_t n = u->n_rise[i];
     const uint64_t *r = u->rise[i];
     if (n >= 2u) {
+        /* k: the fewest periods back from the last edge that span window_ticks, at most
+         * k_max (what the ring holds). The edge the last reading's k reached is `fresh`
+         * periods further back now and spans the window from this later last edge too (or
+         * it was the ring's limit, which that count reaches again), so k is at most the
+         * last k + fresh: from there, one period fewer while the edge one period nearer
+         * also spans the window (the edges' ticks rise). */
         const uint64_t last = r[(n - 1u) % VASCU_RING];
-        uint32_t k = 1;
         const uint32_t k_max = n - 1u < VASCU_RING - 1u ? n - 1u : VASCU_RING - 1u;
-        while (k < k_max && last - r[(n - 1u - k) % VASCU_RING] < u->window_ticks) k++;
+        const uint32_t from = u->span_k[i] + u->fresh[i];
+        uint32_t k = from < k_max ? from : k_max;
+        while (k > 1u && last - r[(n - k) % VASCU_RING] >= u->window_ticks) k--;
+        u->span_k[i] = k;
+        u->fresh[i] = 0u;
         v = (float)k * u->pitch_hz / span_f(last - r[(n - 1u - k) % VASCU_RING]);
     }
     /* No edge for longer than the last period: the wheel is slower than that period says. */

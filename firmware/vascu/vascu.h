@@ -141,6 +141,8 @@ struct vascu {
     struct vascu_config cfg;
     uint64_t rise[VASCU_AXLES][VASCU_RING]; /* the last rising edges' ticks, a ring */
     uint32_t n_rise[VASCU_AXLES];           /* rising edges seen (saturating) */
+    uint32_t span_k[VASCU_AXLES];           /* periods the last reading spanned (1.) */
+    uint32_t fresh[VASCU_AXLES];            /* rising edges since it (saturating at the ring) */
     uint8_t failed[VASCU_AXLES];            /* sensor taken as failed (latched for the run) */
     uint8_t fail_why[VASCU_AXLES];          /* 1 implausible change, 2 out of calibration range */
     uint32_t sensor_faults;                 /* failures found */
