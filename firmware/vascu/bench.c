@@ -104,8 +104,9 @@ static void take_edge(const hal_vpin_edge_t *e)
     }
 }
 
-/* One control cycle of the unit, at its own tick t; changed lines are driven at t. */
-static void cycle(uint64_t t)
+/* One control cycle of the unit, at its own tick t; changed lines are driven at t. Out of
+ * line: the step and its edges, many more than the cycles, do not set up its registers. */
+__attribute__((noinline)) static void cycle(uint64_t t)
 {
     if (vascu_update(&ascu, t)) {
         for (uint32_t v = 0; v < n_valves; v++) {
@@ -134,8 +135,8 @@ static void find_earliest(void)
 /* Edges and cycles in time order, up to now: the earliest due edge (at equal ticks the lowest
  * output's) before a cycle at its tick or later. The queues change only between calls
  * (nothing taken here pushes a pulse edge), so an output is popped again only when its edge
- * is taken. Out of line: the usual step does not set up its registers. */
-__attribute__((noinline)) static void take_due(uint64_t now)
+ * is taken. */
+static void take_due(uint64_t now)
 {
     for (;;) {
         const uint64_t next_cycle = unit ? ascu.next_cycle : UINT64_MAX;
