@@ -20,7 +20,17 @@ SAN_FLAGS   := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitiz
 # emulator's step calls across files (sim, tooth engine, pin bus, bench) every step, and
 # -ffp-contract=off keeps every float operation as written whatever is inlined (make bench:
 # native_rtf).
-HOSTSIM_CFLAGS := $(HOST_CFLAGS) -flto=auto
+HOSTSIM_CFLAGS := $(HOST_CFLAGS) -flto=auto -fipa-pta
+# ... and compiled with profile feedback (HOSTSIM_PGO=1, the default; 0: without): GCC lays out
+# branches and inlines by the counts of a training run of an instrumented build, below (about
+# 1.1 times native_rtf). Profile feedback decides layout, not arithmetic: every output is the
+# same, bit for bit (tests/test_seed_ref.py pins them).
+HOSTSIM_PGO ?= 1
+HOSTSIM_GEN_FLAGS := -fprofile-generate -fprofile-update=single
+ifeq ($(HOSTSIM_PGO),1)
+HOSTSIM_PROFILE   := $(BUILD)/obj/host-sim/profile.stamp
+HOSTSIM_USE_FLAGS := -fprofile-use -fprofile-correction -Wno-missing-profile
+endif
 # Tests compute references in double: the float-only warnings guard production code.
 TEST_CFLAGS := $(SAN_FLAGS) -Wno-double-promotion -Wno-conversion
 HOST_LDLIBS := -lm
@@ -72,13 +82,37 @@ NATIVE_SRCS := $(HOSTSIM_SRCS) $(VASCU_SRCS) $(MODEL_SRCS) $(filter-out $(FW_APP
                $(HOSTSIM_HAL_SRCS) $(HOSTSIM_BUS_SRCS)
 
 # Native targets: host-sim (HAL_HOST_CPPFLAGS) and the unit tests (sanitizers, TEST_CFLAGS).
-$(eval $(call obj_rule,host-sim,$(CC),$(HOSTSIM_CFLAGS) $(HAL_HOST_CPPFLAGS),Makefile))
+$(eval $(call obj_rule,host-sim,$(CC),$(HOSTSIM_CFLAGS) $(HOSTSIM_USE_FLAGS) $(HAL_HOST_CPPFLAGS),Makefile $(HOSTSIM_PROFILE)))
+$(eval $(call obj_rule,host-sim-gen,$(CC),$(HOSTSIM_CFLAGS) $(HOSTSIM_GEN_FLAGS) $(HAL_HOST_CPPFLAGS),Makefile))
 $(eval $(call obj_rule,test,$(CC),$(HOST_CFLAGS) $(TEST_CFLAGS),Makefile))
 HOSTSIM_OBJS := $(call objs,host-sim,$(NATIVE_SRCS))
 
 $(BUILD)/host-sim: $(HOSTSIM_OBJS)
 	@mkdir -p $(@D)
 	$(CC) $(HOSTSIM_CFLAGS) -o $@ $^ $(HOST_LDLIBS)
+
+# The profile: the instrumented build (build/obj/host-sim-gen/) runs scenario (c) as make bench
+# times it and a programme run on the programme's physics (Polach, own contact, multi-rate
+# step, recovery on: the step's other copy); each object's counts (.gcda, beside it) then go
+# beside host-sim's object of the same source, where -fprofile-use reads them. Any source
+# change rebuilds the instrumented build, reruns the training and recompiles host-sim.
+HOSTSIM_TRAIN := host-sim/scenarios/c_emergency_low_adhesion_wsp.wsp \
+                 host-sim/scenarios/programme/02a_low_006_200_emergency.wsp
+$(BUILD)/host-sim-gen: $(call objs,host-sim-gen,$(NATIVE_SRCS))
+	@mkdir -p $(@D)
+	$(CC) $(HOSTSIM_CFLAGS) $(HOSTSIM_GEN_FLAGS) -o $@ $^ $(HOST_LDLIBS)
+
+$(BUILD)/obj/host-sim/profile.stamp: $(BUILD)/host-sim-gen $(HOSTSIM_TRAIN)
+	@mkdir -p $(@D)
+	@find $(BUILD)/obj/host-sim-gen -name '*.gcda' -delete
+	$(BUILD)/host-sim-gen $(word 1,$(HOSTSIM_TRAIN)) --set sim.dt=1e-4 > /dev/null
+	$(BUILD)/host-sim-gen $(word 1,$(HOSTSIM_TRAIN)) --csv $(BUILD)/obj/host-sim-gen/train.csv \
+	  --telemetry $(BUILD)/obj/host-sim-gen/train.tlm > /dev/null
+	$(BUILD)/host-sim-gen $(word 2,$(HOSTSIM_TRAIN)) --set adhesion.recovery=1 \
+	  --set sim.t_end=10 > /dev/null
+	@cd $(BUILD)/obj/host-sim-gen && find . -name '*.gcda' | while read -r f; do \
+	  mkdir -p "../host-sim/$${f%/*}" && cp "$$f" "../host-sim/$$f" || exit 1; done
+	@touch $@
 
 # ---- unit tests: one binary per module, each listing exactly the production files it links
 include tests/tests.mk
