@@ -110,6 +110,7 @@ $(BUILD)/obj/host-sim/profile.stamp: $(BUILD)/host-sim-gen $(HOSTSIM_TRAIN)
 	  --telemetry $(BUILD)/obj/host-sim-gen/train.tlm > /dev/null
 	$(BUILD)/host-sim-gen $(word 2,$(HOSTSIM_TRAIN)) --set adhesion.recovery=1 \
 	  --set sim.t_end=10 > /dev/null
+	@find $(BUILD)/obj/host-sim -name '*.gcda' -delete
 	@cd $(BUILD)/obj/host-sim-gen && find . -name '*.gcda' | while read -r f; do \
 	  mkdir -p "../host-sim/$${f%/*}" && cp "$$f" "../host-sim/$$f" || exit 1; done
 	@touch $@
