@@ -1408,6 +1408,50 @@ static void test_tooth_count_extremes(void)
     CHECK(refused == 64);
 }
 
+/* Jumps the angles' and the tick's low words cannot see: whole revolutions (2^32 angle units)
+ * give the same low word, so the angle lands in its output's window by its low word alone, yet
+ * the step moved more than TOOTH_MAX_STEP_ANGLE and is refused (the scan's window test takes
+ * the whole 64-bit angle); a step 2^32 ticks longer or shorter than an accepted one, its low
+ * word in range, is refused as too long or not after the last. Nothing changes either way. */
+static void test_whole_revolution_jumps(void)
+{
+    struct harness *h = &g_h;
+    static const uint32_t teeth[4] = {80, 120, 1, 1000};
+    static const int64_t jumps[5] = {TOOTH_ONE_REV, -TOOTH_ONE_REV, 3 * TOOTH_ONE_REV,
+                                     -(TOOTH_ONE_REV << 20), INT64_MIN};
+    int tries = 0, in_window = 0, refused = 0;
+    for (int b = 0; b < 2; b++) {
+        h_init(h, 4, teeth, b != 0, ANGLE0, TICK0);
+        drive(h, 20.0, 50);
+        CHECK(h->mismatches == 0);
+        struct tooth_engine saved;
+        memcpy(&saved, &h->e, sizeof saved);
+        for (uint32_t a = 0; a < 4u; a++) {
+            for (int j = 0; j < 5; j++) {
+                for (int64_t small = -2; small <= 2; small++) {
+                    int64_t ang[4];
+                    memcpy(ang, h->e.angle, sizeof ang);
+                    ang[a] = (int64_t)((uint64_t)ang[a] + (uint64_t)jumps[j] + (uint64_t)small);
+                    const struct tooth_output *out = &h->e.out[2u * a];
+                    in_window += (uint32_t)ang[a] - (uint32_t)out->win_lo < out->win_len;
+                    tries++;
+                    refused += tooth_step(&h->e, ang, h->tick + STEP, h->buf, EDGE_BUF) ==
+                               TOOTH_ERR_RANGE;
+                }
+            }
+        }
+        int64_t same[4];
+        memcpy(same, h->e.angle, sizeof same);
+        const uint64_t rev = (uint64_t)1 << 32;
+        CHECK(tooth_step(&h->e, same, h->tick + rev + STEP, h->buf, EDGE_BUF) == TOOTH_ERR_TIME);
+        CHECK(tooth_step(&h->e, same, h->tick - rev + STEP, h->buf, EDGE_BUF) == TOOTH_ERR_TIME);
+        CHECK(tooth_step(&h->e, same, h->tick + rev, h->buf, EDGE_BUF) == TOOTH_ERR_TIME);
+        CHECK(memcmp(&saved, &h->e, sizeof saved) == 0);
+        CHECK(h_step(h, same, h->tick + STEP, EDGE_BUF) == 0 && h->mismatches == 0);
+    }
+    CHECK(refused == tries && in_window > tries / 2);
+}
+
 /* Every test at one timer clock: the 100 us step is hz / 1e4 ticks. */
 static void run_at(double hz)
 {
@@ -1443,6 +1487,7 @@ static void run_at(double hz)
     test_jitter_sequence();
     test_late_edges();
     test_capacity_and_errors();
+    test_whole_revolution_jumps();
     printf("timer clock %.0f MHz: %llu edges checked so far\n", TIMER_HZ / 1e6,
            (unsigned long long)g_err.n);
 }

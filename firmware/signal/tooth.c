@@ -85,6 +85,7 @@
 /* tooth_step's channel-A scan and kept angles are switches over 1..4 axles, and
  * near_step_a() and near_step_plain() are unrolled over 4. */
 _Static_assert(TOOTH_MAX_AXLES == 4u, "tooth_step: the axle switches and the unroll list 4 axles");
+_Static_assert(TOOTH_MAX_STEP_TICKS == (uint64_t)1 << 24, "tooth_step: the time check's shift");
 
 /* An output outside its window in a step that takes the merged way. */
 struct planned {
@@ -318,6 +319,14 @@ static uint32_t crossing_at(float x, float k, uint32_t dt)
     return off < dt ? off : dt;
 }
 
+/* crossing_at() with the step's end as a float (dt <= TOOTH_MAX_STEP_TICKS: exact): the same
+ * offset, as truncation is monotonic and dt an integer. */
+static uint32_t crossing_at_f(float x, float k, float dtf)
+{
+    const float y = x * k + 0.5f;
+    return (uint32_t)(y < dtf ? y : dtf);
+}
+
 /* The same for boundary d0 + m * 2^32 (the product exact in float). */
 static uint32_t crossing(uint32_t d0, uint32_t m, float k, uint32_t dt)
 {
@@ -441,7 +450,7 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_
  * of a tooth that is there, and every boundary out of it falls; at 0 the half-tooth the step
  * ends in (the one after the start's, as the step crosses one boundary) gives the level. */
 static INLINE uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t a0, int64_t a1,
-                                   uint64_t t0, uint32_t dt, float dtf, struct tooth_edge *edges,
+                                   const uint64_t *t0, float dtf, struct tooth_edge *edges,
                                    uint32_t n, bool gaps)
 {
     uint32_t mag, flip;
@@ -464,9 +473,9 @@ static INLINE uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
     const float k = dtf / (out->two_n_f * (float)mag);
     /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 */
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
-    const uint32_t off = crossing_at(x, k, dt);
-    uint64_t t = t0 + off;
-    if (off == 0u && out->next_min > t0) {
+    const uint32_t off = crossing_at_f(x, k, dtf);
+    uint64_t t = *t0 + off;
+    if (off == 0u && out->next_min > *t0) {
         t = out->next_min; /* t0 + 1 at most (set_plain()): later offsets are past it */
     }
     out->level ^= 1u; /* an edge: the level flips */
@@ -480,7 +489,6 @@ static INLINE uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
 static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
                               struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
-    const uint64_t t0 = e->tick;
     const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
     uint32_t n = 0u;
     for (uint32_t o = 0u; leave != 0u; o++, leave >>= 1) {
@@ -488,9 +496,9 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
             struct tooth_output *out = &e->out[o];
             const int64_t a0 = e->angle[o >> 1], a1 = angle[o >> 1];
             if (out->near == NEAR_PLAIN) {
-                n = near_output(out, o, a0, a1, t0, dt, dtf, edges, n, false);
+                n = near_output(out, o, a0, a1, &e->tick, dtf, edges, n, false);
             } else if (out->near == NEAR_GAPS) {
-                n = near_output(out, o, a0, a1, t0, dt, dtf, edges, n, true);
+                n = near_output(out, o, a0, a1, &e->tick, dtf, edges, n, true);
             } else {
                 n = near_faulted(e, o, a1, dt, edges, n);
             }
@@ -504,21 +512,19 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
  * (near_step_plain()); else each takes its own (near_step_a()). */
 static INLINE int near_step_a_body(struct tooth_engine *e, const int64_t *angle,
                                    struct tooth_edge *edges, uint32_t leave, uint32_t dt,
-                                   const bool plain)
+                                   float dtf, const bool plain)
 {
-    const uint64_t t0 = e->tick;
-    const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
     uint32_t n = 0u;
     UNROLL_AXLES
     for (uint32_t a = 0u; a < TOOTH_MAX_AXLES; a++) {
         if ((leave & (1u << (2u * a))) != 0u) {
             struct tooth_output *out = &e->out[2u * a];
             if (plain) {
-                n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, false);
+                n = near_output(out, 2u * a, e->angle[a], angle[a], &e->tick, dtf, edges, n, false);
             } else if (out->near == NEAR_PLAIN) {
-                n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, false);
+                n = near_output(out, 2u * a, e->angle[a], angle[a], &e->tick, dtf, edges, n, false);
             } else if (out->near == NEAR_GAPS) {
-                n = near_output(out, 2u * a, e->angle[a], angle[a], t0, dt, dtf, edges, n, true);
+                n = near_output(out, 2u * a, e->angle[a], angle[a], &e->tick, dtf, edges, n, true);
             } else {
                 n = near_faulted(e, 2u * a, angle[a], dt, edges, n);
             }
@@ -530,13 +536,14 @@ static INLINE int near_step_a_body(struct tooth_engine *e, const int64_t *angle,
 static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
                                 struct tooth_edge *edges, uint32_t leave, uint32_t dt)
 {
-    return near_step_a_body(e, angle, edges, leave, dt, false);
+    return near_step_a_body(e, angle, edges, leave, dt, (float)dt, false); /* dt exact */
 }
 
+/* dtf: the step's length in ticks as a float (exact); the healthy way needs no other. */
 static NOINLINE int near_step_plain(struct tooth_engine *e, const int64_t *angle,
-                                    struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+                                    struct tooth_edge *edges, uint32_t leave, float dtf)
 {
-    return near_step_a_body(e, angle, edges, leave, dt, true);
+    return near_step_a_body(e, angle, edges, leave, 0u, dtf, true);
 }
 
 /* The edges of a direct step's output with missing teeth or jitter in force, drive normal (see
@@ -889,7 +896,11 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     if (e == NULL || angle == NULL || (edges == NULL && capacity != 0u)) {
         return TOOTH_ERR_ARG;
     }
-    if (tick - e->tick - 1u >= TOOTH_MAX_STEP_TICKS) { /* not after e->tick (wraps) or too long */
+    const uint64_t d = tick - e->tick;
+    const uint32_t dt = (uint32_t)d;
+    /* d not in 1 .. TOOTH_MAX_STEP_TICKS (not after e->tick, as it wraps, or too long): a high
+     * word, or dt - 1 at 2^24 or above */
+    if (((uint32_t)(d >> 32) | ((dt - 1u) >> 24)) != 0u) {
         return TOOTH_ERR_TIME;
     }
     const bool both = e->cfg.channel_b;
@@ -920,10 +931,9 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     }
     int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
     if (leave != 0u) {
-        const uint32_t dt = (uint32_t)(tick - e->tick);
         /* the near way when there is room for an edge per output */
         if (leave < LEAVE_SLOW && !both && capacity >= DIRECT_MAX) {
-            n = near_step_plain(e, angle, edges, leave, dt);
+            n = near_step_plain(e, angle, edges, leave, (float)dt); /* dt exact in float */
         } else if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) {
             n = both ? near_step(e, angle, edges, leave & LEAVE_OUTPUTS, dt)
                      : near_step_a(e, angle, edges, leave & LEAVE_OUTPUTS, dt);
