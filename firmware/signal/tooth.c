@@ -403,11 +403,11 @@ static uint64_t place(struct tooth_output *out, uint64_t t0, uint32_t off, uint6
  * run_direct() would emit it: a drive fault has no edge, missing teeth swallow it where the
  * level stays, jitter moves it, and none comes before next_min; inserted among the n edges[];
  * their new number. Apart, so that the healthy outputs' way keeps its registers. */
-static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_t a1, uint32_t dt,
-                                      struct tooth_edge *edges, uint32_t n)
+static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, const int64_t *a1p,
+                                      float dtf, struct tooth_edge *edges, uint32_t n)
 {
     struct tooth_output *out = &e->out[o];
-    const int64_t a0 = e->angle[o >> 1];
+    const int64_t a0 = e->angle[o >> 1], a1 = *a1p;
     uint32_t mag, flip;
     near_motion(a0, a1, &mag, &flip); /* within reach */
     const struct span sp = span_of(out, o, a0, mag, flip);
@@ -427,9 +427,9 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_
         }
     }
     const uint64_t t0 = e->tick;
-    const float k = (float)dt / (out->two_n_f * (float)mag);
+    const float k = dtf / (out->two_n_f * (float)mag);
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
-    const uint64_t t = place(out, t0, crossing_at(x, k, dt), out->next_min);
+    const uint64_t t = place(out, t0, crossing_at_f(x, k, dtf), out->next_min);
     if (back) {
         out->down += 2u;
     } else {
@@ -438,7 +438,7 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, int64_
     out->level = level;
     out->next_min = t + 1u;
     if (f->jitter_ticks == 0u) {
-        set_plain(out, o, t0 + dt); /* no fault: a late output back on the healthy way */
+        set_plain(out, o, t0 + (uint32_t)dtf); /* no fault: a late output back on the healthy way */
     }
     return insert(edges, n, t, o, level);
 }
@@ -483,13 +483,12 @@ static INLINE uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
     return insert(edges, n, t, o, out->level);
 }
 
-/* A near step (see above) from e->angle to angle[], dt ticks long, the outputs outside their
- * windows bit o of `leave` (all healthy, within reach, room for one edge each): its edges in
- * edges[] and their number. */
+/* A near step (see above) from e->angle to angle[], dtf ticks long (the step's length as a
+ * float, exact as dt <= TOOTH_MAX_STEP_TICKS), the outputs outside their windows bit o of
+ * `leave` (within reach, room for one edge each): its edges in edges[] and their number. */
 static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
-                              struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+                              struct tooth_edge *edges, uint32_t leave, float dtf)
 {
-    const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
     uint32_t n = 0u;
     for (uint32_t o = 0u; leave != 0u; o++, leave >>= 1) {
         if ((leave & 1u) != 0u) {
@@ -500,7 +499,7 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
             } else if (out->near == NEAR_GAPS) {
                 n = near_output(out, o, a0, a1, &e->tick, dtf, edges, n, true);
             } else {
-                n = near_faulted(e, o, a1, dt, edges, n);
+                n = near_faulted(e, o, &angle[o >> 1], dtf, edges, n);
             }
         }
     }
@@ -511,8 +510,8 @@ static NOINLINE int near_step(struct tooth_engine *e, const int64_t *angle,
  * fixed offsets. plain: every output in `leave` is known NEAR_PLAIN, so none is asked its way
  * (near_step_plain()); else each takes its own (near_step_a()). */
 static INLINE int near_step_a_body(struct tooth_engine *e, const int64_t *angle,
-                                   struct tooth_edge *edges, uint32_t leave, uint32_t dt,
-                                   float dtf, const bool plain)
+                                   struct tooth_edge *edges, uint32_t leave, float dtf,
+                                   const bool plain)
 {
     uint32_t n = 0u;
     UNROLL_AXLES
@@ -526,7 +525,7 @@ static INLINE int near_step_a_body(struct tooth_engine *e, const int64_t *angle,
             } else if (out->near == NEAR_GAPS) {
                 n = near_output(out, 2u * a, e->angle[a], angle[a], &e->tick, dtf, edges, n, true);
             } else {
-                n = near_faulted(e, 2u * a, angle[a], dt, edges, n);
+                n = near_faulted(e, 2u * a, &angle[a], dtf, edges, n);
             }
         }
     }
@@ -534,16 +533,15 @@ static INLINE int near_step_a_body(struct tooth_engine *e, const int64_t *angle,
 }
 
 static NOINLINE int near_step_a(struct tooth_engine *e, const int64_t *angle,
-                                struct tooth_edge *edges, uint32_t leave, uint32_t dt)
+                                struct tooth_edge *edges, uint32_t leave, float dtf)
 {
-    return near_step_a_body(e, angle, edges, leave, dt, (float)dt, false); /* dt exact */
+    return near_step_a_body(e, angle, edges, leave, dtf, false);
 }
 
-/* dtf: the step's length in ticks as a float (exact); the healthy way needs no other. */
 static NOINLINE int near_step_plain(struct tooth_engine *e, const int64_t *angle,
                                     struct tooth_edge *edges, uint32_t leave, float dtf)
 {
-    return near_step_a_body(e, angle, edges, leave, 0u, dtf, true);
+    return near_step_a_body(e, angle, edges, leave, dtf, true);
 }
 
 /* The edges of a direct step's output with missing teeth or jitter in force, drive normal (see
@@ -931,12 +929,13 @@ int tooth_step(struct tooth_engine *e, const int64_t *angle, uint64_t tick,
     }
     int n = 0; /* most steps: every output inside its window, no edge, only the angles kept */
     if (leave != 0u) {
+        const float dtf = (float)dt; /* exact: dt <= TOOTH_MAX_STEP_TICKS */
         /* the near way when there is room for an edge per output */
         if (leave < LEAVE_SLOW && !both && capacity >= DIRECT_MAX) {
-            n = near_step_plain(e, angle, edges, leave, (float)dt); /* dt exact in float */
+            n = near_step_plain(e, angle, edges, leave, dtf);
         } else if (leave < LEAVE_FAR && capacity >= DIRECT_MAX) {
-            n = both ? near_step(e, angle, edges, leave & LEAVE_OUTPUTS, dt)
-                     : near_step_a(e, angle, edges, leave & LEAVE_OUTPUTS, dt);
+            n = both ? near_step(e, angle, edges, leave & LEAVE_OUTPUTS, dtf)
+                     : near_step_a(e, angle, edges, leave & LEAVE_OUTPUTS, dtf);
         } else {
             n = step_general(e, angle, tick, edges, capacity, leave & LEAVE_OUTPUTS);
             if (n < 0) {
