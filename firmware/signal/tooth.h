@@ -68,13 +68,26 @@
  * -fno-schedule-insns): no library calls and no 64-bit division. With 4 axles of N = 100,
  * channel A only, tooth_step itself: a step in which no output leaves its window of angles that
  * cross none of its boundaries (72 % of the steps of a 1.3 m/s^2 stop from 100 km/h at 10 kHz)
- * costs 74 (a 64-bit subtraction and comparison per output, the axles without a loop), one in
- * which one healthy output crosses a boundary 183, four 442 (one float division per such
- * output, a few float operations and no 64-bit comparison per edge, edges sorted by insertion
- * on their ticks' low words; the near way apart from tooth_step, unrolled over the axles).
- * Measured with TIM2 (one count per instruction under -icount) read around 200000 calls, the
- * axles at about 55 m/s and 10 kHz, a call's own cost taken out, the mean by outputs with an
- * edge (86, 196 and 495 on cb8d278). An output with a fault in force (missing teeth, jitter, a
+ * costs 72 (the time check one 64-bit subtraction, its high word or'd with the low word less
+ * one shifted down 24; a 64-bit subtraction and comparison per output, the axles without a
+ * loop; counted on that path in the object code, 74 before the time check took one
+ * subtraction). The window test takes the whole angle: a step of whole revolutions (plus a
+ * little) puts the angle's low word inside its window, and only the high word shows the step
+ * too far (TOOTH_ERR_RANGE); that costs two instructions per output, as would any exact test
+ * of it (tested: test_tooth's whole-revolution jumps). A step in which one healthy output
+ * crosses a boundary costs 183, four 442 (one float division per such output, a few float
+ * operations and no 64-bit comparison per edge, the clamp to the step's end in float, edges
+ * sorted by insertion on their ticks' low words; the near way apart from tooth_step, unrolled
+ * over the axles, the step's length passed to it as a float and its start read from the
+ * engine at each edge, which leaves GCC registers for the rest). Measured with TIM2 (one count
+ * per instruction under -icount) read around 200000 calls, the axles at about 55 m/s and
+ * 10 kHz, a call's own cost taken out, the mean by outputs with an edge (86, 196 and 495 on
+ * cb8d278), before the last four changes, which take from the programme's steps (recovery on;
+ * /tmp/quick.sh, make bench-profile): 02c's worst step (step 22657, four edges) 2627 -> 2611,
+ * the tooth engine 465 -> 449, its mean over the steps with an edge 170 -> 160, over 02c's
+ * first 2 s 225.9 -> 214.6 a step; 02c's mean to 4 s 2152.09 -> 2140.38; 08c's worst (step
+ * 52890) 2704 -> 2684 (the tooth engine on the faulted near way 539 now), its mean to 5.3 s
+ * 2086.81 -> 2076.21. An output with a fault in force (missing teeth, jitter, a
  * drive fault) takes the same near way, its one boundary filtered or moved there: jitter on one
  * output 206 for one edge and 545 for four (226 and 622), missing teeth on one 190 and 485 (207
  * and 560); with channel B too, 120 without an edge (135). In the programme, recovery on (make
