@@ -14,6 +14,10 @@ of the goals (`make -n -B GOALS`, everything rebuilt) whose source reaches H mus
 list, and nothing else. Run after the goals are built (make's prerequisites).
 An include inside a preprocessor conditional counts as taken: a header of which some objects
 exclude it by #if would show as expected and not rebuilt, and is named in the failure.
+host-sim's objects are compiled with the counts of the instrumented build's training run
+(Makefile: HOSTSIM_PGO): a header that any of that build's objects (build/obj/host-sim-gen/)
+includes changes the counts, so every object of build/obj/host-sim/ is expected to be rebuilt
+with it (PROFILED; with HOSTSIM_PGO=0 there is no instrumented build in the goals).
 """
 import argparse
 import glob
@@ -25,6 +29,12 @@ import sys
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"', re.M)
 OBJ = re.compile(r"-c -o (\S+/obj/([^/\s]+)/(\S+)\.o) ")
+# target compiled with profile feedback: the target whose training run gives its counts
+PROFILED = {"host-sim": "host-sim-gen"}
+
+
+def target_of(obj):
+    return obj.split("/obj/")[1].split("/")[0]
 
 
 def make_objects(make, args, goals):
@@ -72,12 +82,15 @@ def main():
         sys.exit(f"test_deps: the goals are not up to date ({len(pending)} objects to "
                  f"compile, e.g. {next(iter(pending))}): build them first")
     universe = make_objects(a.make, ["-B"], a.goals)
-    targets = sorted({o.split("/obj/")[1].split("/")[0] for o in universe})
+    targets = sorted({target_of(o) for o in universe})
     print(f"test_deps: {len(universe)} objects in {len(targets)} targets ({', '.join(targets)})")
     cache = {}
     fail = 0
     for h in headers:
         want = {o for o, src in universe.items() if h in includes(src, cache) or src == h}
+        for used, gen in PROFILED.items():
+            if any(target_of(o) == gen for o in want):
+                want |= {o for o in universe if target_of(o) == used}
         got = set(make_objects(a.make, ["-W", h], a.goals))
         ok = want == got
         fail += not ok
