@@ -658,31 +658,37 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         f_bogie = &f_now[1];
     } else if (fast) {
         /* slow_div 4: the groups of c->slow_due's row for 4 (plant_prepare), a phase a case,
-         * and the sums they enter, as below. */
+         * and the sums they enter, as below; in the same case the own contact's update of the
+         * step's wheel (below: step mod 4, which is the phase here, both 0 at plant_reset and
+         * advanced by one a step), so one pair of tests picks both. */
         pri = &s->conn_f[PLANT_BOGIES];
-        const uint32_t phase = s->slow_phase; /* two tests a step, each phase alike */
+        const uint32_t phase = (uint32_t)s->step & 3u; /* two tests a step, each phase alike */
         if (phase < 2u) {
             if (phase == 0u) {
                 s->conn_f[0] = secondary(&c->conn[0], s, 0);
                 s->dv_body = body_sum(c, s->conn_f);
                 s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
                 s->slow_phase = 1u;
+                own_update_body(c, s, 0);
             } else {
                 s->conn_f[1] = secondary(&c->conn[1], s, 1);
                 s->dv_body = body_sum(c, s->conn_f);
                 s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
                 s->slow_phase = 2u;
+                own_update_body(c, s, 1);
             }
         } else if (phase == 2u) {
             primary_set(&s->conn_f[PLANT_BOGIES + 0], primary(&c->conn[PLANT_BOGIES + 0], s, 0));
             primary_set(&s->conn_f[PLANT_BOGIES + 1], primary(&c->conn[PLANT_BOGIES + 1], s, 1));
             s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
             s->slow_phase = 3u;
+            own_update_body(c, s, 2);
         } else {
             primary_set(&s->conn_f[PLANT_BOGIES + 2], primary(&c->conn[PLANT_BOGIES + 2], s, 2));
             primary_set(&s->conn_f[PLANT_BOGIES + 3], primary(&c->conn[PLANT_BOGIES + 3], s, 3));
             s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
             s->slow_phase = 0u;
+            own_update_body(c, s, 3);
         }
         f_body = &s->dv_body;
         f_bogie = s->dv_bogie;
@@ -727,21 +733,8 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
      * here, its mu_avail in wheelset_lin), mu_avail of all of them for the ideal brake and
      * over the first 4 steps. */
     const uint32_t slow = (uint32_t)s->step & 3u;
-    if (fast) {
-        /* a copy a wheel: its offsets constants */
-        if (slow < 2u) {
-            if (slow == 0u) {
-                own_update_body(c, s, 0);
-            } else {
-                own_update_body(c, s, 1);
-            }
-        } else if (slow == 2u) {
-            own_update_body(c, s, 2);
-        } else {
-            own_update_body(c, s, 3);
-        }
-    } else if (!plain && c->extra && p->contact.own) {
-        own_update(c, s, (int)slow);
+    if (!fast && !plain && c->extra && p->contact.own) {
+        own_update(c, s, (int)slow); /* the fast path's: in its phase's case, a copy a wheel */
     }
     const uint32_t avail_mask =
         fast ? (s->step < 4u ? 0xFu : 1u << slow)
