@@ -177,11 +177,13 @@ static void add_compensated(float *x, float *err, float dx)
 /* A 64-bit fixed-point accumulator advanced by `turn` = the step's increment in its units
  * plus the carried fraction: the whole units (floor) added, the fraction carried in [0, 1).
  * |turn| < 2^31: a 32-bit conversion (one instruction on the M4F, a library call for 64
- * bits) is exact. */
+ * bits) is exact. The conversion truncates towards 0, which is the floor unless turn is
+ * negative with a fraction: truncated to 0 or below (an integer test, the usual case of a
+ * rolling car above it) and then the float comparison. */
 static inline void advance_fixed(int64_t *acc, float *frac, float turn)
 {
     int32_t units = (int32_t)turn;
-    if ((float)units > turn) {
+    if (units <= 0 && (float)units > turn) {
         units--; /* floor */
     }
     *frac = turn - (float)units;
@@ -730,8 +732,8 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         a_car = -2.0f * f_sum * c->inv_mass_total;
     }
     /* The wheel whose slow terms are updated this step: one a step in turn (its own contact
-     * here, its mu_avail in wheelset_lin), mu_avail of all of them for the ideal brake and
-     * over the first 4 steps. */
+     * here, in the fast path in its phase's case above; its mu_avail in wheelset_lin),
+     * mu_avail of all of them for the ideal brake and over the first 4 steps. */
     const uint32_t slow = (uint32_t)s->step & 3u;
     if (!fast && !plain && c->extra && p->contact.own) {
         own_update(c, s, (int)slow); /* the fast path's: in its phase's case, a copy a wheel */

@@ -910,6 +910,62 @@ static void test_plain_path(void)
     check_copy(&p, 1, "seed's path");
 }
 
+/* The 64-bit positions advance by the floor of each step's increment plus the carried
+ * fraction, the fraction kept in [0, 1): a step each for increments in (-1, 0), below -1, at
+ * 0 and above, on the carbody's position and every wheel's angle, on each copy of the step
+ * (the seed's, the programme's and the general one: per axle cylinders). */
+static void check_advance(double before_units, double after_units, float after_frac, float turn)
+{
+    double whole = (double)floorf(turn);
+    CHECK(after_frac >= 0.0f && after_frac < 1.0f);
+    CHECK(after_units - before_units == whole);
+    CHECK(after_frac == turn - (float)whole); /* the float difference: below 0 it rounds */
+}
+
+static void test_fixed_point_floor(void)
+{
+    struct plant_params sets[3];
+    sets[0] = base(1e-4f);
+    sets[1] = base(1e-4f);
+    sets[1].contact.model = CONTACT_POLACH;
+    contact_polach_wet(&sets[1].contact);
+    sets[1].contact.own = 1;
+    sets[1].slow_div = PLANT_SLOW_DIV_MAX;
+    sets[2] = base(1e-4f);
+    sets[2].brake.per_axle = 1;
+    const float incs[] = {-0.43f, -2.5f, -1.75f, 0.0f, 0.3f, 3.7f};
+    const float fracs[] = {0.0f, 0.25f, 0.9f};
+    struct plant_inputs in = inputs(0.3f, 0.0f);
+    long checked = 0;
+    for (int k = 0; k < 3; k++) {
+        CHECK(plant_prepare(&sets[k], &c) == 0);
+        CHECK(c.plain == (k == 0) && c.fast == (k == 1));
+        for (size_t a = 0; a < sizeof incs / sizeof incs[0]; a++) {
+            for (size_t b = 0; b < sizeof fracs / sizeof fracs[0]; b++) {
+                plant_reset(&c, &s, 0.0f, 0.0f);
+                const float h = c.p.dt;
+                s.v_body = incs[a] / (h * c.pos_per_m);
+                s.x_frac = fracs[b];
+                for (int i = 0; i < PLANT_AXLES; i++) {
+                    s.w_ws[i] = incs[(a + 1 + (size_t)i) % 6] / (h * c.angle_per_rad);
+                    s.v_ws[i] = s.w_ws[i] * c.p.r_wheel[i];
+                    s.angle_frac[i] = fracs[(b + (size_t)i) % 3];
+                }
+                struct plant_state s0 = s;
+                plant_step(&c, &s, &in);
+                check_advance((double)s0.x_pos, (double)s.x_pos, s.x_frac,
+                              s.v_body * h * c.pos_per_m + s0.x_frac);
+                for (int i = 0; i < PLANT_AXLES; i++) {
+                    check_advance((double)s0.angle[i], (double)s.angle[i], s.angle_frac[i],
+                                  s.w_ws[i] * h * c.angle_per_rad + s0.angle_frac[i]);
+                }
+                checked += 1 + PLANT_AXLES;
+            }
+        }
+    }
+    printf("fixed-point positions: %ld advances floored, fractions in [0, 1)\n", checked);
+}
+
 int main(void)
 {
     test_coasting();
@@ -927,6 +983,7 @@ int main(void)
     test_pad_keeps_sliding();
     test_fast_path();
     test_plain_path();
+    test_fixed_point_floor();
     CHECK(test_mu_avail_turns(1) == 0.0);
     /* 3 steps (0.3 ms) of a locking wheel's load, speed and own friction: 1.5e-3 measured */
     CHECK(test_mu_avail_turns(0) < 3e-3);
