@@ -14,7 +14,9 @@
  *  - Polach's law: a locked wheel transmits what the set's curve gives at its slip speed,
  *    computed here by hand from the formula;
  *  - the own contact (adhesion.own): a long slide's friction rises toward the recovered curve
- *    as lambda = e^(-tau W_f), W_f the first-order lag of W = |F s| / A, recomputed here. */
+ *    as lambda = e^(-tau W_f), W_f the first-order lag of W = |F s| / A, recomputed here;
+ *  - the 64-bit position and wheel angles advance by the floor of each step's increment, the
+ *    fraction carried in [0, 1), on every copy of the step. */
 #include <string.h>
 
 #include "model/fmath.h"
