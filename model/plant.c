@@ -177,11 +177,13 @@ static void add_compensated(float *x, float *err, float dx)
 /* A 64-bit fixed-point accumulator advanced by `turn` = the step's increment in its units
  * plus the carried fraction: the whole units (floor) added, the fraction carried in [0, 1).
  * |turn| < 2^31: a 32-bit conversion (one instruction on the M4F, a library call for 64
- * bits) is exact. */
+ * bits) is exact. The conversion truncates towards 0, which is the floor unless turn is
+ * negative with a fraction: truncated to 0 or below (an integer test, the usual case of a
+ * rolling car above it) and then the float comparison. */
 static inline void advance_fixed(int64_t *acc, float *frac, float turn)
 {
     int32_t units = (int32_t)turn;
-    if ((float)units > turn) {
+    if (units <= 0 && (float)units > turn) {
         units--; /* floor */
     }
     *frac = turn - (float)units;
@@ -658,31 +660,37 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         f_bogie = &f_now[1];
     } else if (fast) {
         /* slow_div 4: the groups of c->slow_due's row for 4 (plant_prepare), a phase a case,
-         * and the sums they enter, as below. */
+         * and the sums they enter, as below; in the same case the own contact's update of the
+         * step's wheel (below: step mod 4, which is the phase here, both 0 at plant_reset and
+         * advanced by one a step), so one pair of tests picks both. */
         pri = &s->conn_f[PLANT_BOGIES];
-        const uint32_t phase = s->slow_phase; /* two tests a step, each phase alike */
+        const uint32_t phase = (uint32_t)s->step & 3u; /* two tests a step, each phase alike */
         if (phase < 2u) {
             if (phase == 0u) {
                 s->conn_f[0] = secondary(&c->conn[0], s, 0);
                 s->dv_body = body_sum(c, s->conn_f);
                 s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
                 s->slow_phase = 1u;
+                own_update_body(c, s, 0);
             } else {
                 s->conn_f[1] = secondary(&c->conn[1], s, 1);
                 s->dv_body = body_sum(c, s->conn_f);
                 s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
                 s->slow_phase = 2u;
+                own_update_body(c, s, 1);
             }
         } else if (phase == 2u) {
             primary_set(&s->conn_f[PLANT_BOGIES + 0], primary(&c->conn[PLANT_BOGIES + 0], s, 0));
             primary_set(&s->conn_f[PLANT_BOGIES + 1], primary(&c->conn[PLANT_BOGIES + 1], s, 1));
             s->dv_bogie[0] = bogie_sum(c, &s->conn_f[0], pri, 0);
             s->slow_phase = 3u;
+            own_update_body(c, s, 2);
         } else {
             primary_set(&s->conn_f[PLANT_BOGIES + 2], primary(&c->conn[PLANT_BOGIES + 2], s, 2));
             primary_set(&s->conn_f[PLANT_BOGIES + 3], primary(&c->conn[PLANT_BOGIES + 3], s, 3));
             s->dv_bogie[1] = bogie_sum(c, &s->conn_f[1], pri, 1);
             s->slow_phase = 0u;
+            own_update_body(c, s, 3);
         }
         f_body = &s->dv_body;
         f_bogie = s->dv_bogie;
@@ -724,24 +732,11 @@ step_body(const struct plant_consts *restrict c, struct plant_state *restrict s,
         a_car = -2.0f * f_sum * c->inv_mass_total;
     }
     /* The wheel whose slow terms are updated this step: one a step in turn (its own contact
-     * here, its mu_avail in wheelset_lin), mu_avail of all of them for the ideal brake and
-     * over the first 4 steps. */
+     * here, in the fast path in its phase's case above; its mu_avail in wheelset_lin),
+     * mu_avail of all of them for the ideal brake and over the first 4 steps. */
     const uint32_t slow = (uint32_t)s->step & 3u;
-    if (fast) {
-        /* a copy a wheel: its offsets constants */
-        if (slow < 2u) {
-            if (slow == 0u) {
-                own_update_body(c, s, 0);
-            } else {
-                own_update_body(c, s, 1);
-            }
-        } else if (slow == 2u) {
-            own_update_body(c, s, 2);
-        } else {
-            own_update_body(c, s, 3);
-        }
-    } else if (!plain && c->extra && p->contact.own) {
-        own_update(c, s, (int)slow);
+    if (!fast && !plain && c->extra && p->contact.own) {
+        own_update(c, s, (int)slow); /* the fast path's: in its phase's case, a copy a wheel */
     }
     const uint32_t avail_mask =
         fast ? (s->step < 4u ? 0xFu : 1u << slow)
