@@ -15,7 +15,7 @@
 #   make qemu-test      (in make test) tests/qemu/test_qemu.py: host-sim under QEMU bit-identical
 #                       with the native one, a UART conversation with the firmware image,
 #                       the firmware against host-sim, repeatable instruction counts
-#   make budget-test    (in make test) tests/qemu/test_budget.py: no step above 3000
+#   make budget-test    (in make test) tests/qemu/test_budget.py: no step above 2750
 #                       instructions in the programme windows with the dearest coincidences
 #   make runstart-test  (in make test) tests/qemu/test_runstart.py: drive-line edges from the
 #                       platform's line source (hal/qemu/linesrc.c) asynchronous to the step:

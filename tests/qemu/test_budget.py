@@ -3,8 +3,8 @@
 
 Issue 29 asks that no firmware step exceeds 2500 instructions with recovery on (the virtual
 ASCU counted apart: on the board the unit is its own box); the worst over every programme run
-is 2704 now (`make bench-fw-programme`), so this test holds it at 2800 (issues 23 and 24 asked
-3000): a change that makes the dearest coincidences dearer by about 100 fails. The worst steps
+is 2671 now (`make bench-fw-programme`), so this test holds it at 2750 (issues 23 and 24 asked
+3000): a change that makes the dearest coincidences dearer by about 80 fails. The worst steps
 are coincidences of rare events, and two programme windows hold the dearest ones that
 `make bench-fw-programme` finds over every run:
   10 (0.03 on every axle, 160 km/h) up to 23.31 s: step 233013 has an edge on all four
@@ -34,7 +34,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--qemu", default=bench_fw.QEMU)
     ap.add_argument("--fw-elf", default=os.path.join(ROOT, "build", "qemu", "wsp-plant.elf"))
-    ap.add_argument("--budget", type=int, default=2800, help="instructions a step may take")
+    ap.add_argument("--budget", type=int, default=2750, help="instructions a step may take")
     a = ap.parse_args()
     failures = 0
     for name, t_end in WINDOWS:
