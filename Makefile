@@ -19,14 +19,20 @@ SAN_FLAGS   := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitiz
 # host-sim (and the FMU's generator, which links its objects) is link-time optimised: the
 # emulator's step calls across files (sim, tooth engine, pin bus, bench) every step, and
 # -ffp-contract=off keeps every float operation as written whatever is inlined (make bench:
-# native_rtf), with points-to analysis over the whole program (-fipa-pta: fewer reloads
-# through the state's pointers).
+# native_rtf), with GCC's points-to analysis over the whole program (-fipa-pta: fewer reloads
+# through the state's pointers) ...
+# ... and compiled with GCC's profile feedback (HOSTSIM_PGO=1, the default with GCC; 0:
+# without, after make clean): GCC lays out branches and inlines by the counts of a training
+# run of an instrumented build, below (about 1.1 times native_rtf). Profile feedback decides
+# layout, not arithmetic: every output is the same, bit for bit (tests/test_seed_ref.py pins
+# them). With clang (CC=clang, or a cc that is clang) neither: its profiles are another format.
+ifeq ($(findstring clang,$(shell $(CC) --version 2>/dev/null)),)
 HOSTSIM_CFLAGS := $(HOST_CFLAGS) -flto=auto -fipa-pta
-# ... and compiled with profile feedback (HOSTSIM_PGO=1, the default; 0: without, after make
-# clean): GCC lays out branches and inlines by the counts of a training run of an instrumented
-# build, below (about 1.1 times native_rtf). Profile feedback decides layout, not arithmetic:
-# every output is the same, bit for bit (tests/test_seed_ref.py pins them).
 HOSTSIM_PGO ?= 1
+else
+HOSTSIM_CFLAGS := $(HOST_CFLAGS) -flto=auto
+HOSTSIM_PGO ?= 0
+endif
 HOSTSIM_GEN_FLAGS := -fprofile-generate -fprofile-update=single
 ifeq ($(HOSTSIM_PGO),1)
 HOSTSIM_PROFILE   := $(BUILD)/obj/host-sim/profile.stamp
