@@ -893,14 +893,22 @@ static void check_copy(const struct plant_params *p, int plain, const char *name
     CHECK(copy_only_for(p, plain)); /* any other parameter set takes the general path */
 }
 
-/* The programme's copy (c.fast: Polach's law, the own contact, slow_div 4). */
-static void test_fast_path(void)
+/* The programme's parameter set, the one c.fast names: Polach's law (wet), the own contact,
+ * slow_div 4, on the default car. */
+static struct plant_params programme_set(void)
 {
     struct plant_params p = base(1e-4f);
     p.contact.model = CONTACT_POLACH;
     contact_polach_wet(&p.contact);
     p.contact.own = 1;
     p.slow_div = PLANT_SLOW_DIV_MAX;
+    return p;
+}
+
+/* The programme's copy (c.fast). */
+static void test_fast_path(void)
+{
+    struct plant_params p = programme_set();
     check_copy(&p, 0, "fast path");
 }
 
@@ -928,11 +936,7 @@ static void test_fixed_point_floor(void)
 {
     struct plant_params sets[3];
     sets[0] = base(1e-4f);
-    sets[1] = base(1e-4f);
-    sets[1].contact.model = CONTACT_POLACH;
-    contact_polach_wet(&sets[1].contact);
-    sets[1].contact.own = 1;
-    sets[1].slow_div = PLANT_SLOW_DIV_MAX;
+    sets[1] = programme_set();
     sets[2] = base(1e-4f);
     sets[2].brake.per_axle = 1;
     const float incs[] = {-0.43f, -2.5f, -1.75f, 0.0f, 0.3f, 3.7f};

@@ -312,16 +312,9 @@ static uint32_t xorshift32(uint32_t *s)
 
 /* Nominal tick offset from the step start of the boundary at scaled distance x (as a float):
  * the crossing rounded to the nearest tick and, as the crossing itself, not past the step's
- * end. */
-static uint32_t crossing_at(float x, float k, uint32_t dt)
-{
-    uint32_t off = (uint32_t)(x * k + 0.5f);
-    return off < dt ? off : dt;
-}
-
-/* crossing_at() with the step's end as a float (dt <= TOOTH_MAX_STEP_TICKS: exact): the same
- * offset, as truncation is monotonic and dt an integer. */
-static uint32_t crossing_at_f(float x, float k, float dtf)
+ * end dtf (the step's length as a float, exact as dt <= TOOTH_MAX_STEP_TICKS: clamping before
+ * the truncation gives the clamped truncation, as it is monotonic and dtf an integer). */
+static uint32_t crossing_at(float x, float k, float dtf)
 {
     const float y = x * k + 0.5f;
     return (uint32_t)(y < dtf ? y : dtf);
@@ -330,7 +323,7 @@ static uint32_t crossing_at_f(float x, float k, float dtf)
 /* The same for boundary d0 + m * 2^32 (the product exact in float). */
 static uint32_t crossing(uint32_t d0, uint32_t m, float k, uint32_t dt)
 {
-    return crossing_at((float)d0 + (float)m * HALF_TOOTH_F, k, dt);
+    return crossing_at((float)d0 + (float)m * HALF_TOOTH_F, k, (float)dt);
 }
 
 /* Output o's counters and state after a step ending at `end` that emitted `edges` edges,
@@ -429,7 +422,7 @@ static NOINLINE uint32_t near_faulted(struct tooth_engine *e, uint32_t o, const 
     const uint64_t t0 = e->tick;
     const float k = dtf / (out->two_n_f * (float)mag);
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
-    const uint64_t t = place(out, t0, crossing_at_f(x, k, dtf), out->next_min);
+    const uint64_t t = place(out, t0, crossing_at(x, k, dtf), out->next_min);
     if (back) {
         out->down += 2u;
     } else {
@@ -473,7 +466,7 @@ static INLINE uint32_t near_output(struct tooth_output *out, uint32_t o, int64_t
     const float k = dtf / (out->two_n_f * (float)mag);
     /* crossing(d0, m): m = 1 only from a boundary forwards, where d0 = 0 */
     const float x = sp.m != 0u ? HALF_TOOTH_F : (float)sp.d0;
-    const uint32_t off = crossing_at_f(x, k, dtf);
+    const uint32_t off = crossing_at(x, k, dtf);
     uint64_t t = *t0 + off;
     if (off == 0u && out->next_min > *t0) {
         t = out->next_min; /* t0 + 1 at most (set_plain()): later offsets are past it */
@@ -518,9 +511,7 @@ static INLINE int near_step_a_body(struct tooth_engine *e, const int64_t *angle,
     for (uint32_t a = 0u; a < TOOTH_MAX_AXLES; a++) {
         if ((leave & (1u << (2u * a))) != 0u) {
             struct tooth_output *out = &e->out[2u * a];
-            if (plain) {
-                n = near_output(out, 2u * a, e->angle[a], angle[a], &e->tick, dtf, edges, n, false);
-            } else if (out->near == NEAR_PLAIN) {
+            if (plain || out->near == NEAR_PLAIN) {
                 n = near_output(out, 2u * a, e->angle[a], angle[a], &e->tick, dtf, edges, n, false);
             } else if (out->near == NEAR_GAPS) {
                 n = near_output(out, 2u * a, e->angle[a], angle[a], &e->tick, dtf, edges, n, true);

@@ -311,15 +311,21 @@ void hal_vpin_attach(bool attached)
     vattached = attached;
 }
 
-bool hal_vpin_pulse_pop(unsigned out, hal_vpin_edge_t *edge)
+/* Output o's oldest queued edge into *edge, if its queue holds one. */
+static inline bool pop_one(vout_t *o, hal_vpin_edge_t *edge)
 {
-    if (out >= HAL_PULSE_MAX || hal_ring_count(&vout[out].ring) == 0u) {
+    hal_ring_t *r = &o->ring;
+    if (hal_ring_count(r) == 0u) {
         return false;
     }
-    hal_ring_t *r = &vout[out].ring;
-    *edge = vout[out].queue[hal_ring_rd(r)];
+    *edge = o->queue[hal_ring_rd(r)];
     hal_ring_pop(r, 1u);
     return true;
+}
+
+bool hal_vpin_pulse_pop(unsigned out, hal_vpin_edge_t *edge)
+{
+    return out < HAL_PULSE_MAX && pop_one(&vout[out], edge);
 }
 
 uint32_t hal_vpin_pulse_pop_each(uint32_t skip, hal_vpin_edge_t edge[HAL_PULSE_MAX])
@@ -327,13 +333,7 @@ uint32_t hal_vpin_pulse_pop_each(uint32_t skip, hal_vpin_edge_t edge[HAL_PULSE_M
     uint32_t popped = 0u;
     /* unrolled: every output's ring at a fixed address, its head and tail compared */
     _Pragma("GCC unroll 8") for (unsigned out = 0; out < HAL_PULSE_MAX; out++) {
-        hal_ring_t *r = &vout[out].ring;
-        if (skip & (1u << out)) {
-            continue;
-        }
-        if (hal_ring_count(r) != 0u) {
-            edge[out] = vout[out].queue[hal_ring_rd(r)];
-            hal_ring_pop(r, 1u);
+        if ((skip & (1u << out)) == 0u && pop_one(&vout[out], &edge[out])) {
             popped |= 1u << out;
         }
     }
